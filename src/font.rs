@@ -1,0 +1,220 @@
+//! Reading the source font: file → one face (TTC member), its cmap, outlines and metrics.
+//!
+//! Everything here is read-only: the input file is loaded into memory once and never written.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use kurbo::{BezPath, Rect, Shape};
+use read_fonts::{FontRef, TableProvider, types::Tag};
+use skrifa::{
+    GlyphId, MetadataProvider,
+    instance::{LocationRef, Size},
+    outline::{DrawSettings, OutlinePen},
+};
+
+use crate::error::{Error, Result};
+
+/// The outline format of the source face.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+pub enum Flavor {
+    /// `glyf`/`loca` quadratic outlines.
+    TrueType,
+    /// `CFF ` cubic outlines (name-keyed or CID-keyed).
+    Cff,
+}
+
+/// One face of a font file, owned in memory.
+pub struct SourceFont {
+    pub path: PathBuf,
+    pub index: u32,
+    data: Vec<u8>,
+    pub flavor: Flavor,
+    pub upem: u16,
+    pub num_glyphs: u16,
+}
+
+impl std::fmt::Debug for SourceFont {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("SourceFont")
+            .field("path", &self.path)
+            .field("index", &self.index)
+            .field("flavor", &self.flavor)
+            .field("num_glyphs", &self.num_glyphs)
+            .finish()
+    }
+}
+
+impl SourceFont {
+    /// Reads `path` and selects face `index` (0 for a plain font file).
+    pub fn open(path: impl AsRef<Path>, index: u32) -> Result<SourceFont> {
+        let path = path.as_ref().to_path_buf();
+        let data = std::fs::read(&path).map_err(|source| Error::Io { path: path.clone(), source })?;
+        SourceFont::from_bytes(path, data, index)
+    }
+
+    /// Parses an in-memory font; `path` is only used in messages.
+    pub fn from_bytes(path: PathBuf, data: Vec<u8>, index: u32) -> Result<SourceFont> {
+        if data.is_empty() {
+            return Err(Error::bad_font(&path, "empty file"));
+        }
+        let font = match FontRef::from_index(&data, index) {
+            Ok(f) => f,
+            Err(read_fonts::ReadError::InvalidCollectionIndex(i)) => {
+                let n = read_fonts::CollectionRef::new(&data).map(|c| c.len()).unwrap_or(1);
+                return Err(Error::Usage(format!(
+                    "{}: face index {i} out of range (the file has {n} face{})",
+                    path.display(),
+                    if n == 1 { "" } else { "s" }
+                )));
+            }
+            Err(e) => return Err(Error::bad_font(&path, format!("not a font file ({e})"))),
+        };
+        for tag in [b"head", b"maxp", b"cmap", b"hhea", b"hmtx"] {
+            if font.table_data(Tag::new(tag)).is_none() {
+                return Err(Error::bad_font(
+                    &path,
+                    format!("missing required '{}' table", String::from_utf8_lossy(tag)),
+                ));
+            }
+        }
+        if font.table_data(Tag::new(b"fvar")).is_some() {
+            return Err(Error::unsupported(
+                &path,
+                "variable fonts are not supported yet: instance the font first (e.g. fonttools varLib.instancer)",
+            ));
+        }
+        let flavor = if font.table_data(Tag::new(b"CFF2")).is_some() {
+            return Err(Error::unsupported(&path, "CFF2 outlines are not supported"));
+        } else if font.table_data(Tag::new(b"glyf")).is_some() {
+            if font.table_data(Tag::new(b"loca")).is_none() {
+                return Err(Error::bad_font(&path, "'glyf' table without 'loca'"));
+            }
+            Flavor::TrueType
+        } else if font.table_data(Tag::new(b"CFF ")).is_some() {
+            Flavor::Cff
+        } else {
+            return Err(Error::bad_font(&path, "no outlines: neither 'glyf' nor 'CFF ' table"));
+        };
+        let head = font.head().map_err(|e| Error::bad_font(&path, format!("bad 'head' table: {e}")))?;
+        let upem = head.units_per_em();
+        if !(16..=16384).contains(&upem) {
+            return Err(Error::bad_font(&path, format!("unitsPerEm {upem} outside 16..16384")));
+        }
+        let maxp = font.maxp().map_err(|e| Error::bad_font(&path, format!("bad 'maxp' table: {e}")))?;
+        let num_glyphs = maxp.num_glyphs();
+        if num_glyphs == 0 {
+            return Err(Error::bad_font(&path, "maxp.numGlyphs is 0"));
+        }
+        font.hhea().map_err(|e| Error::bad_font(&path, format!("bad 'hhea' table: {e}")))?;
+        font.cmap().map_err(|e| Error::bad_font(&path, format!("bad 'cmap' table: {e}")))?;
+        Ok(SourceFont { path, index, data, flavor, upem, num_glyphs })
+    }
+
+    /// The whole file's bytes (for a TTC, the collection).
+    pub fn file_data(&self) -> &[u8] {
+        &self.data
+    }
+
+    /// A read-fonts view of the face. Cheap: re-parses only the table directory.
+    pub fn font_ref(&self) -> FontRef<'_> {
+        // `from_bytes` succeeded with the same data and index, so this cannot fail.
+        FontRef::from_index(&self.data, self.index).expect("validated in SourceFont::from_bytes")
+    }
+
+    /// Raw bytes of one table of the face.
+    pub fn table(&self, tag: &[u8; 4]) -> Option<&[u8]> {
+        self.font_ref().table_data(Tag::new(tag)).map(|d| d.as_bytes())
+    }
+
+    /// Code point → glyph for every mapping of the best Unicode cmap subtable.
+    pub fn cmap(&self) -> BTreeMap<u32, GlyphId> {
+        self.font_ref().charmap().mappings().filter(|(_, g)| g.to_u32() < self.num_glyphs as u32).collect()
+    }
+
+    /// The glyph outline in font units (y up), unhinted. Errors name the glyph.
+    pub fn outline(&self, gid: GlyphId) -> Result<BezPath> {
+        let font = self.font_ref();
+        let outlines = font.outline_glyphs();
+        let glyph = outlines
+            .get(gid)
+            .ok_or_else(|| Error::bad_font(&self.path, format!("glyph {} has no outline data", gid.to_u32())))?;
+        let mut pen = BezPen(BezPath::new());
+        glyph
+            .draw(DrawSettings::unhinted(Size::unscaled(), LocationRef::default()), &mut pen)
+            .map_err(|e| Error::bad_font(&self.path, format!("glyph {}: {e}", gid.to_u32())))?;
+        Ok(pen.0)
+    }
+
+    /// Horizontal advance of a glyph in font units.
+    pub fn advance(&self, gid: GlyphId) -> Option<f32> {
+        self.font_ref().glyph_metrics(Size::unscaled(), LocationRef::default()).advance_width(gid)
+    }
+
+    /// The square in which the font's ideographs are designed, in font units (y up).
+    ///
+    /// Width: the median advance of URO ideographs. Height: the same, centred on the median ink
+    /// centre of those ideographs, so that fonts whose ascender/descender do not describe the
+    /// ideographic em box (most Kai and display fonts) still get the right box.
+    pub fn em_box(&self) -> Rect {
+        let cmap = self.cmap();
+        let metrics = self.font_ref().glyph_metrics(Size::unscaled(), LocationRef::default());
+        let mut advances = Vec::new();
+        let mut centres = Vec::new();
+        // A sample is enough for a median; take every 7th ideograph to keep this cheap.
+        for (i, (_, gid)) in cmap.range(0x4E00..=0x9FFF).enumerate() {
+            if i % 7 != 0 {
+                continue;
+            }
+            if let Some(a) = metrics.advance_width(*gid) {
+                advances.push(a as f64);
+            }
+            if let Ok(p) = self.outline(*gid) {
+                if !p.elements().is_empty() {
+                    let b = p.bounding_box();
+                    centres.push((b.y0 + b.y1) / 2.0);
+                }
+            }
+        }
+        let width = median(&mut advances).unwrap_or(self.upem as f64);
+        let centre = median(&mut centres).unwrap_or_else(|| {
+            // No ideographs: fall back to the OS/2 typographic box, else 88/12 of the em.
+            self.font_ref()
+                .os2()
+                .ok()
+                .map(|os2| (os2.s_typo_ascender() as f64 + os2.s_typo_descender() as f64) / 2.0)
+                .unwrap_or(self.upem as f64 * 0.38)
+        });
+        Rect::new(0.0, centre - width / 2.0, width, centre + width / 2.0)
+    }
+}
+
+pub fn median(v: &mut [f64]) -> Option<f64> {
+    if v.is_empty() {
+        return None;
+    }
+    v.sort_by(|a, b| a.total_cmp(b));
+    Some(v[v.len() / 2])
+}
+
+/// Collects skrifa's drawing commands into a kurbo path, keeping quadratic and cubic segments as
+/// they are (TrueType stays quadratic, CFF stays cubic).
+struct BezPen(BezPath);
+
+impl OutlinePen for BezPen {
+    fn move_to(&mut self, x: f32, y: f32) {
+        self.0.move_to((x as f64, y as f64));
+    }
+    fn line_to(&mut self, x: f32, y: f32) {
+        self.0.line_to((x as f64, y as f64));
+    }
+    fn quad_to(&mut self, cx0: f32, cy0: f32, x: f32, y: f32) {
+        self.0.quad_to((cx0 as f64, cy0 as f64), (x as f64, y as f64));
+    }
+    fn curve_to(&mut self, cx0: f32, cy0: f32, cx1: f32, cy1: f32, x: f32, y: f32) {
+        self.0.curve_to((cx0 as f64, cy0 as f64), (cx1 as f64, cy1 as f64), (x as f64, y as f64));
+    }
+    fn close(&mut self) {
+        self.0.close_path();
+    }
+}

@@ -1,0 +1,19 @@
+//! fontcomplete: complete a Chinese font with ideographs composed from its own components.
+//!
+//! Data flows one way, and the modules follow it:
+//!
+//! ```text
+//! font (read the source) ─┐
+//! ids (decomposition table) ─→ plan (what is missing and buildable, in dependency order, within
+//!                               the glyph budget) ─→ place (a Placer: CAR, geometric, naive)
+//!                               ─→ compose (transform outlines) ─→ write (font tables)
+//! ```
+//!
+//! `raster` turns outlines into images for the CAR model (`car`) and for `eval`.
+
+pub mod error;
+pub mod font;
+pub mod layout;
+pub mod place;
+
+pub use error::{Error, Result};

@@ -1,0 +1,47 @@
+//! Placement: given a layout and the outlines of its parts, one affine per part that puts the part
+//! where it belongs in the new character.
+//!
+//! Every placer works in font units: the affine maps the part's outline, as drawn in its own glyph,
+//! to its position in the composed glyph (y up). The em box is the square the font's ideographs are
+//! designed in (`SourceFont::em_box`).
+
+use kurbo::{Affine, BezPath, Rect};
+
+use crate::error::Result;
+use crate::layout::Layout;
+
+/// One part of a character to be placed.
+#[derive(Clone, Copy)]
+pub struct Part<'a> {
+    /// The part's outline in font units, as drawn in its glyph.
+    pub outline: &'a BezPath,
+    /// Ink bounding box of `outline` (cached by the caller).
+    pub bbox: Rect,
+}
+
+/// One character to place.
+#[derive(Clone)]
+pub struct PlaceRequest<'a> {
+    pub layout: Layout,
+    /// Parts in IDS order (left→right, top→bottom, outer→inner); `layout.arity()` of them.
+    pub parts: Vec<Part<'a>>,
+}
+
+/// A strategy for placing parts. Placers are given whole batches so that model-based placers can
+/// batch inference; a placer must return exactly one affine per part, in order, for every request.
+pub trait Placer: Send + Sync {
+    /// Short name used in reports and `--placer` (`car`, `geometric`, `naive`).
+    fn name(&self) -> &str;
+    /// Places every request of the batch. `em` is the font's ideographic em box.
+    fn place(&self, em: Rect, requests: &[PlaceRequest<'_>]) -> Result<Vec<Vec<Affine>>>;
+}
+
+/// The affine that maps rectangle `from` onto rectangle `to` (axis-aligned scale + translation).
+/// A degenerate source side (a horizontal or vertical stroke) keeps its own size on that axis.
+pub fn box_to_box(from: Rect, to: Rect) -> Affine {
+    let sx = if from.width() > 1e-6 { to.width() / from.width() } else { 1.0 };
+    let sy = if from.height() > 1e-6 { to.height() / from.height() } else { 1.0 };
+    let tx = to.center().x - sx * from.center().x;
+    let ty = to.center().y - sy * from.center().y;
+    Affine::new([sx, 0.0, 0.0, sy, tx, ty])
+}
