@@ -13,7 +13,13 @@
 
 pub mod error;
 pub mod font;
+pub mod ids;
 pub mod layout;
 pub mod place;
+pub mod plan;
+pub mod raster;
+pub mod car;
+pub mod compose;
+pub mod write;
 
 pub use error::{Error, Result};

@@ -10,6 +10,9 @@ use kurbo::{Affine, BezPath, Rect};
 use crate::error::Result;
 use crate::layout::Layout;
 
+pub mod geometric;
+pub use geometric::{GeometricPlacer, NaivePlacer};
+
 /// One part of a character to be placed.
 #[derive(Clone, Copy)]
 pub struct Part<'a> {
@@ -45,3 +48,4 @@ pub fn box_to_box(from: Rect, to: Rect) -> Affine {
     let ty = to.center().y - sy * from.center().y;
     Affine::new([sx, 0.0, 0.0, sy, tx, ty])
 }
+

@@ -1,0 +1,129 @@
+//! Composition: run the placer over the plan, wave by wave, and transform the parts' outlines.
+//!
+//! Items of the same dependency depth form one wave and go to the placer as one batch; a wave's
+//! composed outlines are the parts of later waves (generated characters become components).
+
+use std::collections::HashMap;
+
+use kurbo::{Affine, BezPath, Rect, Shape};
+use skrifa::GlyphId;
+
+use crate::error::{Error, Result};
+use crate::font::SourceFont;
+use crate::place::{Part, PlaceRequest, Placer};
+use crate::plan::{Plan, Source};
+
+/// A composed glyph, ready for the writer.
+#[derive(Debug, Clone)]
+pub struct ComposedGlyph {
+    /// Index of the plan item.
+    pub item: usize,
+    /// Glyph id in the output font: numGlyphs of the source + item index.
+    pub gid: GlyphId,
+    /// The whole outline in font units (parts transformed and concatenated).
+    pub outline: BezPath,
+    /// One (output glyph id, affine) per part: the composite-glyph form of the same outline.
+    pub components: Vec<(GlyphId, Affine)>,
+}
+
+/// Output glyph id of a part.
+pub fn part_gid(source: Source, num_glyphs: u16) -> GlyphId {
+    match source {
+        Source::Existing(g) => g,
+        Source::Planned(i) => GlyphId::new(num_glyphs as u32 + i as u32),
+    }
+}
+
+/// Progress callback: (items done, items total).
+pub type Progress<'a> = &'a (dyn Fn(usize, usize) + Sync);
+
+/// Places and composes every item of the plan.
+pub fn compose(font: &SourceFont, plan: &Plan, placer: &dyn Placer, em: Rect, progress: Progress<'_>) -> Result<Vec<ComposedGlyph>> {
+    let n = plan.items.len();
+    let mut out: Vec<Option<ComposedGlyph>> = vec![None; n];
+    let mut existing: HashMap<GlyphId, (BezPath, Rect)> = HashMap::new();
+    let max_depth = plan.items.iter().map(|i| i.depth).max().unwrap_or(0);
+    let mut done = 0;
+    for depth in 1..=max_depth {
+        let wave: Vec<usize> = (0..n).filter(|&i| plan.items[i].depth == depth).collect();
+        // Load the existing parts of this wave once.
+        for &i in &wave {
+            for p in &plan.items[i].parts {
+                if let Source::Existing(g) = p.source {
+                    if let std::collections::hash_map::Entry::Vacant(e) = existing.entry(g) {
+                        let o = font.outline(g)?;
+                        let b = o.bounding_box();
+                        e.insert((o, b));
+                    }
+                }
+            }
+        }
+        // Composed parts' bounding boxes, computed once per wave.
+        let planned_bbox: HashMap<usize, Rect> = wave
+            .iter()
+            .flat_map(|&i| plan.items[i].parts.iter())
+            .filter_map(|p| match p.source {
+                Source::Planned(j) => out[j].as_ref().map(|g| (j, g.outline.bounding_box())),
+                _ => None,
+            })
+            .collect();
+        // Batches keep memory bounded and let the placer parallelise inside a batch.
+        for chunk in wave.chunks(4096) {
+            let requests: Vec<PlaceRequest<'_>> = chunk
+                .iter()
+                .map(|&i| {
+                    let item = &plan.items[i];
+                    let parts = item
+                        .parts
+                        .iter()
+                        .map(|p| match p.source {
+                            Source::Existing(g) => {
+                                let (o, b) = &existing[&g];
+                                Ok(Part { outline: o, bbox: *b })
+                            }
+                            Source::Planned(j) => {
+                                let g = out[j].as_ref().ok_or_else(|| Error::Usage(format!("plan order broken at item {i}")))?;
+                                Ok(Part { outline: &g.outline, bbox: planned_bbox[&j] })
+                            }
+                        })
+                        .collect::<Result<Vec<_>>>()?;
+                    Ok(PlaceRequest { layout: item.layout, parts })
+                })
+                .collect::<Result<Vec<_>>>()?;
+            let transforms = placer.place(em, &requests)?;
+            if transforms.len() != requests.len() {
+                return Err(Error::Usage(format!("placer '{}' returned {} placements for {} requests", placer.name(), transforms.len(), requests.len())));
+            }
+            let composed: Vec<ComposedGlyph> = chunk
+                .iter()
+                .zip(requests.iter().zip(&transforms))
+                .map(|(&i, (req, ts))| {
+                    let mut outline = BezPath::new();
+                    for (p, t) in req.parts.iter().zip(ts) {
+                        outline.extend(transform_path(p.outline, *t));
+                    }
+                    let components = plan.items[i].parts.iter().zip(ts).map(|(p, t)| (part_gid(p.source, font.num_glyphs), *t)).collect();
+                    ComposedGlyph { item: i, gid: GlyphId::new(font.num_glyphs as u32 + i as u32), outline, components }
+                })
+                .collect();
+            if composed.iter().any(|c| c.components.len() != plan.items[c.item].parts.len()) {
+                return Err(Error::Usage(format!("placer '{}' returned the wrong number of transforms", placer.name())));
+            }
+            drop(requests);
+            for c in composed {
+                let i = c.item;
+                out[i] = Some(c);
+            }
+            done += chunk.len();
+            progress(done, n);
+        }
+    }
+    out.into_iter().enumerate().map(|(i, g)| g.ok_or_else(|| Error::Usage(format!("plan item {i} was never composed")))).collect()
+}
+
+/// Applies an affine to every control point (the outline stays exactly as drawn, only moved).
+pub fn transform_path(path: &BezPath, t: Affine) -> BezPath {
+    let mut p = path.clone();
+    p.apply_affine(t);
+    p
+}

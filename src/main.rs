@@ -1,0 +1,336 @@
+//! The `fontcomplete` command line: a thin layer over the library.
+
+use std::io::IsTerminal;
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::time::Instant;
+
+use clap::{Args, Parser, Subcommand};
+use fontcomplete::{
+    Error,
+    compose,
+    font::SourceFont,
+    ids::{IdsTable, Region},
+    place::{GeometricPlacer, NaivePlacer, Placer},
+    plan::{self, Plan, PlanOptions},
+    write::{self, WriteOptions},
+};
+
+/// Exit codes, documented in README.md.
+const EXIT_ERROR: u8 = 1;
+const EXIT_USAGE: u8 = 2;
+/// Characters given with --chars could not be built (or did not fit).
+const EXIT_UNBUILT: u8 = 3;
+
+#[derive(Parser)]
+#[command(
+    name = "fontcomplete",
+    version,
+    about = "Complete a Chinese font: compose the ideographs it lacks from its own components",
+    args_conflicts_with_subcommands = true,
+    subcommand_negates_reqs = true,
+    after_help = "Examples:\n  fontcomplete in.ttf -o out.ttf\n  fontcomplete plan in.ttf --json\n  fontcomplete NotoSansCJK-Regular.ttc --index 2 --chars 妖㚢 -o out.otf\n\nExit codes: 0 done (or nothing to build), 1 error, 2 usage, 3 requested characters could not be built."
+)]
+struct Cli {
+    #[command(subcommand)]
+    cmd: Option<Cmd>,
+    #[command(flatten)]
+    complete: CompleteArgs,
+}
+
+#[derive(Subcommand)]
+enum Cmd {
+    /// Complete a font (the default command).
+    Complete(CompleteArgs),
+    /// Print what would be built: counts per layout and per Unicode block.
+    Plan(PlanArgs),
+}
+
+#[derive(Args, Clone)]
+struct InputArgs {
+    /// Input font (.ttf, .otf, .ttc). Never modified.
+    input: PathBuf,
+    /// Face index in a collection (TTC).
+    #[arg(long, default_value_t = 0)]
+    index: u32,
+    /// Decomposition table in BabelStone IDS format (default: the built-in table).
+    #[arg(long)]
+    ids: Option<PathBuf>,
+    /// Regional source whose decompositions are preferred: G T J K H V.
+    #[arg(long, default_value = "G")]
+    region: String,
+    /// Only these characters (and what they need), e.g. --chars 妖㚢 or --chars U+5996,U+3622.
+    #[arg(long)]
+    chars: Option<String>,
+    /// Only these blocks, comma separated: URO,A,B,C,D,E,F,G,H,I,J.
+    #[arg(long, value_delimiter = ',')]
+    blocks: Option<Vec<String>>,
+    /// At most this many new glyphs.
+    #[arg(long)]
+    max_new: Option<usize>,
+    /// Log level: error, warn, info, debug.
+    #[arg(long, default_value = "info")]
+    log: String,
+    /// More output (same as --log debug).
+    #[arg(short, long)]
+    verbose: bool,
+}
+
+#[derive(Args, Clone)]
+struct CompleteArgs {
+    #[command(flatten)]
+    input: Option<InputArgs>,
+    /// Output font file.
+    #[arg(short, long)]
+    output: Option<PathBuf>,
+    /// Placement method.
+    #[arg(long, default_value = "geometric", value_parser = ["geometric", "naive"])]
+    placer: String,
+    /// Write every new glyph as a simple (flattened) glyph, never as a composite.
+    #[arg(long)]
+    flatten: bool,
+    /// Plan only: print what would be built and write nothing.
+    #[arg(long)]
+    dry_run: bool,
+    /// Worker threads (default: all cores).
+    #[arg(long)]
+    threads: Option<usize>,
+}
+
+#[derive(Args, Clone)]
+struct PlanArgs {
+    #[command(flatten)]
+    input: InputArgs,
+    /// Print the plan summary as JSON.
+    #[arg(long)]
+    json: bool,
+}
+
+struct Log {
+    level: u8,
+}
+
+impl Log {
+    fn new(a: &InputArgs) -> Log {
+        let level = if a.verbose {
+            3
+        } else {
+            match a.log.to_ascii_lowercase().as_str() {
+                "error" => 0,
+                "warn" | "warning" => 1,
+                "debug" | "trace" => 3,
+                _ => 2,
+            }
+        };
+        Log { level }
+    }
+    fn warn(&self, m: impl AsRef<str>) {
+        if self.level >= 1 {
+            eprintln!("warning: {}", m.as_ref());
+        }
+    }
+    fn info(&self, m: impl AsRef<str>) {
+        if self.level >= 2 {
+            eprintln!("{}", m.as_ref());
+        }
+    }
+    fn debug(&self, m: impl AsRef<str>) {
+        if self.level >= 3 {
+            eprintln!("{}", m.as_ref());
+        }
+    }
+}
+
+fn main() -> ExitCode {
+    let cli = match Cli::try_parse() {
+        Ok(c) => c,
+        Err(e) => {
+            let code = if e.use_stderr() { EXIT_USAGE } else { 0 };
+            let _ = e.print();
+            return ExitCode::from(code);
+        }
+    };
+    let result = match cli.cmd {
+        Some(Cmd::Complete(a)) => run_complete(a),
+        Some(Cmd::Plan(a)) => run_plan(a),
+        None => run_complete(cli.complete),
+    };
+    match result {
+        Ok(code) => ExitCode::from(code),
+        Err(e) => {
+            let line = e.to_string().replace('\n', " ");
+            eprintln!("error: {line}");
+            ExitCode::from(if matches!(e, Error::Usage(_)) { EXIT_USAGE } else { EXIT_ERROR })
+        }
+    }
+}
+
+fn parse_chars(s: &str) -> Result<Vec<char>, Error> {
+    let mut out = Vec::new();
+    for tok in s.split(|c: char| c == ',' || c.is_whitespace()).filter(|t| !t.is_empty()) {
+        if let Some(h) = tok.strip_prefix("U+").or_else(|| tok.strip_prefix("u+")) {
+            let c = u32::from_str_radix(h, 16).ok().and_then(char::from_u32).ok_or_else(|| Error::Usage(format!("--chars: bad code point '{tok}'")))?;
+            out.push(c);
+        } else {
+            out.extend(tok.chars());
+        }
+    }
+    if out.is_empty() {
+        return Err(Error::Usage("--chars: no characters given".into()));
+    }
+    Ok(out)
+}
+
+struct Loaded {
+    font: SourceFont,
+    table_owned: Option<IdsTable>,
+    opts: PlanOptions,
+}
+
+impl Loaded {
+    fn table(&self) -> &IdsTable {
+        self.table_owned.as_ref().unwrap_or_else(|| IdsTable::builtin())
+    }
+}
+
+fn load(a: &InputArgs) -> Result<Loaded, Error> {
+    let region: Region = a.region.parse()?;
+    let chars = a.chars.as_deref().map(parse_chars).transpose()?;
+    let font = SourceFont::open(&a.input, a.index)?;
+    let table_owned = a.ids.as_deref().map(IdsTable::load).transpose()?;
+    Ok(Loaded { font, table_owned, opts: PlanOptions { region, chars, blocks: a.blocks.clone(), max_new: a.max_new } })
+}
+
+fn print_summary(plan: &Plan, font: &SourceFont, log: &Log) {
+    let s = plan.summary();
+    log.info(format!(
+        "{}: {} glyphs, {} characters with outlines; room for {} more glyphs",
+        font.path.display(),
+        font.num_glyphs,
+        s.existing_chars,
+        s.budget
+    ));
+    log.info(format!("plan: {} new characters + {} intermediate glyphs (max depth {})", s.new_chars, s.intermediates, s.max_depth));
+    let layouts: Vec<String> = s.per_layout.iter().map(|(k, v)| format!("{k} {v}")).collect();
+    log.info(format!("  per layout: {}", layouts.join(", ")));
+    let blocks: Vec<String> = s.per_block.iter().map(|(k, v)| format!("{k} {v}")).collect();
+    log.info(format!("  per block: {}", blocks.join(", ")));
+    if s.left_out > 0 {
+        log.warn(format!("{} buildable characters left out: the glyph budget (or --max-new) is exhausted", s.left_out));
+    }
+}
+
+fn run_plan(a: PlanArgs) -> Result<u8, Error> {
+    let log = Log::new(&a.input);
+    let l = load(&a.input)?;
+    let p = plan::plan(&l.font, l.table(), &l.opts)?;
+    if a.json {
+        let json = serde_json::json!({ "font": l.font.path, "summary": p.summary(), "skipped": if l.opts.chars.is_some() { serde_json::to_value(&p.skipped).unwrap_or_default() } else { serde_json::Value::Null } });
+        println!("{}", serde_json::to_string_pretty(&json).unwrap_or_default());
+    } else {
+        let s = p.summary();
+        println!("font: {} (face {})", l.font.path.display(), l.font.index);
+        println!("glyphs: {}   characters with outlines: {}   glyph budget: {}", l.font.num_glyphs, s.existing_chars, s.budget);
+        println!("new characters: {}   intermediate glyphs: {}   left out (budget): {}   max depth: {}", s.new_chars, s.intermediates, s.left_out, s.max_depth);
+        println!("per layout:");
+        for (k, v) in &s.per_layout {
+            println!("  {k:<16} {v:>7}");
+        }
+        println!("per block:");
+        for (k, v) in &s.per_block {
+            println!("  {k:<16} {v:>7}");
+        }
+    }
+    log.debug(format!("{} characters skipped", p.skipped.len()));
+    Ok(requested_status(&l.opts, &p))
+}
+
+fn requested_status(opts: &PlanOptions, p: &Plan) -> u8 {
+    if opts.chars.is_some() && (!p.skipped.is_empty() || !p.left_out.is_empty()) { EXIT_UNBUILT } else { 0 }
+}
+
+fn run_complete(a: CompleteArgs) -> Result<u8, Error> {
+    let Some(input) = a.input.clone() else {
+        return Err(Error::Usage("no input font given (see --help)".into()));
+    };
+    let log = Log::new(&input);
+    if a.output.is_none() && !a.dry_run {
+        return Err(Error::Usage("no output given: use -o OUT (or --dry-run)".into()));
+    }
+    if let Some(t) = a.threads {
+        rayon::ThreadPoolBuilder::new().num_threads(t.max(1)).build_global().map_err(|e| Error::Usage(format!("--threads: {e}")))?;
+    }
+    let t0 = Instant::now();
+    let l = load(&input)?;
+    let font = &l.font;
+    let plan = plan::plan(font, l.table(), &l.opts)?;
+    print_summary(&plan, font, &log);
+    if let Some(chars) = &l.opts.chars {
+        for s in &plan.skipped {
+            log.warn(format!("cannot build {} (U+{:04X}): {}", s.ch, s.ch as u32, s.reason));
+        }
+        for c in &plan.left_out {
+            log.warn(format!("{c} (U+{:04X}) does not fit in the glyph budget", *c as u32));
+        }
+        let _ = chars;
+    }
+    let status = requested_status(&l.opts, &plan);
+    if plan.items.is_empty() {
+        if plan.budget == 0 {
+            log.info(format!("{}: the font already has 65,535 glyphs: nothing can be added; no output written", font.path.display()));
+        } else {
+            log.info("nothing to build; no output written");
+        }
+        return Ok(status);
+    }
+    if a.dry_run {
+        return Ok(status);
+    }
+    let out = a.output.clone().unwrap_or_default();
+    let em = font.em_box();
+    let placer: Box<dyn Placer> = match a.placer.as_str() {
+        "naive" => Box::new(NaivePlacer),
+        _ => Box::new(GeometricPlacer::from_font(font, l.table(), l.opts.region)?),
+    };
+    let t_plan = t0.elapsed();
+    let bar = progress_bar(plan.items.len() as u64);
+    let progress = |done: usize, _total: usize| {
+        if let Some(b) = &bar {
+            b.set_position(done as u64);
+        }
+    };
+    let glyphs = compose::compose(font, &plan, placer.as_ref(), em, &progress)?;
+    if let Some(b) = &bar {
+        b.finish_and_clear();
+    }
+    let t_compose = t0.elapsed();
+    let modified = std::env::var("SOURCE_DATE_EPOCH").ok().and_then(|s| s.trim().parse::<u64>().ok());
+    let (bytes, summary) = write::build_font(font, &plan, &glyphs, &WriteOptions { flatten: a.flatten, modified })?;
+    for w in &summary.warnings {
+        log.warn(w);
+    }
+    write::write_atomically(&font.path, &out, &bytes)?;
+    log.info(format!(
+        "wrote {}: {} → {} glyphs ({} composites), placer {}, in {:.1}s (plan {:.1}s, compose {:.1}s, write {:.1}s)",
+        out.display(),
+        summary.glyphs_before,
+        summary.glyphs_after,
+        summary.composites,
+        placer.name(),
+        t0.elapsed().as_secs_f64(),
+        t_plan.as_secs_f64(),
+        (t_compose - t_plan).as_secs_f64(),
+        (t0.elapsed() - t_compose).as_secs_f64()
+    ));
+    Ok(status)
+}
+
+fn progress_bar(n: u64) -> Option<indicatif::ProgressBar> {
+    if !std::io::stderr().is_terminal() {
+        return None;
+    }
+    let b = indicatif::ProgressBar::new(n);
+    b.set_style(indicatif::ProgressStyle::with_template("{msg:>10} [{bar:40}] {pos}/{len} ({eta})").ok()?.progress_chars("=> "));
+    b.set_message("composing");
+    Some(b)
+}

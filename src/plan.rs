@@ -1,0 +1,499 @@
+//! The plan: which characters the font lacks and can build from its own glyphs, how, and in which
+//! order, within the glyph budget.
+//!
+//! A character is buildable when one of its sequences resolves, recursively, to glyphs the font has
+//! or that the plan builds earlier. Nested sub-sequences that describe an encoded character use that
+//! character; the others become unencoded intermediate glyphs (shared between characters).
+//! Items come out in dependency order: every part is built before the items that use it.
+
+use std::collections::{BTreeMap, HashMap};
+
+use rayon::prelude::*;
+use serde::Serialize;
+use skrifa::GlyphId;
+
+use crate::font::SourceFont;
+use crate::ids::{IdsTable, Node, Region};
+use crate::layout::Layout;
+
+/// The largest glyph count a font can have (maxp.numGlyphs is 16-bit).
+pub const MAX_GLYPHS: usize = 65_535;
+
+/// Where a part's glyph comes from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+pub enum Source {
+    /// A glyph of the source font.
+    Existing(#[serde(serialize_with = "ser_gid")] GlyphId),
+    /// An earlier item of the plan (index into `Plan::items`).
+    Planned(usize),
+}
+
+fn ser_gid<S: serde::Serializer>(g: &GlyphId, s: S) -> std::result::Result<S::Ok, S::Error> {
+    s.serialize_u32(g.to_u32())
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct PlanPart {
+    /// The encoded character of the part, or `None` for an unencoded intermediate.
+    pub ch: Option<char>,
+    /// The part's sequence text (the character itself, or e.g. `⿱口木`).
+    pub text: String,
+    pub source: Source,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct PlanItem {
+    /// The character this glyph is mapped to; `None` for an unencoded intermediate glyph.
+    pub target: Option<char>,
+    /// The sequence this item realises, e.g. `⿰女子`.
+    pub sequence: String,
+    pub layout: Layout,
+    pub parts: Vec<PlanPart>,
+    /// Depth in the dependency graph: 1 when every part is an existing glyph.
+    pub depth: usize,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct Skipped {
+    pub ch: char,
+    pub reason: String,
+}
+
+#[derive(Debug, Default, Serialize)]
+pub struct Plan {
+    pub items: Vec<PlanItem>,
+    /// Requested characters that could not be built, with the reason.
+    pub skipped: Vec<Skipped>,
+    /// Buildable characters left out because the glyph budget (or --max-new) ran out.
+    pub left_out: Vec<char>,
+    /// Glyphs the font can still take: 65,535 − numGlyphs.
+    pub budget: usize,
+    /// Characters the font already has with an outline.
+    pub existing_chars: usize,
+}
+
+/// What to plan for.
+#[derive(Debug, Clone, Default)]
+pub struct PlanOptions {
+    pub region: Region,
+    /// Only these characters (their dependencies are built too). `None`: every character of the table.
+    pub chars: Option<Vec<char>>,
+    /// Only characters in these blocks (see `BLOCKS`, by short name like "URO", "A", "B").
+    pub blocks: Option<Vec<String>>,
+    /// At most this many new glyphs (intermediates included).
+    pub max_new: Option<usize>,
+}
+
+/// CJK unified ideograph blocks, in the documented priority order: when the budget runs out, earlier
+/// blocks win (URO, then Extension A, B, C, ... in letter order), and within a block, lower code
+/// points.
+pub const BLOCKS: &[(&str, &str, u32, u32)] = &[
+    ("URO", "CJK Unified Ideographs", 0x4E00, 0x9FFF),
+    ("A", "CJK Extension A", 0x3400, 0x4DBF),
+    ("B", "CJK Extension B", 0x20000, 0x2A6DF),
+    ("C", "CJK Extension C", 0x2A700, 0x2B73F),
+    ("D", "CJK Extension D", 0x2B740, 0x2B81F),
+    ("E", "CJK Extension E", 0x2B820, 0x2CEAF),
+    ("F", "CJK Extension F", 0x2CEB0, 0x2EBEF),
+    ("G", "CJK Extension G", 0x30000, 0x3134F),
+    ("H", "CJK Extension H", 0x31350, 0x323AF),
+    ("I", "CJK Extension I", 0x2EBF0, 0x2EE5F),
+    ("J", "CJK Extension J", 0x323B0, 0x3347F),
+];
+
+/// Short block name of a code point ("URO", "A", ...; "other" outside the unified blocks).
+pub fn block_of(c: char) -> &'static str {
+    let cp = c as u32;
+    BLOCKS.iter().find(|b| (b.2..=b.3).contains(&cp)).map(|b| b.0).unwrap_or("other")
+}
+
+fn block_rank(c: char) -> usize {
+    let cp = c as u32;
+    BLOCKS.iter().position(|b| (b.2..=b.3).contains(&cp)).unwrap_or(BLOCKS.len())
+}
+
+/// Characters the font has with a non-empty outline (some fonts map code points to empty glyphs,
+/// which must count as missing).
+pub fn inked_chars(font: &SourceFont) -> BTreeMap<char, GlyphId> {
+    let cmap: Vec<(u32, GlyphId)> = font.cmap().into_iter().collect();
+    cmap.par_iter()
+        .filter_map(|&(cp, gid)| {
+            let c = char::from_u32(cp)?;
+            if gid.to_u32() == 0 {
+                return None;
+            }
+            let p = font.outline(gid).ok()?;
+            (!p.elements().is_empty()).then_some((c, gid))
+        })
+        .collect()
+}
+
+/// A character the font already has together with one single-level decomposition whose parts it
+/// also has: training data for CAR, statistics for the geometric placer, held-out sets for eval.
+#[derive(Debug, Clone)]
+pub struct Composition {
+    pub ch: char,
+    pub gid: GlyphId,
+    pub layout: Layout,
+    pub parts: Vec<(char, GlyphId)>,
+}
+
+/// Every composition the font has (first usable candidate sequence per character), in code point order.
+pub fn font_compositions(font: &SourceFont, table: &IdsTable, region: Region) -> Vec<Composition> {
+    compositions_in(&inked_chars(font), table, region)
+}
+
+/// `font_compositions` over an already computed `inked_chars` map.
+pub fn compositions_in(have: &BTreeMap<char, GlyphId>, table: &IdsTable, region: Region) -> Vec<Composition> {
+    let mut out = Vec::new();
+    for (&ch, &gid) in have {
+        for node in table.candidates(ch, region) {
+            let Node::Op(idc, kids) = node else { continue };
+            let Some(layout) = idc.layout() else { continue };
+            let parts: Option<Vec<(char, GlyphId)>> = kids
+                .iter()
+                .map(|k| match k {
+                    Node::Char(c) if *c != ch => have.get(c).map(|g| (*c, *g)),
+                    _ => None,
+                })
+                .collect();
+            if let Some(parts) = parts {
+                out.push(Composition { ch, gid, layout, parts });
+                break;
+            }
+        }
+    }
+    out
+}
+
+/// Resolution state of a character.
+#[derive(Clone)]
+enum State {
+    InProgress,
+    Done(Option<Resolved>, Option<String>),
+}
+
+/// How a character or sequence is obtained: an existing glyph or an arena entry.
+#[derive(Clone, Copy, Debug)]
+enum Resolved {
+    Glyph(GlyphId),
+    Build(usize),
+}
+
+/// A tentative item, before budget selection.
+struct Entry {
+    target: Option<char>,
+    sequence: String,
+    layout: Layout,
+    parts: Vec<(Option<char>, String, Resolved)>,
+}
+
+struct Resolver<'a> {
+    table: &'a IdsTable,
+    region: Region,
+    have: &'a BTreeMap<char, GlyphId>,
+    states: HashMap<char, State>,
+    arena: Vec<Entry>,
+    /// Unencoded intermediate sequences, shared by every character that uses them.
+    intermediates: HashMap<String, Option<Resolved>>,
+}
+
+impl Resolver<'_> {
+    fn resolve_char(&mut self, c: char) -> (Option<Resolved>, Option<String>) {
+        if let Some(&g) = self.have.get(&c) {
+            return (Some(Resolved::Glyph(g)), None);
+        }
+        match self.states.get(&c) {
+            Some(State::InProgress) => return (None, Some("cyclic decomposition".into())),
+            Some(State::Done(r, why)) => return (*r, why.clone()),
+            None => {}
+        }
+        self.states.insert(c, State::InProgress);
+        let candidates: Vec<Node> = self.table.candidates(c, self.region).into_iter().cloned().collect();
+        let mut reason = if candidates.is_empty() {
+            if self.table.get(c).is_empty() { "no decomposition in the table".to_string() } else { "atomic or variant-only decomposition".to_string() }
+        } else {
+            String::new()
+        };
+        let mut result = None;
+        for node in &candidates {
+            match self.resolve_top(c, node) {
+                Ok(r) => {
+                    result = Some(r);
+                    break;
+                }
+                Err(why) => {
+                    if reason.is_empty() {
+                        reason = format!("{node}: {why}");
+                    }
+                }
+            }
+        }
+        let why = if result.is_some() { None } else { Some(reason) };
+        self.states.insert(c, State::Done(result, why.clone()));
+        (result, why)
+    }
+
+    /// Resolves a character's own top-level sequence into a new arena entry mapped to `c`.
+    fn resolve_top(&mut self, c: char, node: &Node) -> std::result::Result<Resolved, String> {
+        match node {
+            // NL00: the sequence is another single character.
+            Node::Char(other) => {
+                let r = self.part(*other)?;
+                Ok(self.push(Some(c), node.to_string(), Layout::Single, vec![(Some(*other), other.to_string(), r)]))
+            }
+            Node::Op(idc, kids) => {
+                let layout = idc.layout().ok_or_else(|| format!("{} layout is not buildable", idc.to_char()))?;
+                let parts = self.parts(c, kids)?;
+                Ok(self.push(Some(c), node.to_string(), layout, parts))
+            }
+            Node::Unencoded(n) => Err(format!("unencoded component {{{n}}}")),
+            Node::Unknown => Err("unrepresentable component".into()),
+        }
+    }
+
+    fn parts(&mut self, c: char, kids: &[Node]) -> std::result::Result<Vec<(Option<char>, String, Resolved)>, String> {
+        let mut parts = Vec::with_capacity(kids.len());
+        for k in kids {
+            let (ch, r) = match k {
+                Node::Char(x) if *x == c => return Err("the character contains itself".into()),
+                Node::Char(x) => (Some(*x), self.part(*x)?),
+                Node::Op(..) => match self.table.char_for_sequence(k).filter(|&e| e != c) {
+                    Some(e) => (Some(e), self.part(e)?),
+                    None => (None, self.intermediate(c, k)?),
+                },
+                Node::Unencoded(n) => return Err(format!("unencoded component {{{n}}}")),
+                Node::Unknown => return Err("unrepresentable component".into()),
+            };
+            parts.push((ch, k.to_string(), r));
+        }
+        Ok(parts)
+    }
+
+    fn part(&mut self, x: char) -> std::result::Result<Resolved, String> {
+        match self.resolve_char(x) {
+            (Some(r), _) => Ok(r),
+            (None, why) => Err(format!("part {x} is missing ({})", why.unwrap_or_default())),
+        }
+    }
+
+    fn intermediate(&mut self, c: char, node: &Node) -> std::result::Result<Resolved, String> {
+        let key = node.to_string();
+        if let Some(r) = self.intermediates.get(&key) {
+            return r.ok_or_else(|| format!("{key} cannot be built"));
+        }
+        let Node::Op(idc, kids) = node else { unreachable!("intermediates are IDC nodes") };
+        let r = (|| {
+            let layout = idc.layout().ok_or_else(|| format!("{} layout is not buildable", idc.to_char()))?;
+            let parts = self.parts(c, kids)?;
+            Ok(self.push(None, key.clone(), layout, parts))
+        })();
+        self.intermediates.insert(key, r.as_ref().ok().copied());
+        r
+    }
+
+    fn push(&mut self, target: Option<char>, sequence: String, layout: Layout, parts: Vec<(Option<char>, String, Resolved)>) -> Resolved {
+        self.arena.push(Entry { target, sequence, layout, parts });
+        Resolved::Build(self.arena.len() - 1)
+    }
+}
+
+/// Plans the completion of `font`.
+pub fn plan(font: &SourceFont, table: &IdsTable, opts: &PlanOptions) -> crate::Result<Plan> {
+    let have = inked_chars(font);
+    plan_with(&have, font.num_glyphs as usize, table, opts)
+}
+
+/// `plan` over an already computed `inked_chars` map and glyph count.
+pub fn plan_with(have: &BTreeMap<char, GlyphId>, num_glyphs: usize, table: &IdsTable, opts: &PlanOptions) -> crate::Result<Plan> {
+    if let Some(blocks) = &opts.blocks {
+        for b in blocks {
+            if !BLOCKS.iter().any(|x| x.0.eq_ignore_ascii_case(b)) {
+                let names: Vec<&str> = BLOCKS.iter().map(|x| x.0).collect();
+                return Err(crate::Error::Usage(format!("unknown block '{b}' (expected one of {})", names.join(" "))));
+            }
+        }
+    }
+    let in_blocks = |c: char| match &opts.blocks {
+        None => true,
+        Some(bs) => bs.iter().any(|b| b.eq_ignore_ascii_case(block_of(c))),
+    };
+    // Targets in priority order.
+    let mut targets: Vec<char> = match &opts.chars {
+        Some(cs) => {
+            let mut v = cs.clone();
+            v.sort_unstable();
+            v.dedup();
+            v
+        }
+        None => table.chars(),
+    };
+    targets.retain(|&c| in_blocks(c));
+    targets.sort_by_key(|&c| (block_rank(c), c as u32));
+
+    let mut res = Resolver { table, region: opts.region, have, states: HashMap::new(), arena: Vec::new(), intermediates: HashMap::new() };
+    let budget = MAX_GLYPHS.saturating_sub(num_glyphs);
+    let limit = opts.max_new.map_or(budget, |m| m.min(budget));
+    let mut plan = Plan { budget, existing_chars: have.len(), ..Plan::default() };
+    // arena index → plan index, for entries already emitted.
+    let mut emitted: HashMap<usize, usize> = HashMap::new();
+    let mut depth_of: Vec<usize> = Vec::new();
+    for &c in &targets {
+        if have.contains_key(&c) {
+            continue; // already in the font
+        }
+        let (r, why) = res.resolve_char(c);
+        let Some(Resolved::Build(root)) = r else {
+            if opts.chars.is_some() {
+                plan.skipped.push(Skipped { ch: c, reason: why.unwrap_or_else(|| "not buildable".into()) });
+            } else if let Some(why) = why {
+                plan.skipped.push(Skipped { ch: c, reason: why });
+            }
+            continue;
+        };
+        if emitted.contains_key(&root) {
+            continue; // pulled in earlier as a dependency
+        }
+        // Post-order of the entries this character needs that are not yet emitted.
+        let mut order = Vec::new();
+        let mut stack = vec![(root, false)];
+        let mut seen = std::collections::HashSet::new();
+        while let Some((e, children_done)) = stack.pop() {
+            if emitted.contains_key(&e) {
+                continue;
+            }
+            if children_done {
+                order.push(e);
+                continue;
+            }
+            if !seen.insert(e) {
+                continue;
+            }
+            stack.push((e, true));
+            for (_, _, p) in res.arena[e].parts.iter().rev() {
+                if let Resolved::Build(d) = p {
+                    if !emitted.contains_key(d) && !seen.contains(d) {
+                        stack.push((*d, false));
+                    }
+                }
+            }
+        }
+        if plan.items.len() + order.len() > limit {
+            plan.left_out.push(c);
+            continue;
+        }
+        for e in order {
+            let entry = &res.arena[e];
+            let parts: Vec<PlanPart> = entry
+                .parts
+                .iter()
+                .map(|(ch, text, r)| PlanPart {
+                    ch: *ch,
+                    text: text.clone(),
+                    source: match r {
+                        Resolved::Glyph(g) => Source::Existing(*g),
+                        Resolved::Build(d) => Source::Planned(emitted[d]),
+                    },
+                })
+                .collect();
+            let depth = 1 + parts
+                .iter()
+                .map(|p| match p.source {
+                    Source::Planned(i) => depth_of[i],
+                    Source::Existing(_) => 0,
+                })
+                .max()
+                .unwrap_or(0);
+            emitted.insert(e, plan.items.len());
+            depth_of.push(depth);
+            plan.items.push(PlanItem { target: entry.target, sequence: entry.sequence.clone(), layout: entry.layout, parts, depth });
+        }
+    }
+    Ok(plan)
+}
+
+/// Counts for `fontcomplete plan`.
+#[derive(Debug, Serialize)]
+pub struct PlanSummary {
+    pub existing_chars: usize,
+    pub new_chars: usize,
+    pub intermediates: usize,
+    pub budget: usize,
+    pub left_out: usize,
+    pub skipped: usize,
+    pub per_layout: BTreeMap<String, usize>,
+    pub per_block: BTreeMap<String, usize>,
+    pub max_depth: usize,
+}
+
+impl Plan {
+    pub fn new_chars(&self) -> usize {
+        self.items.iter().filter(|i| i.target.is_some()).count()
+    }
+    pub fn summary(&self) -> PlanSummary {
+        let mut per_layout = BTreeMap::new();
+        let mut per_block = BTreeMap::new();
+        for it in &self.items {
+            *per_layout.entry(it.layout.code()).or_insert(0) += 1;
+            if let Some(c) = it.target {
+                *per_block.entry(block_of(c).to_string()).or_insert(0) += 1;
+            } else {
+                *per_block.entry("(intermediate)".to_string()).or_insert(0) += 1;
+            }
+        }
+        PlanSummary {
+            existing_chars: self.existing_chars,
+            new_chars: self.new_chars(),
+            intermediates: self.items.len() - self.new_chars(),
+            budget: self.budget,
+            left_out: self.left_out.len(),
+            skipped: self.skipped.len(),
+            per_layout,
+            per_block,
+            max_depth: self.items.iter().map(|i| i.depth).max().unwrap_or(0),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::path::Path;
+
+    fn table(text: &str) -> IdsTable {
+        IdsTable::parse(text, Path::new("t")).unwrap()
+    }
+    fn have(chars: &str) -> BTreeMap<char, GlyphId> {
+        chars.chars().enumerate().map(|(i, c)| (c, GlyphId::new(i as u32 + 1))).collect()
+    }
+
+    #[test]
+    fn builds_recursively_in_dependency_order() {
+        // 好 = 女子, 𡥆-like: X = ⿱好子 needs 好 first; Y = ⿰女⿱口子 needs an intermediate.
+        let t = table("U+597D\t好\t^⿰女子$(G)\nU+4E00\t一\t^⿱好子$(G)\nU+4E01\t丁\t^⿰女⿱口子$(G)\nU+4E02\t丂\t^⿻女子$(G)\n");
+        let h = have("女子口");
+        let p = plan_with(&h, 10, &t, &PlanOptions::default()).unwrap();
+        let seqs: Vec<&str> = p.items.iter().map(|i| i.sequence.as_str()).collect();
+        // URO targets in code point order, dependencies first.
+        assert_eq!(seqs, vec!["⿰女子", "⿱好子", "⿱口子", "⿰女⿱口子"]);
+        assert_eq!(p.items[1].parts[0].source, Source::Planned(0));
+        assert_eq!(p.items[2].target, None);
+        assert_eq!(p.items[3].depth, 2);
+        assert_eq!(p.skipped.len(), 1, "⿻ is not buildable: {:?}", p.skipped);
+        assert!(p.skipped[0].reason.contains("not buildable"));
+    }
+
+    #[test]
+    fn cycles_and_budget() {
+        let t = table("U+4E00\t一\t^⿰丁子$(G)\nU+4E01\t丁\t^⿰一子$(G)\nU+4E02\t丂\t^⿰子子$(G)\nU+3400\t㐀\t^⿱子子$(G)\n");
+        let h = have("子");
+        let p = plan_with(&h, 10, &t, &PlanOptions::default()).unwrap();
+        assert_eq!(p.items.len(), 2);
+        assert!(p.skipped.iter().any(|s| s.reason.contains("cyclic")), "{:?}", p.skipped);
+        // Budget of one glyph: URO wins over Extension A.
+        let p = plan_with(&h, MAX_GLYPHS - 1, &t, &PlanOptions::default()).unwrap();
+        assert_eq!(p.items.len(), 1);
+        assert_eq!(p.items[0].target, Some('丂'));
+        assert_eq!(p.left_out, vec!['㐀']);
+    }
+}

@@ -1,0 +1,159 @@
+//! glyf/loca for a completed TrueType font: the original glyf table is copied byte for byte (so
+//! every original glyph keeps its data and its offset), new glyphs are appended, loca goes long.
+
+use kurbo::{Affine, BezPath, Shape};
+use read_fonts::{FontRef, TableProvider};
+use write_fonts::tables::glyf::{Anchor, Bbox, Component, ComponentFlags, CompositeGlyph, Glyph, SimpleGlyph, Transform};
+use write_fonts::types::F2Dot14;
+
+use crate::compose::ComposedGlyph;
+
+/// The glyf/loca pair plus the maxp figures the new glyphs need.
+pub struct GlyfOutput {
+    pub glyf: Vec<u8>,
+    pub loca: Vec<u8>,
+    pub bboxes: Vec<kurbo::Rect>,
+    pub max_points: u16,
+    pub max_contours: u16,
+    pub max_composite_points: u16,
+    pub max_composite_contours: u16,
+    pub max_component_elements: u16,
+    pub max_component_depth: u16,
+    pub composites: usize,
+}
+
+/// Whether a part's affine can be stored in a composite component record.
+fn composite_transform(t: Affine) -> Option<(Transform, Anchor)> {
+    let [a, b, c, d, e, f] = t.as_coeffs();
+    let in_range = |v: f64| (-2.0..2.0 - 1.0 / 16384.0).contains(&v);
+    if ![a, b, c, d].into_iter().all(in_range) || !(-32768.0..32767.0).contains(&e.round()) || !(-32768.0..32767.0).contains(&f.round()) {
+        return None;
+    }
+    Some((
+        Transform { xx: F2Dot14::from_f32(a as f32), yx: F2Dot14::from_f32(b as f32), xy: F2Dot14::from_f32(c as f32), yy: F2Dot14::from_f32(d as f32) },
+        Anchor::Offset { x: e.round() as i16, y: f.round() as i16 },
+    ))
+}
+
+/// Rounds control points to integers (TrueType coordinates are integers).
+fn rounded(path: &BezPath) -> BezPath {
+    let r = |p: kurbo::Point| kurbo::Point::new(p.x.round(), p.y.round());
+    let mut out = BezPath::new();
+    for el in path.elements() {
+        use kurbo::PathEl::*;
+        out.push(match *el {
+            MoveTo(p) => MoveTo(r(p)),
+            LineTo(p) => LineTo(r(p)),
+            QuadTo(p1, p2) => QuadTo(r(p1), r(p2)),
+            CurveTo(p1, p2, p3) => CurveTo(r(p1), r(p2), r(p3)),
+            ClosePath => ClosePath,
+        });
+    }
+    out
+}
+
+/// Number of (points, contours) of a simple glyph made from `path`.
+fn simple_counts(g: &SimpleGlyph) -> (usize, usize) {
+    (g.contours.iter().map(|c| c.len()).sum(), g.contours.len())
+}
+
+pub fn build_glyf(font: &FontRef<'_>, num_glyphs: u16, glyphs: &[ComposedGlyph], flatten: bool) -> Result<GlyfOutput, String> {
+    let glyf = font.table_data(read_fonts::types::Tag::new(b"glyf")).ok_or("missing 'glyf'")?.as_bytes();
+    let loca = font.loca(None).map_err(|e| format!("bad 'loca' table: {e}"))?;
+    let maxp = font.maxp().map_err(|e| format!("bad 'maxp' table: {e}"))?;
+    let mut offsets: Vec<u32> = Vec::with_capacity(num_glyphs as usize + glyphs.len() + 1);
+    for i in 0..=num_glyphs as usize {
+        let o = loca.get_raw(i).ok_or_else(|| format!("'loca' has fewer than {} entries", num_glyphs as usize + 1))?;
+        if o as usize > glyf.len() || offsets.last().is_some_and(|&p| o < p) {
+            return Err(format!("'loca' offset {o} of glyph {i} is out of order or past the end of 'glyf'"));
+        }
+        offsets.push(o);
+    }
+    // The original glyf table up to the end of the last glyph, padded to 4 bytes: the padding
+    // becomes trailing bytes of the last original glyph (glyph data is self-delimiting).
+    let mut data = glyf[..*offsets.last().unwrap_or(&0) as usize].to_vec();
+    while data.len() % 4 != 0 {
+        data.push(0);
+    }
+    if !glyphs.is_empty() {
+        *offsets.last_mut().unwrap_or(&mut 0) = data.len() as u32;
+    }
+    // Points/contours per new glyph, for composite maxima of glyphs built on new glyphs.
+    let mut counts: Vec<(usize, usize, u16)> = Vec::with_capacity(glyphs.len()); // (points, contours, depth)
+    let mut out = GlyfOutput {
+        glyf: Vec::new(),
+        loca: Vec::new(),
+        bboxes: Vec::with_capacity(glyphs.len()),
+        max_points: maxp.max_points().unwrap_or(0),
+        max_contours: maxp.max_contours().unwrap_or(0),
+        max_composite_points: maxp.max_composite_points().unwrap_or(0),
+        max_composite_contours: maxp.max_composite_contours().unwrap_or(0),
+        max_component_elements: maxp.max_component_elements().unwrap_or(0),
+        max_component_depth: maxp.max_component_depth().unwrap_or(0),
+        composites: 0,
+    };
+    let existing_depth = out.max_component_depth.max(1);
+    for g in glyphs {
+        let flat = rounded(&g.outline);
+        let simple = SimpleGlyph::from_bezpath(&flat).map_err(|e| format!("glyph {}: {e:?}", g.gid.to_u32()))?;
+        let (pts, cts) = simple_counts(&simple);
+        let bbox = flat.bounding_box();
+        let composite = if flatten {
+            None
+        } else {
+            let comps: Option<Vec<Component>> = g
+                .components
+                .iter()
+                .map(|(gid, t)| {
+                    let (transform, anchor) = composite_transform(*t)?;
+                    let flags = ComponentFlags { unscaled_component_offset: true, ..Default::default() };
+                    Some(Component::new((*gid).into(), anchor, transform, flags))
+                })
+                .collect();
+            comps
+        };
+        let glyph = match composite {
+            Some(comps) if !comps.is_empty() => {
+                let bb = Bbox { x_min: bbox.x0 as i16, y_min: bbox.y0 as i16, x_max: bbox.x1 as i16, y_max: bbox.y1 as i16 };
+                let mut cg = CompositeGlyph::new(comps[0].clone(), bb);
+                for c in &comps[1..] {
+                    cg.add_component(c.clone(), bb);
+                }
+                cg.bbox = bb;
+                let depth = 1 + g
+                    .components
+                    .iter()
+                    .map(|(gid, _)| {
+                        let id = gid.to_u32() as usize;
+                        if id >= num_glyphs as usize { counts[id - num_glyphs as usize].2 } else { existing_depth - 1 }
+                    })
+                    .max()
+                    .unwrap_or(0);
+                out.max_composite_points = out.max_composite_points.max(pts.min(u16::MAX as usize) as u16);
+                out.max_composite_contours = out.max_composite_contours.max(cts.min(u16::MAX as usize) as u16);
+                out.max_component_elements = out.max_component_elements.max(g.components.len() as u16);
+                out.max_component_depth = out.max_component_depth.max(depth);
+                out.composites += 1;
+                counts.push((pts, cts, depth));
+                Glyph::Composite(cg)
+            }
+            _ => {
+                out.max_points = out.max_points.max(pts.min(u16::MAX as usize) as u16);
+                out.max_contours = out.max_contours.max(cts.min(u16::MAX as usize) as u16);
+                counts.push((pts, cts, 0));
+                Glyph::from(simple)
+            }
+        };
+        let bytes = write_fonts::dump_table(&glyph).map_err(|e| format!("glyph {}: {e}", g.gid.to_u32()))?;
+        data.extend_from_slice(&bytes);
+        while data.len() % 4 != 0 {
+            data.push(0);
+        }
+        // loca entry k+1 is the end of glyph k.
+        offsets.push(data.len() as u32);
+        out.bboxes.push(bbox);
+    }
+    out.loca = offsets.iter().flat_map(|o| o.to_be_bytes()).collect();
+    out.glyf = data;
+    Ok(out)
+}
