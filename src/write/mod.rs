@@ -4,6 +4,7 @@
 //! The outline table is the only flavour-specific part: `truetype` appends to glyf/loca (as
 //! composites where possible), `cff` appends charstrings to the CFF table.
 
+pub mod cff;
 pub mod truetype;
 
 use std::collections::{BTreeMap, HashSet};
