@@ -5,7 +5,7 @@ use std::collections::HashMap;
 
 use kurbo::{Affine, BezPath, Rect, Shape};
 
-use super::{PlaceRequest, Placer, box_to_box};
+use super::{PlaceRequest, Placer, fit_box};
 use crate::error::Result;
 use crate::font::{SourceFont, median};
 use crate::ids::{IdsTable, Region};
@@ -60,7 +60,7 @@ fn place_in_boxes(em: Rect, requests: &[PlaceRequest<'_>], boxes: impl Fn(Layout
         .iter()
         .map(|r| {
             let b = boxes(r.layout);
-            r.parts.iter().zip(b).map(|(p, ub)| box_to_box(p.bbox, to_em(ub, em))).collect()
+            r.parts.iter().zip(b).map(|(p, ub)| fit_box(p.bbox, to_em(ub, em), MAX_ENLARGE)).collect()
         })
         .collect()
 }
@@ -84,6 +84,9 @@ pub struct GeometricPlacer {
     /// layout → one median box per slot, with the number of characters measured.
     pub boxes: HashMap<Layout, (Vec<UnitBox>, usize)>,
 }
+
+/// How much a box placer may enlarge a part along one axis (see `fit_box`).
+pub const MAX_ENLARGE: f64 = 1.15;
 
 /// Fewer measured characters than this and the layout falls back to the naive boxes.
 const MIN_SAMPLES: usize = 5;

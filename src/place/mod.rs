@@ -42,8 +42,15 @@ pub trait Placer: Send + Sync {
 /// The affine that maps rectangle `from` onto rectangle `to` (axis-aligned scale + translation).
 /// A degenerate source side (a horizontal or vertical stroke) keeps its own size on that axis.
 pub fn box_to_box(from: Rect, to: Rect) -> Affine {
-    let sx = if from.width() > 1e-6 { to.width() / from.width() } else { 1.0 };
-    let sy = if from.height() > 1e-6 { to.height() / from.height() } else { 1.0 };
+    fit_box(from, to, f64::INFINITY)
+}
+
+/// Like `box_to_box`, but no axis is enlarged more than `max_scale`: the part is centred in `to`
+/// instead. Components are drawn at full size, so a slot almost never needs them bigger; stretching
+/// a flat part (一 in ⿱匆一) to a slot's height would turn a stroke into a block.
+pub fn fit_box(from: Rect, to: Rect, max_scale: f64) -> Affine {
+    let sx = if from.width() > 1e-6 { (to.width() / from.width()).min(max_scale) } else { 1.0 };
+    let sy = if from.height() > 1e-6 { (to.height() / from.height()).min(max_scale) } else { 1.0 };
     let tx = to.center().x - sx * from.center().x;
     let ty = to.center().y - sy * from.center().y;
     Affine::new([sx, 0.0, 0.0, sy, tx, ty])

@@ -1,7 +1,7 @@
 //! glyf/loca for a completed TrueType font: the original glyf table is copied byte for byte (so
 //! every original glyph keeps its data and its offset), new glyphs are appended, loca goes long.
 
-use kurbo::{Affine, BezPath, Shape};
+use kurbo::{Affine, BezPath};
 use read_fonts::{FontRef, TableProvider};
 use write_fonts::tables::glyf::{Anchor, Bbox, Component, ComponentFlags, CompositeGlyph, Glyph, SimpleGlyph, Transform};
 use write_fonts::types::F2Dot14;
@@ -52,6 +52,27 @@ fn rounded(path: &BezPath) -> BezPath {
     out
 }
 
+/// Bounding box of every point of a path, control points included.
+pub fn control_box(path: &BezPath) -> kurbo::Rect {
+    let mut r: Option<kurbo::Rect> = None;
+    for el in path.elements() {
+        use kurbo::PathEl::*;
+        let pts: &[kurbo::Point] = match el {
+            MoveTo(p) | LineTo(p) => std::slice::from_ref(p),
+            QuadTo(a, b) => &[*a, *b][..],
+            CurveTo(a, b, c) => &[*a, *b, *c][..],
+            ClosePath => &[],
+        };
+        for p in pts {
+            r = Some(match r {
+                None => kurbo::Rect::from_points(*p, *p),
+                Some(r) => r.union_pt(*p),
+            });
+        }
+    }
+    r.unwrap_or(kurbo::Rect::ZERO)
+}
+
 /// Number of (points, contours) of a simple glyph made from `path`.
 fn simple_counts(g: &SimpleGlyph) -> (usize, usize) {
     (g.contours.iter().map(|c| c.len()).sum(), g.contours.len())
@@ -97,7 +118,9 @@ pub fn build_glyf(font: &FontRef<'_>, num_glyphs: u16, glyphs: &[ComposedGlyph],
         let flat = rounded(&g.outline);
         let simple = SimpleGlyph::from_bezpath(&flat).map_err(|e| format!("glyph {}: {e:?}", g.gid.to_u32()))?;
         let (pts, cts) = simple_counts(&simple);
-        let bbox = flat.bounding_box();
+        // TrueType bounding boxes (and hence hmtx lsb, which rasterisers align xMin to) are taken
+        // over every point, off-curve ones included, not over the curves' extrema.
+        let bbox = control_box(&flat);
         let composite = if flatten {
             None
         } else {

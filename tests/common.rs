@@ -1,0 +1,61 @@
+//! Shared helpers for the integration tests (included with `mod common;`).
+#![allow(dead_code)]
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+pub fn fixture(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("fonts-fixtures").join(name)
+}
+
+pub fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_fontcomplete"))
+}
+
+pub fn run(args: &[&str]) -> Output {
+    bin().args(args).env_remove("SOURCE_DATE_EPOCH").output().expect("run fontcomplete")
+}
+
+/// Runs ots-sanitize; the validators are part of the test environment (.ci/run installs them), so
+/// a missing tool is a failure, not a skip.
+pub fn ots_ok(path: &Path) -> Result<(), String> {
+    let out = Command::new("ots-sanitize").arg(path).output().map_err(|e| format!("ots-sanitize not runnable ({e}); install opentype-sanitizer"))?;
+    if out.status.success() {
+        Ok(())
+    } else {
+        Err(format!("ots-sanitize failed on {}: {}{}", path.display(), String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr)))
+    }
+}
+
+/// Loads the font in fontTools and touches every table; returns the number of cmap entries.
+pub fn fonttools_load(path: &Path) -> Result<usize, String> {
+    let script = "import sys\nfrom fontTools.ttLib import TTFont\nf=TTFont(sys.argv[1])\nfor t in f.keys():\n    f[t]\ngs=f.getGlyphSet()\nfrom fontTools.pens.recordingPen import RecordingPen\nfor n in f.getGlyphOrder()[-50:]:\n    gs[n].draw(RecordingPen())\nprint(len(f.getBestCmap()))\n";
+    let out = Command::new("python3").arg("-c").arg(script).arg(path).output().map_err(|e| format!("python3 not runnable: {e}"))?;
+    if !out.status.success() {
+        return Err(format!("fontTools failed on {}: {}", path.display(), String::from_utf8_lossy(&out.stderr)));
+    }
+    String::from_utf8_lossy(&out.stdout).trim().parse().map_err(|e| format!("{e}"))
+}
+
+/// Maximum distance between corresponding points of two paths with the same structure.
+pub fn path_distance(a: &kurbo::BezPath, b: &kurbo::BezPath) -> Option<f64> {
+    let pts = |p: &kurbo::BezPath| -> Vec<(u8, kurbo::Point)> {
+        let mut v = Vec::new();
+        for el in p.elements() {
+            use kurbo::PathEl::*;
+            match *el {
+                MoveTo(p) => v.push((0, p)),
+                LineTo(p) => v.push((1, p)),
+                QuadTo(a, b) => v.extend([(2, a), (2, b)]),
+                CurveTo(a, b, c) => v.extend([(3, a), (3, b), (3, c)]),
+                ClosePath => {}
+            }
+        }
+        v
+    };
+    let (pa, pb) = (pts(a), pts(b));
+    if pa.len() != pb.len() || pa.iter().zip(&pb).any(|(x, y)| x.0 != y.0) {
+        return None;
+    }
+    Some(pa.iter().zip(&pb).map(|(x, y)| x.1.distance(y.1)).fold(0.0, f64::max))
+}

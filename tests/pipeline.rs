@@ -1,0 +1,226 @@
+//! End-to-end completion on the real-font fixtures: plan → place → compose → write, then the
+//! output is validated (ots-sanitize, fontTools) and compared with the input glyph by glyph.
+
+mod common;
+
+use std::collections::BTreeMap;
+
+use common::*;
+use fontcomplete::{
+    compose,
+    font::SourceFont,
+    ids::IdsTable,
+    place::{GeometricPlacer, Placer},
+    plan::{self, PlanOptions},
+    write::{self, WriteOptions},
+};
+use read_fonts::{FontRef, TableProvider, types::Tag};
+use skrifa::GlyphId;
+
+struct Completed {
+    src: SourceFont,
+    plan: plan::Plan,
+    glyphs: Vec<compose::ComposedGlyph>,
+    bytes: Vec<u8>,
+}
+
+fn complete(name: &str, flatten: bool) -> Completed {
+    let src = SourceFont::open(fixture(name), 0).unwrap();
+    let table = IdsTable::builtin();
+    let opts = PlanOptions::default();
+    let plan = plan::plan(&src, table, &opts).unwrap();
+    let placer = GeometricPlacer::from_font(&src, table, opts.region).unwrap();
+    let glyphs = compose::compose(&src, &plan, &placer as &dyn Placer, src.em_box(), &|_, _| {}).unwrap();
+    let (bytes, _) = write::build_font(&src, &plan, &glyphs, &WriteOptions { flatten, modified: None }).unwrap();
+    Completed { src, plan, glyphs, bytes }
+}
+
+fn glyf_slices<'a>(f: &FontRef<'a>) -> Vec<&'a [u8]> {
+    let glyf = f.table_data(Tag::new(b"glyf")).unwrap().as_bytes();
+    let loca = f.loca(None).unwrap();
+    let n = f.maxp().unwrap().num_glyphs() as usize;
+    (0..n).map(|i| &glyf[loca.get_raw(i).unwrap() as usize..loca.get_raw(i + 1).unwrap() as usize]).collect()
+}
+
+#[test]
+fn truetype_completion_is_valid_and_keeps_the_original() {
+    for name in ["LXGWWenKai-subset.ttf", "SmileySans-subset.ttf"] {
+        let c = complete(name, false);
+        assert!(c.plan.new_chars() > 1000, "{name}: only {} new characters planned", c.plan.new_chars());
+        let dir = tempfile::tempdir().unwrap();
+        let out = dir.path().join("out.ttf");
+        std::fs::write(&out, &c.bytes).unwrap();
+        ots_ok(&out).unwrap();
+        let cmap_len = fonttools_load(&out).unwrap();
+
+        let before = c.src.font_ref();
+        let after = FontRef::new(&c.bytes).unwrap();
+        // Every planned character is mapped, to the glyph the writer gave it.
+        let cmap: BTreeMap<u32, GlyphId> = after.charmap_mappings();
+        assert_eq!(cmap_len, cmap.len());
+        for g in &c.glyphs {
+            if let Some(ch) = c.plan.items[g.item].target {
+                assert_eq!(cmap.get(&(ch as u32)), Some(&g.gid), "{name}: {ch} not mapped to its new glyph");
+            }
+        }
+        // Original mappings unchanged.
+        for (cp, gid) in c.src.cmap() {
+            assert_eq!(cmap.get(&cp), Some(&gid), "{name}: U+{cp:04X} changed");
+        }
+        // Original glyph data byte-identical (the last glyph may gain up to 3 bytes of padding).
+        let (a, b) = (glyf_slices(&before), glyf_slices(&after));
+        assert_eq!(b.len(), a.len() + c.glyphs.len());
+        for (i, (x, y)) in a.iter().zip(&b).enumerate() {
+            assert!(y.starts_with(x) && y.len() - x.len() < 4, "{name}: glyph {i} changed");
+        }
+        // Tables we do not touch are copied byte for byte.
+        for tag in [b"GSUB", b"GPOS", b"GDEF", b"name", b"gasp"] {
+            assert_eq!(before.table_data(Tag::new(tag)).map(|d| d.as_bytes()), after.table_data(Tag::new(tag)).map(|d| d.as_bytes()), "{name}: table {}", String::from_utf8_lossy(tag));
+        }
+        // Original metrics kept.
+        let (hb, ha) = (before.hmtx().unwrap(), after.hmtx().unwrap());
+        for gid in 0..c.src.num_glyphs as u32 {
+            assert_eq!(hb.advance(GlyphId::new(gid)), ha.advance(GlyphId::new(gid)));
+            assert_eq!(hb.side_bearing(GlyphId::new(gid)), ha.side_bearing(GlyphId::new(gid)));
+        }
+    }
+}
+
+trait Mappings {
+    fn charmap_mappings(&self) -> BTreeMap<u32, GlyphId>;
+}
+impl Mappings for FontRef<'_> {
+    fn charmap_mappings(&self) -> BTreeMap<u32, GlyphId> {
+        use skrifa::MetadataProvider;
+        self.charmap().mappings().collect()
+    }
+}
+
+#[test]
+fn new_outlines_are_the_transformed_components() {
+    for flatten in [false, true] {
+        let c = complete("LXGWWenKai-subset.ttf", flatten);
+        let out = SourceFont::from_bytes("out.ttf".into(), c.bytes.clone(), 0).unwrap();
+        let mut composites = 0;
+        for g in c.glyphs.iter().step_by(7) {
+            // Expected: each part's outline (as the output font draws it) under its affine.
+            let mut expected = kurbo::BezPath::new();
+            for (gid, t) in &g.components {
+                expected.extend(compose::transform_path(&out.outline(*gid).unwrap(), *t));
+            }
+            let drawn = out.outline(g.gid).unwrap();
+            let d = path_distance(&drawn, &expected).unwrap_or_else(|| panic!("glyph {}: structure differs", g.gid.to_u32()));
+            // Integer rounding of points and offsets, F2Dot14 scales, per nesting level.
+            assert!(d <= 1.5, "glyph {} (flatten {flatten}, depth {}, {:?}): points differ by {d}", g.gid.to_u32(), c.plan.items[g.item].depth, g.components);
+            if !flatten && g.components.iter().all(|(_, t)| t.as_coeffs()[..4].iter().all(|v| v.abs() < 2.0)) {
+                composites += 1;
+            }
+        }
+        if !flatten {
+            assert!(composites > 100);
+        }
+        // Flattened output contains no composite glyphs.
+        if flatten {
+            let f = FontRef::new(&c.bytes).unwrap();
+            let glyf = f.glyf().unwrap();
+            let loca = f.loca(None).unwrap();
+            for g in &c.glyphs {
+                let glyph = loca.get_glyf(g.gid, &glyf).unwrap().unwrap();
+                assert!(matches!(glyph, read_fonts::tables::glyf::Glyph::Simple(_)));
+            }
+        }
+    }
+}
+
+#[test]
+fn the_cli_is_deterministic_and_atomic() {
+    let dir = tempfile::tempdir().unwrap();
+    let input = fixture("SmileySans-subset.ttf");
+    let before = std::fs::read(&input).unwrap();
+    let a = dir.path().join("a.ttf");
+    let b = dir.path().join("b.ttf");
+    for out in [&a, &b] {
+        let o = run(&[input.to_str().unwrap(), "-o", out.to_str().unwrap(), "--log", "error"]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    }
+    assert_eq!(std::fs::read(&a).unwrap(), std::fs::read(&b).unwrap(), "two runs differ");
+    assert_eq!(std::fs::read(&input).unwrap(), before, "input modified");
+    // No temporary files are left behind.
+    let names: Vec<_> = std::fs::read_dir(dir.path()).unwrap().map(|e| e.unwrap().file_name()).collect();
+    assert_eq!(names.len(), 2, "{names:?}");
+    // Refuses to overwrite its input.
+    let o = run(&[input.to_str().unwrap(), "-o", input.to_str().unwrap()]);
+    assert!(!o.status.success());
+    assert_eq!(std::fs::read(&input).unwrap(), before);
+}
+
+#[test]
+fn requested_characters_and_exit_codes() {
+    let dir = tempfile::tempdir().unwrap();
+    let input = fixture("LXGWWenKai-subset.ttf");
+    let out = dir.path().join("o.ttf");
+    // 妖 = 女 + 夭 is buildable from the fixture.
+    let o = run(&[input.to_str().unwrap(), "--chars", "妖", "-o", out.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+    let f = SourceFont::open(&out, 0).unwrap();
+    assert!(f.cmap().contains_key(&('妖' as u32)));
+    assert_eq!(f.num_glyphs as usize, SourceFont::open(&input, 0).unwrap().num_glyphs as usize + 1);
+    // 龘 cannot be built from the fixture: distinct exit code, the rest is still written.
+    let out2 = dir.path().join("o2.ttf");
+    let o = run(&[input.to_str().unwrap(), "--chars", "妖龘", "-o", out2.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(3), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("cannot build 龘"));
+    // plan --json
+    let o = run(&["plan", input.to_str().unwrap(), "--json"]);
+    assert!(o.status.success());
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert!(v["summary"]["new_chars"].as_u64().unwrap() > 1000);
+    assert!(v["summary"]["per_layout"]["NL01"].as_u64().unwrap() > 500);
+}
+
+#[test]
+fn bad_input_gives_one_line_errors_and_no_output() {
+    let dir = tempfile::tempdir().unwrap();
+    let good = std::fs::read(fixture("SmileySans-subset.ttf")).unwrap();
+    let mut random = Vec::new();
+    let mut x: u32 = 12345;
+    for _ in 0..4096 {
+        x = x.wrapping_mul(1_103_515_245).wrapping_add(12345);
+        random.push((x >> 16) as u8);
+    }
+    let cases: Vec<(&str, Option<Vec<u8>>)> = vec![
+        ("missing.ttf", None),
+        ("empty.ttf", Some(Vec::new())),
+        ("random.ttf", Some(random)),
+        ("truncated.ttf", Some(good[..good.len() / 3].to_vec())),
+        ("header-only.ttf", Some(good[..200].to_vec())),
+    ];
+    for (name, data) in cases {
+        let input = dir.path().join(name);
+        if let Some(d) = &data {
+            std::fs::write(&input, d).unwrap();
+        }
+        let out = dir.path().join(format!("{name}.out"));
+        let o = run(&[input.to_str().unwrap(), "-o", out.to_str().unwrap()]);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(1), "{name}: {err}");
+        assert!(!err.contains("panicked"), "{name}: {err}");
+        let lines: Vec<&str> = err.lines().filter(|l| l.starts_with("error")).collect();
+        assert_eq!(lines.len(), 1, "{name}: {err}");
+        assert!(lines[0].contains(name), "{name}: error does not name the file: {err}");
+        assert!(!out.exists(), "{name}: output written");
+    }
+    // A font without CJK: nothing to build, no output.
+    let latin = dir.path().join("latin.ttf");
+    let st = std::process::Command::new("pyftsubset")
+        .arg(fixture("SmileySans-subset.ttf"))
+        .arg("--unicodes=U+0020-007E")
+        .arg(format!("--output-file={}", latin.display()))
+        .status()
+        .expect("pyftsubset (fontTools) is needed by the tests");
+    assert!(st.success());
+    let out = dir.path().join("latin.out.ttf");
+    let o = run(&[latin.to_str().unwrap(), "-o", out.to_str().unwrap()]);
+    assert!(String::from_utf8_lossy(&o.stderr).contains("nothing to build"), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(!out.exists());
+}
