@@ -79,11 +79,11 @@ pub fn compose(font: &SourceFont, plan: &Plan, placer: &dyn Placer, em: Rect, pr
                         .map(|p| match p.source {
                             Source::Existing(g) => {
                                 let (o, b) = &existing[&g];
-                                Ok(Part { outline: o, bbox: *b })
+                                Ok(Part { outline: o, bbox: *b, ch: p.ch })
                             }
                             Source::Planned(j) => {
                                 let g = out[j].as_ref().ok_or_else(|| Error::Usage(format!("plan order broken at item {i}")))?;
-                                Ok(Part { outline: &g.outline, bbox: planned_bbox[&j] })
+                                Ok(Part { outline: &g.outline, bbox: planned_bbox[&j], ch: p.ch })
                             }
                         })
                         .collect::<Result<Vec<_>>>()?;

@@ -320,8 +320,8 @@ mod tests {
         assert!(t.len() >= 101_996, "table has {} characters", t.len());
         let hao = t.candidates('好', Region('G'));
         assert_eq!(hao, vec![&Node::Op(Idc::LeftRight, vec![Node::Char('女'), Node::Char('子')])]);
-        // 与: G row is ⿹{22}一, J row is ⿻{22}一
-        assert_eq!(t.candidates('与', Region('J'))[0].to_string(), "⿻{22}一");
+        // 与: G row is ⿹{22}一, J row is ⿻{22}一, and data/ids-fragments.txt gives {22} = ⿺㇉一.
+        assert_eq!(t.candidates('与', Region('J'))[0].to_string(), "⿻⿺㇉一一");
         assert!(t.candidates('与', Region('G'))[0].to_string().starts_with('⿹'));
         // 七 only has variant (〾) rows: nothing to build from.
         assert!(t.candidates('七', Region('G')).is_empty());

@@ -77,12 +77,26 @@ impl Placer for NaivePlacer {
     }
 }
 
-/// `geometric`: each part's ink box stretched onto the median box that parts in the same slot of the
-/// same layout occupy in the characters the font already has. Slots are found by splitting each
-/// existing character's contours (see `split_contours`).
+/// `geometric`: each part's ink box stretched onto a slot box measured on the characters the font
+/// already has. Slots are found by splitting each existing character's contours (see
+/// `split_contours`); per layout, the median box of every slot is kept, and per component the
+/// median box it occupies in that slot, so that 口 on the left of a ⿰ stays small and centred while
+/// 亻 stays narrow. How the boxes are combined for one character:
+///
+/// * side by side (⿰ ⿱): each part takes its own median box when the font has it in that slot
+///   (at least `MIN_PART_SAMPLES` times), else the layout's; the boundary between the parts is the
+///   mean of the boundaries measured for the parts that have their own statistics, so that the two
+///   boxes meet with the layout's median gap;
+/// * enclosures: the outer part's own box, and an inner box measured for that outer component (the
+///   inner space of 广 is a property of 广);
+/// * three parts (⿲ ⿳): each part's own box in its slot, else the layout's.
 pub struct GeometricPlacer {
     /// layout → one median box per slot, with the number of characters measured.
     pub boxes: HashMap<Layout, (Vec<UnitBox>, usize)>,
+    /// (layout, slot, component) → median box of that component in that slot, and the median
+    /// boundary (split position along the layout axis) of the characters it was measured in.
+    /// For enclosures the inner slot (1) is keyed by the outer component.
+    pub parts: HashMap<(Layout, usize, char), (UnitBox, f64)>,
 }
 
 /// How much a box placer may enlarge a part along one axis (see `fit_box`).
@@ -90,6 +104,27 @@ pub const MAX_ENLARGE: f64 = 1.15;
 
 /// Fewer measured characters than this and the layout falls back to the naive boxes.
 const MIN_SAMPLES: usize = 5;
+/// A component needs this many measured characters in a slot for its own box to be used.
+pub const MIN_PART_SAMPLES: usize = 2;
+
+fn median_box(v: &[UnitBox]) -> UnitBox {
+    let mut b = [0.0; 4];
+    for (k, out) in b.iter_mut().enumerate() {
+        let mut vals: Vec<f64> = v.iter().map(|x| x[k]).collect();
+        *out = median(&mut vals).unwrap_or(0.0);
+    }
+    b
+}
+
+/// The boundary between the two parts of a side-by-side layout, in em units along its axis:
+/// ⿰ the x between left.x1 and right.x0; ⿱ the y between bottom.y1 and top.y0.
+fn boundary(layout: Layout, b: &[UnitBox]) -> Option<f64> {
+    match layout {
+        Layout::LeftRight => Some((b[0][2] + b[1][0]) / 2.0),
+        Layout::TopBottom => Some((b[1][3] + b[0][1]) / 2.0),
+        _ => None,
+    }
+}
 
 impl GeometricPlacer {
     /// Measures slot boxes on every composition of the font.
@@ -102,42 +137,105 @@ impl GeometricPlacer {
     /// Measures slot boxes on the given compositions (eval passes only its training split).
     pub fn from_compositions(font: &SourceFont, comps: &[Composition], em: Rect) -> GeometricPlacer {
         let mut samples: HashMap<Layout, Vec<Vec<UnitBox>>> = HashMap::new();
+        let mut per_part: HashMap<(Layout, usize, char), Vec<(UnitBox, f64)>> = HashMap::new();
         for c in comps {
             if c.layout == Layout::Single {
                 continue;
             }
             let Ok(outline) = font.outline(c.gid) else { continue };
-            if let Some(rects) = split_contours(&outline, c.layout) {
-                let unit: Vec<UnitBox> = rects
-                    .iter()
-                    .map(|r| [(r.x0 - em.x0) / em.width(), (r.y0 - em.y0) / em.height(), (r.x1 - em.x0) / em.width(), (r.y1 - em.y0) / em.height()])
-                    .collect();
-                samples.entry(c.layout).or_default().push(unit);
+            let Some(rects) = split_contours(&outline, c.layout) else { continue };
+            let unit: Vec<UnitBox> = rects
+                .iter()
+                .map(|r| [(r.x0 - em.x0) / em.width(), (r.y0 - em.y0) / em.height(), (r.x1 - em.x0) / em.width(), (r.y1 - em.y0) / em.height()])
+                .collect();
+            let split = boundary(c.layout, &unit).unwrap_or(0.0);
+            for (slot, (ch, _)) in c.parts.iter().enumerate() {
+                let key_char = if matches!(c.layout, Layout::Enclosed(_)) { c.parts[0].0 } else { *ch };
+                per_part.entry((c.layout, slot, key_char)).or_default().push((unit[slot], split));
             }
+            samples.entry(c.layout).or_default().push(unit);
         }
         let mut boxes = HashMap::new();
         for (layout, s) in samples {
             if s.len() < MIN_SAMPLES {
                 continue;
             }
-            let slots = layout.arity();
-            let med: Vec<UnitBox> = (0..slots)
-                .map(|i| {
-                    let mut b = [0.0; 4];
-                    for (k, v) in b.iter_mut().enumerate() {
-                        let mut vals: Vec<f64> = s.iter().map(|x| x[i][k]).collect();
-                        *v = median(&mut vals).unwrap_or(0.0);
-                    }
-                    b
-                })
-                .collect();
+            let med: Vec<UnitBox> = (0..layout.arity()).map(|i| median_box(&s.iter().map(|x| x[i]).collect::<Vec<_>>())).collect();
             boxes.insert(layout, (med, s.len()));
         }
-        GeometricPlacer { boxes }
+        let parts = per_part
+            .into_iter()
+            .filter(|(k, v)| v.len() >= MIN_PART_SAMPLES && boxes.contains_key(&k.0))
+            .map(|(k, v)| {
+                let b = median_box(&v.iter().map(|x| x.0).collect::<Vec<_>>());
+                let mut splits: Vec<f64> = v.iter().map(|x| x.1).collect();
+                (k, (b, median(&mut splits).unwrap_or(0.0)))
+            })
+            .collect();
+        GeometricPlacer { boxes, parts }
     }
 
     pub fn boxes_for(&self, layout: Layout) -> Vec<UnitBox> {
         self.boxes.get(&layout).map(|(b, _)| b.clone()).unwrap_or_else(|| naive_boxes(layout))
+    }
+
+    /// The slot boxes for one character, combining layout and per-component statistics.
+    pub fn boxes_for_parts(&self, layout: Layout, parts: &[Option<char>]) -> Vec<UnitBox> {
+        let mut b = self.boxes_for(layout);
+        let own = |slot: usize, ch: Option<char>| ch.and_then(|c| self.parts.get(&(layout, slot, c)));
+        match layout {
+            Layout::LeftRight | Layout::TopBottom => {
+                let base = b.clone();
+                let gap = match layout {
+                    Layout::LeftRight => base[1][0] - base[0][2],
+                    _ => base[0][1] - base[1][3],
+                };
+                let mut splits = Vec::new();
+                for (slot, ch) in parts.iter().enumerate().take(2) {
+                    if let Some((ob, split)) = own(slot, *ch) {
+                        b[slot] = *ob;
+                        splits.push(*split);
+                    }
+                }
+                if !splits.is_empty() {
+                    let split = splits.iter().sum::<f64>() / splits.len() as f64;
+                    match layout {
+                        Layout::LeftRight => {
+                            b[0][2] = split - gap / 2.0;
+                            b[1][0] = split + gap / 2.0;
+                        }
+                        _ => {
+                            b[1][3] = split - gap / 2.0;
+                            b[0][1] = split + gap / 2.0;
+                        }
+                    }
+                    for x in b.iter_mut() {
+                        if x[0] >= x[2] || x[1] >= x[3] {
+                            return base; // inconsistent statistics: keep the layout's boxes
+                        }
+                    }
+                }
+            }
+            Layout::Enclosed(_) => {
+                if let Some(outer) = parts.first().copied().flatten() {
+                    for slot in 0..2 {
+                        if let Some((ob, _)) = self.parts.get(&(layout, slot, outer)) {
+                            b[slot] = *ob;
+                        }
+                    }
+                }
+            }
+            _ => {
+                for (slot, ch) in parts.iter().enumerate() {
+                    if let Some((ob, _)) = own(slot, *ch) {
+                        if slot < b.len() {
+                            b[slot] = *ob;
+                        }
+                    }
+                }
+            }
+        }
+        b
     }
 }
 
@@ -146,7 +244,14 @@ impl Placer for GeometricPlacer {
         "geometric"
     }
     fn place(&self, em: Rect, requests: &[PlaceRequest<'_>]) -> Result<Vec<Vec<Affine>>> {
-        Ok(place_in_boxes(em, requests, |l| self.boxes_for(l)))
+        Ok(requests
+            .iter()
+            .map(|r| {
+                let chars: Vec<Option<char>> = r.parts.iter().map(|p| p.ch).collect();
+                let b = self.boxes_for_parts(r.layout, &chars);
+                r.parts.iter().zip(b).map(|(p, ub)| fit_box(p.bbox, to_em(ub, em), MAX_ENLARGE)).collect()
+            })
+            .collect())
     }
 }
 

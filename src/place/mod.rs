@@ -20,6 +20,9 @@ pub struct Part<'a> {
     pub outline: &'a BezPath,
     /// Ink bounding box of `outline` (cached by the caller).
     pub bbox: Rect,
+    /// The encoded character the part is, `None` for an unencoded intermediate. Lets placers use
+    /// what the font says about this particular component.
+    pub ch: Option<char>,
 }
 
 /// One character to place.

@@ -106,7 +106,22 @@ pub fn build_font(font: &SourceFont, plan: &Plan, glyphs: &[ComposedGlyph], opts
             builder.add_raw(Tag::new(b"maxp"), maxp);
         }
         Flavor::Cff => {
-            return Err(Error::unsupported(&font.path, "CFF output is not available in this build yet"));
+            let cff = cff_outlines(font, plan, glyphs, advance)?;
+            bboxes = glyphs.iter().map(|g| round_rect(g.outline.bounding_box())).collect();
+            builder.add_raw(Tag::new(b"CFF "), cff);
+            replaced.insert(Tag::new(b"CFF "));
+            let mut maxp = font.table(b"maxp").unwrap_or_default().to_vec();
+            put16(&mut maxp, 4, n_new as u16);
+            builder.add_raw(Tag::new(b"maxp"), maxp);
+            if let Some(vorg) = font.table(b"VORG") {
+                let origins: Vec<(u16, i16)> = glyphs
+                    .iter()
+                    .map(|g| (g.gid.to_u32() as u16, vert.origin_y.round() as i16))
+                    .collect();
+                let v = cff::extend_vorg(vorg, &origins).map_err(|e| werr(format!("VORG: {e}")))?;
+                builder.add_raw(Tag::new(b"VORG"), v);
+                replaced.insert(Tag::new(b"VORG"));
+            }
         }
     }
     replaced.insert(Tag::new(b"maxp"));
@@ -216,6 +231,33 @@ pub fn build_font(font: &SourceFont, plan: &Plan, glyphs: &[ComposedGlyph], opts
         }
     }
     Ok((builder.build(), summary))
+}
+
+/// Extends the CFF table with the new glyphs (always flattened: CFF has no composites). A CID-keyed
+/// glyph takes the FD of its main part, the one covering the largest area once placed.
+fn cff_outlines(font: &SourceFont, plan: &Plan, glyphs: &[ComposedGlyph], advance: u16) -> Result<Vec<u8>> {
+    let bad = |e: String| Error::bad_font(&font.path, format!("CFF: {e}"));
+    let cff = font.table(b"CFF ").ok_or_else(|| Error::bad_font(&font.path, "missing 'CFF ' table"))?;
+    let fd_select = cff::fd_select(cff).map_err(bad)?;
+    let names: Vec<String> = glyphs.iter().map(|g| glyph_name(plan.items[g.item].target, g.item)).collect();
+    let n_old = font.num_glyphs as usize;
+    let mut fds: Vec<Option<u16>> = Vec::with_capacity(glyphs.len());
+    for g in glyphs {
+        let main = g.components.iter().max_by(|a, b| a.1.determinant().abs().total_cmp(&b.1.determinant().abs())).map(|c| c.0.to_u32() as usize);
+        let fd = match (&fd_select, main) {
+            (Some(sel), Some(gid)) if gid < n_old => sel.get(gid).copied(),
+            (Some(_), Some(gid)) => fds.get(gid - n_old).copied().flatten(),
+            _ => None,
+        };
+        fds.push(fd);
+    }
+    let new: Vec<cff::NewCffGlyph<'_>> = glyphs
+        .iter()
+        .zip(&names)
+        .zip(&fds)
+        .map(|((g, name), fd)| cff::NewCffGlyph { name, outline: &g.outline, advance, fd: *fd })
+        .collect();
+    cff::extend_cff(cff, &new).map_err(|e| Error::write(&font.path, format!("CFF: {e}")))
 }
 
 fn round_rect(r: Rect) -> Rect {
