@@ -22,8 +22,11 @@ pub struct ComposedGlyph {
     pub gid: GlyphId,
     /// The whole outline in font units (parts transformed and concatenated).
     pub outline: BezPath,
-    /// One (output glyph id, affine) per part: the composite-glyph form of the same outline.
+    /// One (output glyph id, affine) per part: the part glyphs and where they went.
     pub components: Vec<(GlyphId, Affine)>,
+    /// Whether `components` describe the outline exactly (a TrueType composite can be written).
+    /// False when the placer replaced a part's outline.
+    pub composable: bool,
 }
 
 /// Output glyph id of a part.
@@ -90,7 +93,7 @@ pub fn compose(font: &SourceFont, plan: &Plan, placer: &dyn Placer, em: Rect, pr
                     Ok(PlaceRequest { layout: item.layout, parts })
                 })
                 .collect::<Result<Vec<_>>>()?;
-            let transforms = placer.place(em, &requests)?;
+            let transforms = placer.place_forms(em, &requests)?;
             if transforms.len() != requests.len() {
                 return Err(Error::Usage(format!("placer '{}' returned {} placements for {} requests", placer.name(), transforms.len(), requests.len())));
             }
@@ -100,10 +103,12 @@ pub fn compose(font: &SourceFont, plan: &Plan, placer: &dyn Placer, em: Rect, pr
                 .map(|(&i, (req, ts))| {
                     let mut outline = BezPath::new();
                     for (p, t) in req.parts.iter().zip(ts) {
-                        outline.extend(transform_path(p.outline, *t));
+                        let own = t.outline.as_deref().unwrap_or(p.outline);
+                        outline.extend(transform_path(own, t.transform));
                     }
-                    let components = plan.items[i].parts.iter().zip(ts).map(|(p, t)| (part_gid(p.source, font.num_glyphs), *t)).collect();
-                    ComposedGlyph { item: i, gid: GlyphId::new(font.num_glyphs as u32 + i as u32), outline, components }
+                    let components = plan.items[i].parts.iter().zip(ts).map(|(p, t)| (part_gid(p.source, font.num_glyphs), t.transform)).collect();
+                    let composable = ts.iter().all(|t| t.outline.is_none());
+                    ComposedGlyph { item: i, gid: GlyphId::new(font.num_glyphs as u32 + i as u32), outline, components, composable }
                 })
                 .collect();
             if composed.iter().any(|c| c.components.len() != plan.items[c.item].parts.len()) {

@@ -33,6 +33,22 @@ pub struct PlaceRequest<'a> {
     pub parts: Vec<Part<'a>>,
 }
 
+/// Where one part goes. Most placers only move the part (`transform`); a placer may instead supply
+/// a different outline for the part (a positional form harvested from another character), which
+/// is then used, transformed, in place of the part's own outline.
+#[derive(Debug, Clone)]
+pub struct Placed {
+    pub transform: Affine,
+    /// Replacement outline, in the coordinates `transform` applies to. `None`: the part's own.
+    pub outline: Option<std::sync::Arc<BezPath>>,
+}
+
+impl From<Affine> for Placed {
+    fn from(transform: Affine) -> Placed {
+        Placed { transform, outline: None }
+    }
+}
+
 /// A strategy for placing parts. Placers are given whole batches so that model-based placers can
 /// batch inference; a placer must return exactly one affine per part, in order, for every request.
 pub trait Placer: Send + Sync {
@@ -40,6 +56,12 @@ pub trait Placer: Send + Sync {
     fn name(&self) -> &str;
     /// Places every request of the batch. `em` is the font's ideographic em box.
     fn place(&self, em: Rect, requests: &[PlaceRequest<'_>]) -> Result<Vec<Vec<Affine>>>;
+
+    /// Like `place`, for placers that may replace a part's outline. The composer calls this one;
+    /// the default moves every part by `place`'s affines.
+    fn place_forms(&self, em: Rect, requests: &[PlaceRequest<'_>]) -> Result<Vec<Vec<Placed>>> {
+        Ok(self.place(em, requests)?.into_iter().map(|ts| ts.into_iter().map(Placed::from).collect()).collect())
+    }
 }
 
 /// The affine that maps rectangle `from` onto rectangle `to` (axis-aligned scale + translation).

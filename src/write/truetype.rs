@@ -121,7 +121,7 @@ pub fn build_glyf(font: &FontRef<'_>, num_glyphs: u16, glyphs: &[ComposedGlyph],
         // TrueType bounding boxes (and hence hmtx lsb, which rasterisers align xMin to) are taken
         // over every point, off-curve ones included, not over the curves' extrema.
         let bbox = control_box(&flat);
-        let composite = if flatten {
+        let composite = if flatten || !g.composable {
             None
         } else {
             let comps: Option<Vec<Component>> = g
