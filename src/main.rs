@@ -44,6 +44,8 @@ enum Cmd {
     Complete(CompleteArgs),
     /// Print what would be built: counts per layout and per Unicode block.
     Plan(PlanArgs),
+    /// Train a CAR model on a font's own compositions (see models/README.md).
+    Train(fontcomplete::car::train::TrainArgs),
 }
 
 #[derive(Args, Clone)]
@@ -153,6 +155,7 @@ fn main() -> ExitCode {
     let result = match cli.cmd {
         Some(Cmd::Complete(a)) => run_complete(a),
         Some(Cmd::Plan(a)) => run_plan(a),
+        Some(Cmd::Train(a)) => fontcomplete::car::train::train(&a).map(|_| 0),
         None => run_complete(cli.complete),
     };
     match result {

@@ -1,0 +1,366 @@
+//! CAR — Component Affine transformation Regressor (Ji et al., IJCAI 2024), in candle.
+//!
+//! * [`sampler`]: differentiable affine grid + bilinear sampler (PyTorch conventions).
+//! * [`model`]: CNN extractor, fusion (stack / AdaIN / cross attention), MLP regressor; model files.
+//! * [`loss`]: pixel, overlap, centroid and inertia losses.
+//! * [`data`], [`train`]: training on a font's own compositions (`fontcomplete train`).
+//! * [`CarPlacer`]: the `car` placer. NL01/NL02/NL03 run their own model; NL04/NL05 invoke the
+//!   NL01/NL02 model twice (first two parts → intermediate, then intermediate + third part).
+//!
+//! The model is trained in image space; predictions are converted exactly to font units and
+//! applied to the control points ([`theta_to_font_affine`]).
+
+pub mod data;
+pub mod loss;
+pub mod model;
+pub mod sampler;
+pub mod train;
+
+use std::collections::HashMap;
+use std::hash::{Hash, Hasher};
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+
+use candle_core::{DType, Device, Tensor};
+use kurbo::{Affine, BezPath, PathEl, Rect, Shape};
+use rayon::prelude::*;
+
+use crate::error::{Error, Result};
+use crate::layout::Layout;
+use crate::place::{PlaceRequest, Placer};
+use crate::raster;
+use model::{Car, ModelFile};
+
+/// The shipped models (trained on Noto Sans CJK SC Regular; see models/README.md), by layout class.
+static BUILTIN: &[(&str, &str, &[u8])] = &[];
+
+/// The embedded model file of a layout class: (file name, bytes).
+pub fn builtin_file(layout: &str) -> Option<(&'static str, &'static [u8])> {
+    BUILTIN.iter().find(|(l, _, _)| *l == layout).map(|(_, n, b)| (*n, *b))
+}
+
+/// Theta (PyTorch convention, row-major `[a, b, tx, c, d, ty]`, output normalised coordinates →
+/// input sampling coordinates) as the kurbo affine of the same map.
+pub fn theta_affine(t: &[f32; 6]) -> Affine {
+    let t: Vec<f64> = t.iter().map(|&x| x as f64).collect();
+    Affine::new([t[0], t[3], t[1], t[4], t[2], t[5]])
+}
+
+/// Font units → normalised coordinates of the character image (em box → [-1, 1]², y down).
+pub fn em_to_normalised(em: Rect) -> Affine {
+    raster::pixels_to_normalised(1) * raster::em_to_pixels(em, 1)
+}
+
+/// Font units → normalised coordinates of a part image centred on `ink` at the em scale.
+pub fn centred_to_normalised(em: Rect, ink: Rect) -> Affine {
+    raster::pixels_to_normalised(1) * raster::centred_to_pixels(em, ink, 1)
+}
+
+/// The font-unit affine that puts a part (ink box `ink`) where the sampler would: theta maps
+/// output to input, so points move by its inverse; the part image was centred on `ink`, and the
+/// output image is the em box. `A = E⁻¹ · θ⁻¹ · K`.
+pub fn theta_to_font_affine(theta: &[f32; 6], em: Rect, ink: Rect) -> Affine {
+    let t = theta_affine(theta);
+    let det = t.determinant();
+    let t_inv = if det.abs() > 1e-9 { t.inverse() } else { Affine::IDENTITY };
+    em_to_normalised(em).inverse() * t_inv * centred_to_normalised(em, ink)
+}
+
+fn outline_key(model: &str, path: &BezPath, em: Rect) -> u64 {
+    let mut h = std::collections::hash_map::DefaultHasher::new();
+    model.hash(&mut h);
+    for v in [em.width(), em.height()] {
+        v.to_bits().hash(&mut h);
+    }
+    for el in path.elements() {
+        let pts: &[kurbo::Point] = match el {
+            PathEl::MoveTo(a) => {
+                0u8.hash(&mut h);
+                std::slice::from_ref(a)
+            }
+            PathEl::LineTo(a) => {
+                1u8.hash(&mut h);
+                std::slice::from_ref(a)
+            }
+            PathEl::QuadTo(a, b) => {
+                2u8.hash(&mut h);
+                for p in [a, b] {
+                    p.x.to_bits().hash(&mut h);
+                    p.y.to_bits().hash(&mut h);
+                }
+                &[]
+            }
+            PathEl::CurveTo(a, b, c) => {
+                3u8.hash(&mut h);
+                for p in [a, b, c] {
+                    p.x.to_bits().hash(&mut h);
+                    p.y.to_bits().hash(&mut h);
+                }
+                &[]
+            }
+            PathEl::ClosePath => {
+                4u8.hash(&mut h);
+                &[]
+            }
+        };
+        for p in pts {
+            p.x.to_bits().hash(&mut h);
+            p.y.to_bits().hash(&mut h);
+        }
+    }
+    h.finish()
+}
+
+/// One two-part model invocation.
+struct Job<'a> {
+    model: &'static str,
+    parts: [std::borrow::Cow<'a, BezPath>; 2],
+    /// Intermediate images are unique: not worth caching.
+    cache: bool,
+    variant: Option<usize>,
+}
+
+/// The `car` placer.
+pub struct CarPlacer {
+    models: HashMap<String, Car>,
+    sources: Vec<String>,
+    /// Feature maps (C, s, s) per (model, outline, em size).
+    cache: Mutex<HashMap<u64, Tensor>>,
+    /// Requests per model call.
+    pub batch: usize,
+}
+
+impl CarPlacer {
+    fn empty() -> CarPlacer {
+        CarPlacer { models: HashMap::new(), sources: Vec::new(), cache: Mutex::new(HashMap::new()), batch: 64 }
+    }
+
+    /// The embedded default models.
+    pub fn builtin() -> Result<CarPlacer> {
+        let mut p = CarPlacer::empty();
+        for (_, name, bytes) in BUILTIN {
+            p.add(ModelFile::from_bytes(bytes, Path::new(name))?, name)?;
+        }
+        Ok(p)
+    }
+
+    /// The embedded models, with the layout class of the model file `path` replaced by it (so a
+    /// model fine-tuned for NL01 only still leaves NL02/NL03 to the defaults).
+    pub fn from_file(path: &Path) -> Result<CarPlacer> {
+        CarPlacer::from_files(&[path.to_path_buf()])
+    }
+
+    /// Like [`CarPlacer::from_file`] for several model files.
+    pub fn from_files(paths: &[PathBuf]) -> Result<CarPlacer> {
+        let mut p = CarPlacer::builtin()?;
+        for path in paths {
+            p.add(ModelFile::read(path)?, &path.display().to_string())?;
+        }
+        Ok(p)
+    }
+
+    /// Only the given model files, no defaults.
+    pub fn only_files(paths: &[PathBuf]) -> Result<CarPlacer> {
+        let mut p = CarPlacer::empty();
+        for path in paths {
+            p.add(ModelFile::read(path)?, &path.display().to_string())?;
+        }
+        Ok(p)
+    }
+
+    fn add(&mut self, mf: ModelFile, name: &str) -> Result<()> {
+        let car = mf.build(Path::new(name))?;
+        let layout = car.config.layout.clone();
+        self.sources.retain(|s| !s.starts_with(&format!("{layout}=")));
+        self.sources.push(format!("{layout}={name}"));
+        self.models.insert(layout, car);
+        self.cache.lock().unwrap().clear();
+        Ok(())
+    }
+
+    /// "NL01=models/car-nl01.safetensors", ... (for reports).
+    pub fn sources(&self) -> &[String] {
+        &self.sources
+    }
+
+    pub fn has_layout(&self, layout: Layout) -> bool {
+        match layout {
+            Layout::Single => true,
+            Layout::LeftMiddleRight => self.models.contains_key("NL01"),
+            Layout::TopMiddleBottom => self.models.contains_key("NL02"),
+            l => self.models.contains_key(l.class()),
+        }
+    }
+
+    fn model(&self, class: &str) -> Result<&Car> {
+        self.models.get(class).ok_or_else(|| Error::model("car", format!("no CAR model for {class}")))
+    }
+
+    /// Feature maps for a list of outlines under one model, from the cache or computed in one batch.
+    fn features(&self, class: &'static str, em: Rect, outlines: &[(&BezPath, bool)]) -> Result<Vec<Tensor>> {
+        let car = self.model(class)?;
+        let size = car.config.image_size;
+        let keys: Vec<u64> = outlines.iter().map(|(p, _)| outline_key(class, p, em)).collect();
+        let mut out: Vec<Option<Tensor>> = {
+            let cache = self.cache.lock().unwrap();
+            keys.iter().zip(outlines).map(|(k, (_, c))| if *c { cache.get(k).cloned() } else { None }).collect()
+        };
+        let mut missing: Vec<usize> = (0..outlines.len()).filter(|&i| out[i].is_none()).collect();
+        // Outlines repeated within the batch are computed once.
+        missing.sort_by_key(|&i| keys[i]);
+        missing.dedup_by_key(|i| keys[*i]);
+        if !missing.is_empty() {
+            let mut pix = Vec::with_capacity(missing.len() * size * size);
+            for &i in &missing {
+                pix.extend(raster::rasterize_centred(outlines[i].0, em, size));
+            }
+            let imgs = Tensor::from_vec(pix, (missing.len(), 1, size, size), &Device::Cpu).map_err(merr)?;
+            let f = car.features(&imgs, false).map_err(merr)?;
+            let mut cache = self.cache.lock().unwrap();
+            for (k, &i) in missing.iter().enumerate() {
+                let t = f.get(k).map_err(merr)?;
+                if outlines[i].1 {
+                    cache.insert(keys[i], t.clone());
+                }
+                out[i] = Some(t);
+            }
+        }
+        let mut by_key: HashMap<u64, Tensor> = HashMap::new();
+        for (i, t) in out.iter().enumerate() {
+            if let Some(t) = t {
+                by_key.entry(keys[i]).or_insert_with(|| t.clone());
+            }
+        }
+        Ok(keys.iter().map(|k| by_key[k].clone()).collect())
+    }
+
+    /// Runs jobs of one model in one batch → font-unit affines of both parts.
+    fn run(&self, em: Rect, class: &'static str, jobs: &[&Job<'_>]) -> Result<Vec<[Affine; 2]>> {
+        let car = self.model(class)?;
+        let outlines: Vec<(&BezPath, bool)> = jobs.iter().flat_map(|j| j.parts.iter().map(move |p| (p.as_ref(), j.cache))).collect();
+        let feats = self.features(class, em, &outlines)?;
+        let f0 = Tensor::stack(&feats.iter().step_by(2).collect::<Vec<_>>(), 0).map_err(merr)?;
+        let f1 = Tensor::stack(&feats.iter().skip(1).step_by(2).collect::<Vec<_>>(), 0).map_err(merr)?;
+        let variant = if car.config.variants > 0 {
+            let mut v = vec![0f32; jobs.len() * car.config.variants];
+            for (k, j) in jobs.iter().enumerate() {
+                if let Some(i) = j.variant {
+                    v[k * car.config.variants + i] = 1.0;
+                }
+            }
+            Some(Tensor::from_vec(v, (jobs.len(), car.config.variants), &Device::Cpu).map_err(merr)?)
+        } else {
+            None
+        };
+        let theta: Vec<f32> = car.head(&[f0, f1], variant.as_ref()).and_then(|t| t.to_dtype(DType::F32)?.flatten_all()?.to_vec1()).map_err(merr)?;
+        Ok(jobs
+            .iter()
+            .enumerate()
+            .map(|(k, j)| {
+                let th = |p: usize| -> [f32; 6] { theta[(k * 2 + p) * 6..(k * 2 + p) * 6 + 6].try_into().unwrap() };
+                [
+                    theta_to_font_affine(&th(0), em, j.parts[0].bounding_box()),
+                    theta_to_font_affine(&th(1), em, j.parts[1].bounding_box()),
+                ]
+            })
+            .collect())
+    }
+
+    /// Runs jobs grouped by model, in batches of `self.batch`, batches in parallel.
+    fn run_all(&self, em: Rect, jobs: &[Job<'_>]) -> Result<Vec<[Affine; 2]>> {
+        let mut out = vec![[Affine::IDENTITY; 2]; jobs.len()];
+        let mut groups: HashMap<&'static str, Vec<usize>> = HashMap::new();
+        for (i, j) in jobs.iter().enumerate() {
+            groups.entry(j.model).or_default().push(i);
+        }
+        let mut chunks: Vec<(&'static str, Vec<usize>)> = Vec::new();
+        for (m, idx) in groups {
+            for c in idx.chunks(self.batch.max(1)) {
+                chunks.push((m, c.to_vec()));
+            }
+        }
+        let results: Vec<Result<(Vec<usize>, Vec<[Affine; 2]>)>> = chunks
+            .into_par_iter()
+            .map(|(m, idx)| {
+                let js: Vec<&Job> = idx.iter().map(|&i| &jobs[i]).collect();
+                Ok((idx, self.run(em, m, &js)?))
+            })
+            .collect();
+        for r in results {
+            let (idx, affs) = r?;
+            for (i, a) in idx.into_iter().zip(affs) {
+                out[i] = a;
+            }
+        }
+        Ok(out)
+    }
+}
+
+fn merr(e: candle_core::Error) -> Error {
+    Error::model("car", e.to_string())
+}
+
+fn transformed(a: Affine, p: &BezPath) -> BezPath {
+    let mut q = p.clone();
+    q.apply_affine(a);
+    q
+}
+
+impl Placer for CarPlacer {
+    fn name(&self) -> &str {
+        "car"
+    }
+
+    fn place(&self, em: Rect, requests: &[PlaceRequest<'_>]) -> Result<Vec<Vec<Affine>>> {
+        let mut out: Vec<Vec<Affine>> = requests.iter().map(|r| vec![Affine::IDENTITY; r.parts.len()]).collect();
+        // Stage 1: every two-part layout, and the first two parts of NL04/NL05.
+        let mut jobs = Vec::new();
+        let mut owner = Vec::new();
+        for (i, r) in requests.iter().enumerate() {
+            if r.parts.len() != r.layout.arity() {
+                return Err(Error::Usage(format!("{} request with {} parts", r.layout.code(), r.parts.len())));
+            }
+            let (model, variant) = match r.layout {
+                Layout::Single => continue,
+                Layout::LeftRight | Layout::LeftMiddleRight => ("NL01", None),
+                Layout::TopBottom | Layout::TopMiddleBottom => ("NL02", None),
+                Layout::Enclosed(e) => ("NL03", Some(e.index())),
+            };
+            jobs.push(Job {
+                model,
+                parts: [std::borrow::Cow::Borrowed(r.parts[0].outline), std::borrow::Cow::Borrowed(r.parts[1].outline)],
+                cache: true,
+                variant,
+            });
+            owner.push(i);
+        }
+        let first = self.run_all(em, &jobs)?;
+        // Stage 2: NL04/NL05 — the composed first two parts are one part next to the third.
+        let mut jobs2 = Vec::new();
+        let mut owner2 = Vec::new();
+        for (k, &i) in owner.iter().enumerate() {
+            let r = &requests[i];
+            out[i][0] = first[k][0];
+            out[i][1] = first[k][1];
+            if r.parts.len() == 3 {
+                let mut inter = transformed(first[k][0], r.parts[0].outline);
+                inter.extend(transformed(first[k][1], r.parts[1].outline));
+                jobs2.push(Job {
+                    model: jobs[k].model,
+                    parts: [std::borrow::Cow::Owned(inter), std::borrow::Cow::Borrowed(r.parts[2].outline)],
+                    cache: false,
+                    variant: None,
+                });
+                owner2.push(i);
+            }
+        }
+        let second = self.run_all(em, &jobs2)?;
+        for (k, &i) in owner2.iter().enumerate() {
+            let [ai, a2] = second[k];
+            out[i][0] = ai * out[i][0];
+            out[i][1] = ai * out[i][1];
+            out[i][2] = a2;
+        }
+        Ok(out)
+    }
+}

@@ -1,0 +1,382 @@
+//! The CAR network: a shared CNN feature extractor, a fusion module and an MLP regressor that
+//! outputs one 2×3 affine (PyTorch `affine_grid` convention, see [`super::sampler`]) per part.
+//!
+//! Model files are safetensors: the tensors (`extractor.*`, `fusion.*`, `regressor.*`, f32) and a
+//! metadata entry `fontcomplete.car` holding the [`CarConfig`] as JSON (plus `fontcomplete.train`,
+//! the training record, when the file was written by `car::train`).
+
+use std::collections::HashMap;
+use std::path::Path;
+
+use candle_core::{D, DType, Device, Module, ModuleT, Result, Tensor};
+use candle_nn::{BatchNorm, Conv2d, Linear, VarBuilder, VarMap};
+use serde::{Deserialize, Serialize};
+
+/// How part features are fused before the regressor (supplementary "Fusion Strategies").
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "lowercase")]
+pub enum Fusion {
+    /// Concatenate all parts' features, in IDS order (the paper's best strategy).
+    Stack,
+    /// AdaIN: each part's feature map takes the channel statistics of the other part's.
+    Adain,
+    /// Cross attention: each part's feature tokens attend to the other part's.
+    Attention,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct CarConfig {
+    /// Layout class the model was trained for: "NL01", "NL02" or "NL03".
+    pub layout: String,
+    /// Image side in pixels (images are `image_size²`).
+    pub image_size: usize,
+    /// The CNN sees the part images average-pooled by this factor (1 = full resolution); the
+    /// sampler and the losses always work at `image_size`.
+    #[serde(default = "one")]
+    pub cnn_downsample: usize,
+    /// Output channels of the conv blocks; each block is conv3×3-BN-ReLU + 2×2 max-pool.
+    pub channels: Vec<usize>,
+    /// Hidden widths of the regressor MLP (its last layer, 6·parts outputs, comes on top).
+    pub hidden: Vec<usize>,
+    pub fusion: Fusion,
+    /// Parts per request (2: NL04/NL05 use iterative invocation of 2-part models).
+    pub parts: usize,
+    /// Length of the one-hot layout-variant input of the regressor (9 for NL03, else 0).
+    pub variants: usize,
+}
+
+fn one() -> usize {
+    1
+}
+
+impl CarConfig {
+    pub fn default_for(layout: &str) -> CarConfig {
+        CarConfig {
+            layout: layout.to_string(),
+            image_size: 64,
+            cnn_downsample: 2,
+            channels: vec![16, 32, 64],
+            hidden: vec![256],
+            fusion: Fusion::Stack,
+            parts: 2,
+            variants: if layout == "NL03" { crate::layout::Enclosure::ALL.len() } else { 0 },
+        }
+    }
+    /// Side of the final feature map.
+    pub fn feature_side(&self) -> usize {
+        (self.image_size / self.cnn_downsample.max(1)) >> self.channels.len()
+    }
+    pub fn feature_channels(&self) -> usize {
+        *self.channels.last().unwrap_or(&1)
+    }
+    /// Length of one part's flattened feature.
+    pub fn feature_len(&self) -> usize {
+        self.feature_channels() * self.feature_side() * self.feature_side()
+    }
+}
+
+/// A 3×3 convolution (padding 1, no bias) written as im2col (shifted views) + matmul. candle's
+/// CPU conv2d backward goes through a slow conv_transpose2d and a huge-kernel conv; this form's
+/// backward is matmuls and slicing, several times faster for our small images. The weight has
+/// candle's / PyTorch's layout (O, C, 3, 3).
+struct Conv3 {
+    weight: Tensor,
+}
+
+impl Conv3 {
+    fn forward(&self, x: &Tensor) -> Result<Tensor> {
+        let (n, c, h, w) = x.dims4()?;
+        let o = self.weight.dim(0)?;
+        let xp = x.pad_with_zeros(2, 1, 1)?.pad_with_zeros(3, 1, 1)?;
+        let mut shifts = Vec::with_capacity(9);
+        for dy in 0..3 {
+            for dx in 0..3 {
+                shifts.push(xp.narrow(2, dy, h)?.narrow(3, dx, w)?);
+            }
+        }
+        let cols = Tensor::stack(&shifts, 2)?.reshape((n, c * 9, h * w))?;
+        let wm = self.weight.reshape((o, c * 9))?;
+        wm.broadcast_matmul(&cols)?.reshape((n, o, h, w))
+    }
+}
+
+#[allow(dead_code)]
+struct Block {
+    conv: Conv3,
+    bn: BatchNorm,
+    _unused: Option<Conv2d>,
+}
+
+pub struct Car {
+    pub config: CarConfig,
+    blocks: Vec<Block>,
+    attn: Option<(Linear, Linear, Linear)>,
+    layers: Vec<Linear>,
+    out: Linear,
+}
+
+/// The identity affine, as the 6 regressor outputs of one part.
+pub const IDENTITY: [f32; 6] = [1.0, 0.0, 0.0, 0.0, 1.0, 0.0];
+
+impl Car {
+    /// Builds the network, creating (in a `VarMap` builder) or reading its variables. New variables
+    /// get the paper's initialisation of the last layer: zero weights, identity bias.
+    pub fn new(config: CarConfig, vb: VarBuilder) -> Result<Car> {
+        let side = config.image_size / config.cnn_downsample.max(1);
+        if config.image_size % config.cnn_downsample.max(1) != 0 || side % (1 << config.channels.len()) != 0 || config.feature_side() == 0 {
+            candle_core::bail!(
+                "image size {} / {} not divisible by 2^{}",
+                config.image_size,
+                config.cnn_downsample,
+                config.channels.len()
+            );
+        }
+        if config.fusion != Fusion::Stack && config.parts != 2 {
+            candle_core::bail!("AdaIN/attention fusion is implemented for 2 parts");
+        }
+        let mut blocks = Vec::new();
+        let mut cin = 1;
+        for (i, &c) in config.channels.iter().enumerate() {
+            let conv_cfg = candle_nn::Conv2dConfig { padding: 1, ..Default::default() };
+            let conv = candle_nn::conv2d_no_bias(cin, c, 3, conv_cfg, vb.pp(format!("extractor.{i}.conv")))?;
+            let conv = Conv3 { weight: conv.weight().clone() };
+            let bn = candle_nn::batch_norm(c, candle_nn::BatchNormConfig::default(), vb.pp(format!("extractor.{i}.bn")))?;
+            blocks.push(Block { conv, bn, _unused: None });
+            cin = c;
+        }
+        let c = config.feature_channels();
+        let attn = if config.fusion == Fusion::Attention {
+            let f = vb.pp("fusion");
+            Some((candle_nn::linear(c, c, f.pp("q"))?, candle_nn::linear(c, c, f.pp("k"))?, candle_nn::linear(c, c, f.pp("v"))?))
+        } else {
+            None
+        };
+        let mut layers = Vec::new();
+        let mut din = config.feature_len() * config.parts + config.variants;
+        for (i, &h) in config.hidden.iter().enumerate() {
+            layers.push(candle_nn::linear(din, h, vb.pp(format!("regressor.{i}")))?);
+            din = h;
+        }
+        let nout = 6 * config.parts;
+        let ov = vb.pp("regressor.out");
+        let w = ov.get_with_hints((nout, din), "weight", candle_nn::Init::Const(0.0))?;
+        let bias: Vec<f32> = (0..config.parts).flat_map(|_| IDENTITY).collect();
+        let b = ov.get_with_hints(nout, "bias", candle_nn::Init::Const(0.0))?;
+        if b.is_variable() && b.abs()?.sum_all()?.to_scalar::<f32>()? == 0.0 {
+            // A freshly created variable: set the identity bias in place.
+            let var = candle_core::Var::from_tensor(&b)?;
+            var.set(&Tensor::from_vec(bias, nout, b.device())?)?;
+        }
+        let out = Linear::new(w, Some(b));
+        Ok(Car { config, blocks, attn, layers, out })
+    }
+
+    /// Feature maps of part images (N, 1, S, S) → (N, C, s, s).
+    pub fn features(&self, imgs: &Tensor, train: bool) -> Result<Tensor> {
+        let mut x = if self.config.cnn_downsample > 1 { imgs.avg_pool2d(self.config.cnn_downsample)? } else { imgs.clone() };
+        for b in &self.blocks {
+            x = b.conv.forward(&x)?;
+            x = b.bn.forward_t(&x, train)?;
+            x = x.relu()?.max_pool2d(2)?;
+        }
+        Ok(x)
+    }
+
+    /// Fusion + regressor: one feature map (B, C, s, s) per part (IDS order) and the optional
+    /// one-hot variant (B, V) → theta (B, parts, 2, 3).
+    pub fn head(&self, feats: &[Tensor], variant: Option<&Tensor>) -> Result<Tensor> {
+        let b = feats[0].dim(0)?;
+        let fused: Vec<Tensor> = match self.config.fusion {
+            Fusion::Stack => feats.to_vec(),
+            Fusion::Adain => vec![adain(&feats[0], &feats[1])?, adain(&feats[1], &feats[0])?],
+            Fusion::Attention => {
+                let (q, k, v) = self.attn.as_ref().expect("attention layers");
+                let tok = |f: &Tensor| -> Result<Tensor> { f.flatten_from(2)?.transpose(1, 2)?.contiguous() };
+                let (t0, t1) = (tok(&feats[0])?, tok(&feats[1])?);
+                let att = |a: &Tensor, o: &Tensor| -> Result<Tensor> {
+                    let d = a.dim(2)? as f64;
+                    let s = (q.forward(a)?.matmul(&k.forward(o)?.transpose(1, 2)?)? / d.sqrt())?;
+                    candle_nn::ops::softmax(&s, D::Minus1)?.matmul(&v.forward(o)?)
+                };
+                vec![att(&t0, &t1)?, att(&t1, &t0)?]
+            }
+        };
+        let mut parts: Vec<Tensor> = fused.iter().map(|f| f.flatten_from(1)).collect::<Result<_>>()?;
+        if self.config.variants > 0 {
+            match variant {
+                Some(v) => parts.push(v.clone()),
+                None => parts.push(Tensor::zeros((b, self.config.variants), DType::F32, feats[0].device())?),
+            }
+        }
+        let mut x = Tensor::cat(&parts, 1)?;
+        for l in &self.layers {
+            x = l.forward(&x)?.relu()?;
+        }
+        self.out.forward(&x)?.reshape((b, self.config.parts, 2, 3))
+    }
+
+    /// Whole forward pass: part images (B·parts, 1, S, S), parts of a request consecutive.
+    pub fn forward(&self, imgs: &Tensor, variant: Option<&Tensor>, train: bool) -> Result<Tensor> {
+        let f = self.features(imgs, train)?;
+        let (n, c, h, w) = f.dims4()?;
+        let p = self.config.parts;
+        let f = f.reshape((n / p, p, c, h, w))?;
+        let feats: Vec<Tensor> = (0..p).map(|i| f.narrow(1, i, 1)?.squeeze(1)).collect::<Result<_>>()?;
+        self.head(&feats, variant)
+    }
+}
+
+/// AdaIN (supplementary eq.): `σ(g)·(f − μ(f))/σ(f) + μ(g)`, statistics per channel over space.
+fn adain(f: &Tensor, g: &Tensor) -> Result<Tensor> {
+    let stats = |x: &Tensor| -> Result<(Tensor, Tensor)> {
+        let x = x.flatten_from(2)?;
+        let mu = x.mean_keepdim(2)?;
+        let var = x.broadcast_sub(&mu)?.sqr()?.mean_keepdim(2)?;
+        Ok((mu.unsqueeze(3)?, (var + 1e-5)?.sqrt()?.unsqueeze(3)?))
+    };
+    let (mf, sf) = stats(f)?;
+    let (mg, sg) = stats(g)?;
+    f.broadcast_sub(&mf)?.broadcast_div(&sf)?.broadcast_mul(&sg)?.broadcast_add(&mg)
+}
+
+/// The switcher (supplementary "NL02: Switcher Module"), as a permutation of the 6 affine outputs
+/// of each part: NL01 `[a, b, tx, c, d, ty]` → NL02 `[d, c, ty, b, a, tx]`, i.e. theta conjugated by
+/// the x↔y swap. The paper's 6×6 matrix swaps (0,4) and (2,5) and zeroes the skews; we also swap
+/// the skews (1,3) so that the map is the exact transpose of the transform, not a projection.
+pub const SWITCHER: [usize; 6] = [4, 3, 5, 1, 0, 2];
+
+/// Applies the switcher to a model's tensors in place: rows of the last layer's weight and bias
+/// are permuted per part, so the switched model predicts, for the same features, the x↔y
+/// transposed affine (and the identity bias stays the identity).
+pub fn apply_switcher(tensors: &mut HashMap<String, Tensor>, parts: usize) -> Result<()> {
+    let perm: Vec<u32> = (0..parts).flat_map(|p| SWITCHER.iter().map(move |&k| (p * 6 + k) as u32)).collect();
+    for name in ["regressor.out.weight", "regressor.out.bias"] {
+        if let Some(t) = tensors.get(name) {
+            let idx = Tensor::new(perm.as_slice(), t.device())?;
+            let t2 = t.index_select(&idx, 0)?;
+            tensors.insert(name.to_string(), t2);
+        }
+    }
+    Ok(())
+}
+
+/// A model file read into memory: config, tensors, optional training record.
+pub struct ModelFile {
+    pub config: CarConfig,
+    pub tensors: HashMap<String, Tensor>,
+    pub train_record: Option<String>,
+}
+
+pub const META_CONFIG: &str = "fontcomplete.car";
+pub const META_TRAIN: &str = "fontcomplete.train";
+
+impl ModelFile {
+    pub fn from_bytes(bytes: &[u8], what: &Path) -> crate::Result<ModelFile> {
+        let err = |m: String| crate::Error::model(what, m);
+        let (_, meta) = safetensors::SafeTensors::read_metadata(bytes).map_err(|e| err(format!("not a safetensors file: {e}")))?;
+        let md = meta.metadata().clone().unwrap_or_default();
+        let config: CarConfig = serde_json::from_str(md.get(META_CONFIG).ok_or_else(|| err(format!("no '{META_CONFIG}' metadata: not a CAR model")))?)
+            .map_err(|e| err(format!("bad model config: {e}")))?;
+        let st = safetensors::SafeTensors::deserialize(bytes).map_err(|e| err(e.to_string()))?;
+        let mut tensors = HashMap::new();
+        for (name, view) in st.tensors() {
+            if view.dtype() != safetensors::Dtype::F32 {
+                return Err(err(format!("tensor {name}: dtype {:?}, expected F32", view.dtype())));
+            }
+            let data: Vec<f32> = view.data().chunks_exact(4).map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]])).collect();
+            let t = Tensor::from_vec(data, view.shape(), &Device::Cpu).map_err(|e| err(e.to_string()))?;
+            tensors.insert(name, t);
+        }
+        Ok(ModelFile { config, tensors, train_record: md.get(META_TRAIN).cloned() })
+    }
+
+    pub fn read(path: &Path) -> crate::Result<ModelFile> {
+        let bytes = std::fs::read(path).map_err(|source| crate::Error::Io { path: path.to_path_buf(), source })?;
+        ModelFile::from_bytes(&bytes, path)
+    }
+
+    /// An inference model (batch norm in eval mode uses the stored running statistics).
+    pub fn build(&self, what: &Path) -> crate::Result<Car> {
+        let vb = VarBuilder::from_tensors(self.tensors.clone(), DType::F32, &Device::Cpu);
+        Car::new(self.config.clone(), vb).map_err(|e| crate::Error::model(what, format!("model does not match its config: {e}")))
+    }
+}
+
+/// Writes named tensors + metadata as safetensors (f32), atomically (write then rename).
+pub fn save_tensors(path: &Path, tensors: &[(String, Tensor)], metadata: HashMap<String, String>) -> crate::Result<()> {
+    let err = |m: String| crate::Error::model(path, m);
+    let mut bufs: Vec<(String, Vec<usize>, Vec<u8>)> = Vec::new();
+    for (name, t) in tensors {
+        let v: Vec<f32> = t.flatten_all().and_then(|t| t.to_vec1()).map_err(|e| err(e.to_string()))?;
+        let bytes: Vec<u8> = v.iter().flat_map(|x| x.to_le_bytes()).collect();
+        bufs.push((name.clone(), t.dims().to_vec(), bytes));
+    }
+    let mut views = Vec::new();
+    for (name, shape, bytes) in &bufs {
+        let view = safetensors::tensor::TensorView::new(safetensors::Dtype::F32, shape.clone(), bytes).map_err(|e| err(e.to_string()))?;
+        views.push((name.clone(), view));
+    }
+    let data = safetensors::tensor::serialize(views, Some(metadata)).map_err(|e| err(e.to_string()))?;
+    let tmp = path.with_extension("tmp");
+    std::fs::write(&tmp, data).map_err(|source| crate::Error::Io { path: tmp.clone(), source })?;
+    std::fs::rename(&tmp, path).map_err(|source| crate::Error::Io { path: path.to_path_buf(), source })?;
+    Ok(())
+}
+
+/// The variables of a VarMap as sorted (name, tensor) pairs.
+pub fn varmap_tensors(vm: &VarMap) -> Vec<(String, Tensor)> {
+    let data = vm.data().lock().unwrap();
+    let mut v: Vec<(String, Tensor)> = data.iter().map(|(k, var)| (k.clone(), var.as_tensor().detach())).collect();
+    v.sort_by(|a, b| a.0.cmp(&b.0));
+    v
+}
+
+/// Saves a trainable model (VarMap) as a model file.
+pub fn save_model(path: &Path, config: &CarConfig, vm: &VarMap, train_record: Option<String>) -> crate::Result<()> {
+    let mut md = HashMap::new();
+    md.insert(META_CONFIG.to_string(), serde_json::to_string(config).unwrap());
+    if let Some(r) = train_record {
+        md.insert(META_TRAIN.to_string(), r);
+    }
+    save_tensors(path, &varmap_tensors(vm), md)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn conv3_matches_candle_conv2d() {
+        let dev = Device::Cpu;
+        let x = Tensor::rand(-1f32, 1f32, (2, 3, 7, 5), &dev).unwrap();
+        let w = Tensor::rand(-1f32, 1f32, (4, 3, 3, 3), &dev).unwrap();
+        let want = x.conv2d(&w, 1, 1, 1, 1).unwrap();
+        let got = Conv3 { weight: w }.forward(&x).unwrap();
+        let d = (want - got).unwrap().abs().unwrap().max_all().unwrap().to_scalar::<f32>().unwrap();
+        assert!(d < 1e-5, "max diff {d}");
+    }
+
+    #[test]
+    fn fresh_model_predicts_identity_and_switcher_transposes() {
+        let vm = VarMap::new();
+        let vb = VarBuilder::from_varmap(&vm, DType::F32, &Device::Cpu);
+        let mut cfg = CarConfig::default_for("NL01");
+        cfg.image_size = 16;
+        cfg.channels = vec![4, 4];
+        cfg.hidden = vec![8];
+        let car = Car::new(cfg.clone(), vb).unwrap();
+        let imgs = Tensor::rand(0f32, 1f32, (4, 1, 16, 16), &Device::Cpu).unwrap();
+        let th: Vec<f32> = car.forward(&imgs, None, false).unwrap().flatten_all().unwrap().to_vec1().unwrap();
+        assert_eq!(th.len(), 2 * 2 * 6);
+        for (k, v) in th.iter().enumerate() {
+            assert!((v - IDENTITY[k % 6]).abs() < 1e-6);
+        }
+        // Switcher on a non-trivial bias: [a, b, tx, c, d, ty] -> [d, c, ty, b, a, tx].
+        let mut t = HashMap::new();
+        let bias: Vec<f32> = vec![1., 2., 3., 4., 5., 6., 7., 8., 9., 10., 11., 12.];
+        t.insert("regressor.out.bias".to_string(), Tensor::new(bias.as_slice(), &Device::Cpu).unwrap());
+        apply_switcher(&mut t, 2).unwrap();
+        let sw: Vec<f32> = t["regressor.out.bias"].to_vec1().unwrap();
+        assert_eq!(sw, vec![5., 4., 6., 2., 1., 3., 11., 10., 12., 8., 7., 9.]);
+    }
+}

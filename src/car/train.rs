@@ -1,0 +1,646 @@
+//! Training CAR on a font's own compositions (`fontcomplete train`).
+//!
+//! The paper's recipe: seed-30 80/20 split, SGD with momentum 0.9, lr 2e-3 halved every 6 epochs,
+//! per-layout loss weights ([`LossWeights::paper`]), random flips. NL02 starts from NL01 through the
+//! switcher; fine-tuning starts from any model (`--init builtin` = the shipped one).
+//!
+//! **Flips.** The paper "randomly flips" the component images. Flipping parts alone would make the
+//! target inconsistent with them, and mirroring left↔right would swap which part is on the left.
+//! We therefore flip a whole sample (target and all its parts) along the axis that does not carry
+//! the layout: top↔bottom for NL01, left↔right for NL02 — the IDS order of the parts stays valid
+//! and the target stays exactly the composition of the flipped parts. NL03 is not flipped (a flip
+//! would change the enclosure variant).
+
+use std::collections::{BTreeMap, HashMap};
+use std::path::PathBuf;
+use std::time::Instant;
+
+use candle_core::{DType, Device, Tensor, Var};
+use candle_nn::{VarBuilder, VarMap};
+use serde::{Deserialize, Serialize};
+
+use super::data::{self, Dataset, Rng};
+use super::loss::{LossTerms, LossWeights, car_loss};
+use super::model::{self, Car, CarConfig, Fusion, ModelFile};
+use super::sampler;
+use crate::error::{Error, Result};
+use crate::font::SourceFont;
+use crate::layout::{Enclosure, Layout};
+
+/// Arguments of `fontcomplete train` (also the library configuration).
+#[derive(Debug, Clone, Serialize, Deserialize, clap::Args)]
+pub struct TrainConfig {
+    /// Font to learn from (its own compositions are the training data).
+    pub font: PathBuf,
+    /// Face index in a collection (NotoSansCJK-Regular.ttc: 2 = SC).
+    #[arg(long, default_value_t = 0)]
+    pub index: u32,
+    /// Layout class to train: NL01, NL02 or NL03 (NL04/NL05 reuse NL01/NL02 iteratively).
+    #[arg(long, default_value = "NL01")]
+    pub layout: String,
+    /// Output model file (.safetensors). A checkpoint `<out>.ckpt` is written next to it.
+    #[arg(short = 'o', long)]
+    pub out: PathBuf,
+    /// Start from this model file, or `builtin` (the shipped model of the same class, or of NL01
+    /// for NL02 through the switcher). An NL01 model given for NL02 goes through the switcher.
+    #[arg(long)]
+    pub init: Option<String>,
+    /// With --init: re-initialise the regressor's last layer (zero weights, identity bias), keeping
+    /// the extractor and hidden layers (e.g. NL03 from NL01).
+    #[arg(long)]
+    pub reset_head: bool,
+    /// Continue from `<out>.ckpt` (weights, momentum, epoch).
+    #[arg(long)]
+    pub resume: bool,
+    #[arg(long, default_value_t = 12)]
+    pub epochs: usize,
+    #[arg(long, default_value_t = 32)]
+    pub batch: usize,
+    #[arg(long, default_value_t = 2e-3)]
+    pub lr: f64,
+    /// Halve the learning rate every this many epochs.
+    #[arg(long, default_value_t = 6)]
+    pub lr_step: usize,
+    #[arg(long, default_value_t = 0.9)]
+    pub momentum: f64,
+    /// Seed of the train/validation split (and of shuffles and flips).
+    #[arg(long, default_value_t = 30)]
+    pub seed: u64,
+    #[arg(long, default_value_t = 0.2)]
+    pub val_fraction: f64,
+    #[arg(long, default_value_t = 64)]
+    pub image_size: usize,
+    /// Conv block widths (one 2× pooling per block).
+    #[arg(long, value_delimiter = ',', default_value = "16,32,64")]
+    pub channels: Vec<usize>,
+    /// Average-pool the part images by this factor before the CNN (sampler and losses stay at
+    /// --image-size).
+    #[arg(long, default_value_t = 2)]
+    pub cnn_downsample: usize,
+    /// Regressor hidden widths.
+    #[arg(long, value_delimiter = ',', default_value = "256")]
+    pub hidden: Vec<usize>,
+    #[arg(long, value_enum, default_value_t = Fusion::Stack)]
+    pub fusion: Fusion,
+    /// Probability of flipping a sample (see module docs).
+    #[arg(long, default_value_t = 0.5)]
+    pub flip: f64,
+    /// Overlap loss weight for NL01/NL02 (the paper: "0 or 1").
+    #[arg(long, default_value_t = 1.0)]
+    pub overlap: f64,
+    /// NL03 only: train on these enclosure variants (comma separated, e.g. Full,Above).
+    #[arg(long, value_delimiter = ',')]
+    pub variants: Vec<String>,
+    /// Worker threads (0: all cores / RAYON_NUM_THREADS).
+    #[arg(long, default_value_t = 0)]
+    pub threads: usize,
+    /// Use at most this many training samples (quick experiments).
+    #[arg(long)]
+    pub limit: Option<usize>,
+    /// Stop after the epoch during which this many minutes have elapsed.
+    #[arg(long)]
+    pub max_minutes: Option<f64>,
+    /// IDS region for decompositions.
+    #[arg(long, default_value = "G")]
+    pub region: String,
+}
+
+/// The clap arguments are the configuration.
+pub type TrainArgs = TrainConfig;
+
+#[derive(Debug, Clone, Copy, Default, Serialize, Deserialize)]
+pub struct Metrics {
+    pub n: usize,
+    pub mae: f64,
+    pub rmse: f64,
+    pub iou: f64,
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct EpochRecord {
+    pub epoch: usize,
+    pub lr: f64,
+    pub train_loss: LossTerms,
+    pub seconds: f64,
+    /// Validation metrics per layout code ("NL01", "NL03-Full", ...) and "all".
+    pub val: BTreeMap<String, Metrics>,
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct TrainReport {
+    pub out: PathBuf,
+    pub layout: String,
+    pub train_samples: usize,
+    pub val_samples: usize,
+    pub mean_step_seconds: f64,
+    pub epochs: Vec<EpochRecord>,
+    pub init: Option<String>,
+}
+
+fn merr(e: candle_core::Error) -> Error {
+    Error::Model { path: PathBuf::from("<train>"), message: e.to_string() }
+}
+
+/// SGD with momentum (PyTorch semantics: `v ← μv + g; p ← p − lr·v`).
+pub struct SgdMomentum {
+    vars: Vec<(String, Var)>,
+    pub bufs: HashMap<String, Tensor>,
+    momentum: f64,
+}
+
+impl SgdMomentum {
+    pub fn new(vm: &VarMap, momentum: f64) -> SgdMomentum {
+        let mut vars: Vec<(String, Var)> = vm.data().lock().unwrap().iter().map(|(k, v)| (k.clone(), v.clone())).collect();
+        vars.sort_by(|a, b| a.0.cmp(&b.0));
+        SgdMomentum { vars, bufs: HashMap::new(), momentum }
+    }
+    pub fn step(&mut self, grads: &candle_core::backprop::GradStore, lr: f64) -> candle_core::Result<()> {
+        for (name, var) in &self.vars {
+            let Some(g) = grads.get(var.as_tensor()) else { continue };
+            let buf = match self.bufs.get(name) {
+                Some(b) => ((b * self.momentum)? + g)?,
+                None => g.detach(),
+            };
+            var.set(&(var.as_tensor().detach() - (&buf * lr)?)?)?;
+            self.bufs.insert(name.clone(), buf.detach());
+        }
+        Ok(())
+    }
+}
+
+/// Which axis a sample of this layout may be flipped along (`Some(true)` = left↔right).
+fn flip_axis(layout: Layout) -> Option<bool> {
+    match layout {
+        Layout::LeftRight => Some(false),
+        Layout::TopBottom => Some(true),
+        _ => None,
+    }
+}
+
+/// A batch as tensors: parts (B·P, 1, S, S), targets (B, S, S), variants (B, V) or None.
+pub fn batch_tensors(
+    ds: &Dataset,
+    idx: &[usize],
+    cfg: &CarConfig,
+    flip: Option<(&mut Rng, f64)>,
+) -> candle_core::Result<(Tensor, Tensor, Option<Tensor>)> {
+    let s = ds.size;
+    let p = cfg.parts;
+    let b = idx.len();
+    let mut parts = Vec::with_capacity(b * p * s * s);
+    let mut targets = Vec::with_capacity(b * s * s);
+    let mut variants = vec![0f32; b * cfg.variants];
+    let mut flip = flip;
+    for (k, &i) in idx.iter().enumerate() {
+        let smp = &ds.samples[i];
+        let axis = match flip.as_mut() {
+            Some((rng, prob)) => {
+                if rng.unit() < *prob { flip_axis(smp.layout) } else { None }
+            }
+            None => None,
+        };
+        let mut t: Vec<f32> = ds.targets[smp.target].iter().map(|&x| x as f32 / 255.0).collect();
+        if let Some(h) = axis {
+            data::flip(&mut t, s, h);
+        }
+        targets.extend_from_slice(&t);
+        for &pi in &smp.parts {
+            let mut img: Vec<f32> = ds.parts[pi].iter().map(|&x| x as f32 / 255.0).collect();
+            if let Some(h) = axis {
+                data::flip(&mut img, s, h);
+            }
+            parts.extend_from_slice(&img);
+        }
+        if cfg.variants > 0 {
+            if let Layout::Enclosed(e) = smp.layout {
+                variants[k * cfg.variants + e.index()] = 1.0;
+            }
+        }
+    }
+    let dev = Device::Cpu;
+    let parts = Tensor::from_vec(parts, (b * p, 1, s, s), &dev)?;
+    let targets = Tensor::from_vec(targets, (b, s, s), &dev)?;
+    let variants = if cfg.variants > 0 { Some(Tensor::from_vec(variants, (b, cfg.variants), &dev)?) } else { None };
+    Ok((parts, targets, variants))
+}
+
+/// Forward + composition: the synthesised images (B, S, S) (plain sum of the warped parts).
+pub fn synthesise(car: &Car, parts: &Tensor, variants: Option<&Tensor>, train: bool) -> candle_core::Result<Tensor> {
+    let (n, _, s, _) = parts.dims4()?;
+    let p = car.config.parts;
+    let theta = car.forward(parts, variants, train)?.reshape((n, 2, 3))?;
+    let warped = sampler::warp(&parts.reshape((n, s, s))?, &theta)?;
+    warped.reshape((n / p, p, s, s))?.sum(1)
+}
+
+/// Validation metrics (on `min(S, 1)`) per layout code and overall.
+pub fn evaluate(car: &Car, ds: &Dataset, idx: &[usize]) -> candle_core::Result<BTreeMap<String, Metrics>> {
+    let mut acc: BTreeMap<String, (usize, f64, f64, f64)> = BTreeMap::new();
+    let s2 = (ds.size * ds.size) as f64;
+    for chunk in idx.chunks(64) {
+        let (parts, targets, variants) = batch_tensors(ds, chunk, &car.config, None)?;
+        let out = synthesise(car, &parts, variants.as_ref(), false)?.clamp(0.0, 1.0)?;
+        let o: Vec<f32> = out.flatten_all()?.to_vec1()?;
+        let t: Vec<f32> = targets.flatten_all()?.to_vec1()?;
+        let n = ds.size * ds.size;
+        if let Some(dir) = std::env::var_os("FONTCOMPLETE_CAR_DUMP") {
+            if chunk.as_ptr() == idx.as_ptr() {
+                let pv: Vec<f32> = parts.flatten_all()?.to_vec1()?;
+                dump_strips(std::path::Path::new(&dir), ds, chunk, &pv, &o, &t);
+            }
+        }
+        for (k, &i) in chunk.iter().enumerate() {
+            let (a, b) = (&o[k * n..(k + 1) * n], &t[k * n..(k + 1) * n]);
+            let mae: f64 = a.iter().zip(b).map(|(x, y)| (x - y).abs() as f64).sum::<f64>() / s2;
+            let mse: f64 = a.iter().zip(b).map(|(x, y)| ((x - y) * (x - y)) as f64).sum::<f64>() / s2;
+            let iou = crate::raster::ink_iou(a, b);
+            for key in [ds.samples[i].layout.code(), "all".to_string()] {
+                let e = acc.entry(key).or_default();
+                e.0 += 1;
+                e.1 += mae;
+                e.2 += mse;
+                e.3 += iou;
+            }
+        }
+    }
+    Ok(acc
+        .into_iter()
+        .map(|(k, (n, mae, mse, iou))| {
+            let nf = n.max(1) as f64;
+            (k, Metrics { n, mae: mae / nf, rmse: (mse / nf).sqrt(), iou: iou / nf })
+        })
+        .collect())
+}
+
+/// Debugging aid: `FONTCOMPLETE_CAR_DUMP=dir` writes the first validation batch as PNG strips
+/// (part 0 | part 1 | synthesised | target).
+fn dump_strips(dir: &std::path::Path, ds: &Dataset, chunk: &[usize], parts: &[f32], synth: &[f32], target: &[f32]) {
+    let s = ds.size;
+    let n = s * s;
+    let _ = std::fs::create_dir_all(dir);
+    for (k, &i) in chunk.iter().enumerate().take(16) {
+        let tiles = [&parts[2 * k * n..(2 * k + 1) * n], &parts[(2 * k + 1) * n..(2 * k + 2) * n], &synth[k * n..(k + 1) * n], &target[k * n..(k + 1) * n]];
+        let mut img = vec![0f32; 4 * n];
+        for (t, tile) in tiles.iter().enumerate() {
+            for j in 0..s {
+                for x in 0..s {
+                    img[j * 4 * s + t * s + x] = tile[j * s + x];
+                }
+            }
+        }
+        let _ = crate::raster::save_png(&dir.join(format!("{:04}-U+{:04X}.png", k, ds.samples[i].ch as u32)), &img, 4 * s, s);
+    }
+}
+
+/// Compositions of one layout class from the font, split (train, val) with the seed.
+pub fn layout_data(cfg: &TrainConfig, font: &SourceFont) -> Result<(Dataset, Vec<usize>, Vec<usize>)> {
+    let region: crate::ids::Region = cfg.region.parse()?;
+    let table = crate::ids::IdsTable::builtin();
+    let wanted: Vec<Enclosure> = cfg
+        .variants
+        .iter()
+        .map(|v| {
+            Enclosure::ALL
+                .iter()
+                .copied()
+                .find(|e| format!("{e:?}").eq_ignore_ascii_case(v))
+                .ok_or_else(|| Error::Usage(format!("unknown enclosure variant '{v}'")))
+        })
+        .collect::<Result<_>>()?;
+    let comps: Vec<_> = crate::plan::font_compositions(font, table, region)
+        .into_iter()
+        .filter(|c| c.layout.class() == cfg.layout && c.parts.len() == 2)
+        .filter(|c| match c.layout {
+            Layout::Enclosed(e) => wanted.is_empty() || wanted.contains(&e),
+            _ => true,
+        })
+        .collect();
+    if comps.len() < 10 {
+        return Err(Error::Usage(format!(
+            "{}: only {} {} compositions in the font: not enough to train",
+            cfg.font.display(),
+            comps.len(),
+            cfg.layout
+        )));
+    }
+    let (mut train, val) = data::split(comps, cfg.seed, cfg.val_fraction);
+    if let Some(l) = cfg.limit {
+        train.truncate(l);
+    }
+    let em = font.em_box();
+    let n_train = train.len();
+    let mut all = train;
+    all.extend(val);
+    let ds = data::build(font, em, &all, cfg.image_size);
+    // `build` may drop compositions with empty glyphs; split by the original position.
+    let train_chars: std::collections::HashSet<char> = all[..n_train].iter().map(|c| c.ch).collect();
+    let (mut ti, mut vi) = (Vec::new(), Vec::new());
+    for (k, s) in ds.samples.iter().enumerate() {
+        if train_chars.contains(&s.ch) { ti.push(k) } else { vi.push(k) }
+    }
+    Ok((ds, ti, vi))
+}
+
+/// Loads `init` (path or "builtin") as the starting tensors for a model of `layout`, with the
+/// switcher applied for NL01 → NL02, and a zero-padded variant input for NL01/NL02 → NL03.
+fn init_tensors(init: &str, layout: &str) -> Result<(CarConfig, HashMap<String, Tensor>)> {
+    let mf = if init == "builtin" {
+        let src = if layout == "NL02" && super::builtin_file("NL02").is_none() { "NL01" } else { layout };
+        let (name, bytes) = super::builtin_file(src).ok_or_else(|| Error::Usage(format!("no builtin model for {src}")))?;
+        ModelFile::from_bytes(bytes, std::path::Path::new(name))?
+    } else {
+        ModelFile::read(std::path::Path::new(init))?
+    };
+    let mut tensors = mf.tensors;
+    let mut config = mf.config.clone();
+    if mf.config.layout == "NL01" && layout == "NL02" {
+        model::apply_switcher(&mut tensors, config.parts).map_err(merr)?;
+    }
+    let want_variants = if layout == "NL03" { Enclosure::ALL.len() } else { 0 };
+    if config.variants != want_variants {
+        // Regressor input = features ++ one-hot variant: add/remove zero columns of the first layer.
+        let name = if config.hidden.is_empty() { "regressor.out.weight".to_string() } else { "regressor.0.weight".to_string() };
+        if let Some(w) = tensors.get(&name) {
+            let (rows, cols) = w.dims2().map_err(merr)?;
+            let base = cols - config.variants;
+            let w2 = w.narrow(1, 0, base).map_err(merr)?;
+            let w2 = if want_variants > 0 {
+                Tensor::cat(&[w2, Tensor::zeros((rows, want_variants), DType::F32, &Device::Cpu).map_err(merr)?], 1).map_err(merr)?
+            } else {
+                w2
+            };
+            tensors.insert(name, w2);
+        }
+        config.variants = want_variants;
+    }
+    config.layout = layout.to_string();
+    Ok((config, tensors))
+}
+
+/// Sets the VarMap's variables from `tensors`; the regressor's last layer may be absent (it then
+/// keeps its fresh zero/identity initialisation).
+fn set_vars(vm: &VarMap, tensors: &HashMap<String, Tensor>, what: &str) -> Result<()> {
+    let data = vm.data().lock().unwrap();
+    for (name, var) in data.iter() {
+        let Some(t) = tensors.get(name) else {
+            if name.starts_with("regressor.out.") {
+                continue;
+            }
+            return Err(Error::Usage(format!("{what}: tensor '{name}' missing")));
+        };
+        if t.dims() != var.dims() {
+            return Err(Error::Usage(format!("{what}: tensor '{name}' has shape {:?}, model needs {:?}", t.dims(), var.dims())));
+        }
+        var.set(t).map_err(merr)?;
+    }
+    Ok(())
+}
+
+fn ckpt_path(out: &std::path::Path) -> PathBuf {
+    let mut s = out.as_os_str().to_owned();
+    s.push(".ckpt");
+    PathBuf::from(s)
+}
+
+/// Trains one layout class; writes the model after every epoch (and a resumable checkpoint).
+pub fn train(cfg: &TrainConfig) -> Result<TrainReport> {
+    if cfg.threads > 0 {
+        // SAFETY: set before any worker thread is started by this process' rayon pool users.
+        unsafe { std::env::set_var("RAYON_NUM_THREADS", cfg.threads.to_string()) };
+        let _ = rayon::ThreadPoolBuilder::new().num_threads(cfg.threads).build_global();
+    }
+    if !matches!(cfg.layout.as_str(), "NL01" | "NL02" | "NL03") {
+        return Err(Error::Usage(format!(
+            "--layout {}: CAR models are trained for NL01, NL02 and NL03 (NL04/NL05 use NL01/NL02 iteratively)",
+            cfg.layout
+        )));
+    }
+    let t0 = Instant::now();
+    let font = SourceFont::open(&cfg.font, cfg.index)?;
+    let (ds, train_idx, val_idx) = layout_data(cfg, &font)?;
+    eprintln!(
+        "{} {}: {} training / {} validation samples, {} part images ({:.1}s)",
+        cfg.font.display(),
+        cfg.layout,
+        train_idx.len(),
+        val_idx.len(),
+        ds.parts.len(),
+        t0.elapsed().as_secs_f64()
+    );
+
+    // Model: from the checkpoint (resume), from an init model, or fresh.
+    let ckpt = ckpt_path(&cfg.out);
+    let mut start_epoch = 0;
+    let mut history: Vec<EpochRecord> = Vec::new();
+    let mut momentum_bufs: HashMap<String, Tensor> = HashMap::new();
+    let (config, start): (CarConfig, Option<HashMap<String, Tensor>>) = if cfg.resume && ckpt.exists() {
+        let bytes = std::fs::read(&ckpt).map_err(|source| Error::Io { path: ckpt.clone(), source })?;
+        let mf = ModelFile::from_bytes(&bytes, &ckpt)?;
+        let rec: serde_json::Value = serde_json::from_str(mf.train_record.as_deref().unwrap_or("{}")).unwrap_or_default();
+        start_epoch = rec["next_epoch"].as_u64().unwrap_or(0) as usize;
+        history = serde_json::from_value(rec["epochs"].clone()).unwrap_or_default();
+        let mut t = HashMap::new();
+        for (k, v) in mf.tensors {
+            if let Some(n) = k.strip_prefix("momentum.") {
+                momentum_bufs.insert(n.to_string(), v);
+            } else {
+                t.insert(k, v);
+            }
+        }
+        eprintln!("resuming from {} at epoch {}", ckpt.display(), start_epoch + 1);
+        (mf.config, Some(t))
+    } else if let Some(init) = &cfg.init {
+        let (c, mut t) = init_tensors(init, &cfg.layout)?;
+        if cfg.reset_head {
+            t.remove("regressor.out.weight");
+            t.remove("regressor.out.bias");
+        }
+        (c, Some(t))
+    } else {
+        let mut c = CarConfig::default_for(&cfg.layout);
+        c.image_size = cfg.image_size;
+        c.channels = cfg.channels.clone();
+        c.cnn_downsample = cfg.cnn_downsample;
+        c.hidden = cfg.hidden.clone();
+        c.fusion = cfg.fusion;
+        (c, None)
+    };
+    if config.image_size != cfg.image_size {
+        return Err(Error::Usage(format!(
+            "the starting model uses {}px images; pass --image-size {}",
+            config.image_size, config.image_size
+        )));
+    }
+    let vm = VarMap::new();
+    let vb = VarBuilder::from_varmap(&vm, DType::F32, &Device::Cpu);
+    let car = Car::new(config.clone(), vb).map_err(merr)?;
+    if let Some(t) = &start {
+        set_vars(&vm, t, "starting model")?;
+    }
+    let mut opt = SgdMomentum::new(&vm, cfg.momentum);
+    opt.bufs = momentum_bufs;
+
+    let mut weights = LossWeights::paper(&cfg.layout);
+    if cfg.layout != "NL03" {
+        weights.overlap = cfg.overlap;
+    }
+    let mut rng = Rng(cfg.seed ^ 0xC0FFEE);
+    for _ in 0..start_epoch {
+        rng.next_u64();
+    }
+    let mut step_time = (0.0f64, 0usize);
+    let steps_per_epoch = train_idx.len().div_ceil(cfg.batch);
+    for epoch in start_epoch..cfg.epochs {
+        let te = Instant::now();
+        let lr = cfg.lr * 0.5f64.powi((epoch / cfg.lr_step.max(1)) as i32);
+        let mut order = train_idx.clone();
+        Rng(cfg.seed.wrapping_add(epoch as u64 * 7919)).shuffle(&mut order);
+        let bar = indicatif::ProgressBar::new(steps_per_epoch as u64);
+        bar.set_style(
+            indicatif::ProgressStyle::with_template("{prefix} [{bar:30}] {pos}/{len} {msg} ({eta})")
+                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+        );
+        bar.set_prefix(format!("epoch {}/{}", epoch + 1, cfg.epochs));
+        let (mut sum, mut count) = (LossTerms::default(), 0usize);
+        let mut running = None::<f32>;
+        let mut last_log = Instant::now();
+        for (k, chunk) in order.chunks(cfg.batch).enumerate() {
+            if chunk.len() < 2 {
+                continue; // batch norm needs more than one sample
+            }
+            let ts = Instant::now();
+            let (parts, targets, variants) = batch_tensors(&ds, chunk, &car.config, Some((&mut rng, cfg.flip))).map_err(merr)?;
+            let synth = synthesise(&car, &parts, variants.as_ref(), true).map_err(merr)?;
+            let (loss, terms) = car_loss(&synth, &targets, &weights).map_err(merr)?;
+            if !terms.total.is_finite() {
+                return Err(Error::Model { path: cfg.out.clone(), message: format!("loss diverged at epoch {} step {k}", epoch + 1) });
+            }
+            let grads = loss.backward().map_err(merr)?;
+            opt.step(&grads, lr).map_err(merr)?;
+            step_time.0 += ts.elapsed().as_secs_f64();
+            step_time.1 += 1;
+            sum.pixel += terms.pixel;
+            sum.overlap += terms.overlap;
+            sum.centroid += terms.centroid;
+            sum.inertia += terms.inertia;
+            sum.total += terms.total;
+            count += 1;
+            let r = running.map_or(terms.total, |r| 0.98 * r + 0.02 * terms.total);
+            running = Some(r);
+            bar.set_message(format!("loss {r:.4}"));
+            bar.inc(1);
+            if bar.is_hidden() && last_log.elapsed().as_secs() >= 60 {
+                eprintln!(
+                    "epoch {} step {}/{} running loss {r:.4} ({:.3}s/step)",
+                    epoch + 1,
+                    k + 1,
+                    steps_per_epoch,
+                    step_time.0 / step_time.1 as f64
+                );
+                last_log = Instant::now();
+            }
+        }
+        bar.finish_and_clear();
+        let c = count.max(1) as f32;
+        let mean = LossTerms {
+            pixel: sum.pixel / c,
+            overlap: sum.overlap / c,
+            centroid: sum.centroid / c,
+            inertia: sum.inertia / c,
+            total: sum.total / c,
+        };
+        let val = evaluate(&car, &ds, &val_idx).map_err(merr)?;
+        let rec = EpochRecord { epoch: epoch + 1, lr, train_loss: mean, seconds: te.elapsed().as_secs_f64(), val };
+        let all = rec.val.get("all").copied().unwrap_or_default();
+        eprintln!(
+            "epoch {}/{} lr {:.2e} loss {:.4} (pixel {:.4} overlap {:.4} centroid {:.4} inertia {:.5}) | val MAE {:.4} RMSE {:.4} IoU {:.4} | {:.0}s",
+            epoch + 1,
+            cfg.epochs,
+            lr,
+            mean.total,
+            mean.pixel,
+            mean.overlap,
+            mean.centroid,
+            mean.inertia,
+            all.mae,
+            all.rmse,
+            all.iou,
+            rec.seconds
+        );
+        history.push(rec);
+        let record = serde_json::json!({
+            "font": cfg.font, "index": cfg.index, "config": cfg, "train_samples": train_idx.len(),
+            "val_samples": val_idx.len(), "next_epoch": epoch + 1, "epochs": history,
+            "mean_step_seconds": step_time.0 / step_time.1.max(1) as f64,
+        })
+        .to_string();
+        model::save_model(&cfg.out, &config, &vm, Some(record.clone()))?;
+        let mut tensors = model::varmap_tensors(&vm);
+        let mut names: Vec<&String> = opt.bufs.keys().collect();
+        names.sort();
+        for n in names {
+            tensors.push((format!("momentum.{n}"), opt.bufs[n].clone()));
+        }
+        let mut md = HashMap::new();
+        md.insert(model::META_CONFIG.to_string(), serde_json::to_string(&config).unwrap());
+        md.insert(model::META_TRAIN.to_string(), record);
+        model::save_tensors(&ckpt, &tensors, md)?;
+        if let Some(m) = cfg.max_minutes {
+            if t0.elapsed().as_secs_f64() > m * 60.0 && epoch + 1 < cfg.epochs {
+                eprintln!("stopping after epoch {}: --max-minutes {m} reached", epoch + 1);
+                break;
+            }
+        }
+    }
+    Ok(TrainReport {
+        out: cfg.out.clone(),
+        layout: cfg.layout.clone(),
+        train_samples: train_idx.len(),
+        val_samples: val_idx.len(),
+        mean_step_seconds: step_time.0 / step_time.1.max(1) as f64,
+        epochs: history,
+        init: cfg.init.clone(),
+    })
+}
+
+#[cfg(test)]
+mod bench {
+    use super::*;
+    #[test]
+    #[ignore]
+    fn bench_step() {
+        for (chs, size, ds) in [(vec![16, 32, 64, 64], 64, 1), (vec![16, 32, 64], 64, 2), (vec![16, 32, 32], 64, 2), (vec![32, 64, 64], 64, 2)] {
+            let vm = VarMap::new();
+            let vb = VarBuilder::from_varmap(&vm, DType::F32, &Device::Cpu);
+            let mut c = CarConfig::default_for("NL01");
+            c.channels = chs.clone();
+            c.image_size = size;
+            c.cnn_downsample = ds;
+            let car = Car::new(c, vb).unwrap();
+            let parts = Tensor::rand(0f32, 1f32, (64, 1, size, size), &Device::Cpu).unwrap();
+            let tgt = Tensor::rand(0f32, 1f32, (32, size, size), &Device::Cpu).unwrap();
+            let mut opt = SgdMomentum::new(&vm, 0.9);
+            for it in 0..3 {
+                let t = Instant::now();
+                let f = car.features(&parts, true).unwrap();
+                let tf = t.elapsed().as_secs_f64();
+                let s = synthesise(&car, &parts, None, true).unwrap();
+                let tfw = t.elapsed().as_secs_f64();
+                let (l, _) = car_loss(&s, &tgt, &LossWeights::paper("NL01")).unwrap();
+                let g = l.backward().unwrap();
+                let tb = t.elapsed().as_secs_f64();
+                opt.step(&g, 1e-3).unwrap();
+                let tt = Instant::now();
+                let _g2 = car.features(&parts, true).unwrap().sum_all().unwrap().backward().unwrap();
+                let tfb = tt.elapsed().as_secs_f64();
+                let tt = Instant::now();
+                let th = Var::from_tensor(&Tensor::rand(0.9f32, 1.1f32, (64, 2, 3), &Device::Cpu).unwrap()).unwrap();
+                let _g3 = sampler::warp(&parts.reshape((64, size, size)).unwrap(), th.as_tensor()).unwrap().sum_all().unwrap().backward().unwrap();
+                let tsb = tt.elapsed().as_secs_f64();
+                if it == 2 { eprintln!("features fwd+bwd {tfb:.3}s sampler fwd+bwd {tsb:.3}s"); }
+                let _ = f;
+                if it == 2 { eprintln!("{chs:?} {size}: features {tf:.3}s fwd {:.3}s bwd {:.3}s total {:.3}s", tfw - tf, tb - tfw, t.elapsed().as_secs_f64()); }
+            }
+        }
+    }
+}

@@ -1,0 +1,110 @@
+//! The CAR placer's image-space → font-unit conversion, and the placer's batching/iteration logic.
+
+use std::path::Path;
+
+use candle_core::{DType, Device, Tensor};
+use candle_nn::{VarBuilder, VarMap};
+use fontcomplete::car::model::{self, Car, CarConfig};
+use fontcomplete::car::{CarPlacer, sampler, theta_to_font_affine};
+use fontcomplete::font::SourceFont;
+use fontcomplete::layout::{Enclosure, Layout};
+use fontcomplete::place::{Part, PlaceRequest, Placer};
+use fontcomplete::raster;
+use kurbo::{Affine, BezPath, Shape};
+
+fn fixture(name: &str) -> std::path::PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("fonts-fixtures").join(name)
+}
+
+fn glyph(font: &SourceFont, c: char) -> BezPath {
+    let gid = font.cmap()[&(c as u32)];
+    font.outline(gid).unwrap()
+}
+
+/// Rasterising the outline moved by the converted affine matches the sampler's warp of the centred
+/// part image — for several thetas, including skew and translation.
+#[test]
+fn font_affine_matches_sampler_warp() {
+    let font = SourceFont::open(fixture("NotoSansSC-subset.otf"), 0).unwrap();
+    let em = font.em_box();
+    let size = 96;
+    let cmap = font.cmap();
+    let ch = ['女', '夭', '口', '木'].into_iter().find(|c| cmap.contains_key(&(*c as u32))).expect("fixture has a test glyph");
+    // Shifted like a component drawn in the left half of its glyph, so that the
+    // centring matters.
+    let mut path = glyph(&font, ch);
+    path.apply_affine(Affine::translate((-0.22 * em.width(), 0.08 * em.height())));
+    let ink = path.bounding_box();
+    let img = Tensor::from_vec(raster::rasterize_centred(&path, em, size), (1, size, size), &Device::Cpu).unwrap();
+    for theta in [[1.0f32, 0.0, 0.0, 0.0, 1.0, 0.0], [1.9, 0.0, 0.45, 0.0, 1.15, -0.1], [1.4, 0.15, -0.5, -0.1, 1.6, 0.3]] {
+        let th = Tensor::from_vec(theta.to_vec(), (1, 2, 3), &Device::Cpu).unwrap();
+        let warped: Vec<f32> = sampler::warp(&img, &th).unwrap().flatten_all().unwrap().to_vec1().unwrap();
+        let a = theta_to_font_affine(&theta, em, ink);
+        let mut moved = path.clone();
+        moved.apply_affine(a);
+        let direct = raster::rasterize_em(&moved, em, size);
+        let iou = raster::ink_iou(&warped, &direct);
+        assert!(iou > 0.95, "theta {theta:?}: IoU {iou}");
+        // The same theta without the centring shift (part drawn where its glyph has it) is wrong.
+        let wrong = fontcomplete::car::em_to_normalised(em).inverse()
+            * fontcomplete::car::theta_affine(&theta).inverse()
+            * fontcomplete::car::em_to_normalised(em);
+        let mut moved_wrong = path.clone();
+        moved_wrong.apply_affine(wrong);
+        let iou_wrong = raster::ink_iou(&warped, &raster::rasterize_em(&moved_wrong, em, size));
+        assert!(iou_wrong < 0.9, "theta {theta:?}: uncentred conversion also matched (IoU {iou_wrong})");
+    }
+}
+
+fn fresh_model_file(dir: &Path, layout: &str) -> std::path::PathBuf {
+    let vm = VarMap::new();
+    let vb = VarBuilder::from_varmap(&vm, DType::F32, &Device::Cpu);
+    let mut cfg = CarConfig::default_for(layout);
+    cfg.image_size = 32;
+    cfg.channels = vec![4, 8];
+    cfg.hidden = vec![16];
+    let _car = Car::new(cfg.clone(), vb).unwrap();
+    let p = dir.join(format!("{layout}.safetensors"));
+    model::save_model(&p, &cfg, &vm, None).unwrap();
+    p
+}
+
+/// A fresh (identity) model puts every part's ink centre at the em-box centre at scale 1; NL04 runs
+/// the NL01 model twice and composes the affines; results are stable across calls (cache).
+#[test]
+fn placer_identity_model_centres_parts_and_iterates_for_three_parts() {
+    let dir = tempfile::tempdir().unwrap();
+    let files: Vec<_> = ["NL01", "NL02", "NL03"].iter().map(|l| fresh_model_file(dir.path(), l)).collect();
+    let placer = CarPlacer::only_files(&files).unwrap();
+    assert_eq!(placer.name(), "car");
+    let font = SourceFont::open(fixture("NotoSansSC-subset.otf"), 0).unwrap();
+    let em = font.em_box();
+    let paths: Vec<BezPath> = font.cmap().values().take(40).filter_map(|g| font.outline(*g).ok()).filter(|p| p.elements().len() > 2).take(3).collect();
+    assert_eq!(paths.len(), 3);
+    let parts: Vec<Part> = paths.iter().map(|p| Part { outline: p, bbox: p.bounding_box(), ch: None }).collect();
+    let reqs = vec![
+        PlaceRequest { layout: Layout::LeftRight, parts: vec![parts[0], parts[1]] },
+        PlaceRequest { layout: Layout::Enclosed(Enclosure::UpperLeft), parts: vec![parts[1], parts[2]] },
+        PlaceRequest { layout: Layout::LeftMiddleRight, parts: vec![parts[0], parts[1], parts[2]] },
+        PlaceRequest { layout: Layout::TopBottom, parts: vec![parts[2], parts[0]] },
+    ];
+    let out = placer.place(em, &reqs).unwrap();
+    assert_eq!(out.iter().map(|v| v.len()).collect::<Vec<_>>(), vec![2, 2, 3, 2]);
+    let c = em.center();
+    for (r, affs) in reqs.iter().zip(&out).take(2) {
+        for (p, a) in r.parts.iter().zip(affs) {
+            let moved = *a * p.bbox.center();
+            assert!((moved - c).hypot() < 1e-6 * em.width(), "{:?}: centre {moved:?} vs {c:?}", r.layout);
+            let coeffs = a.as_coeffs();
+            assert!((coeffs[0] - 1.0).abs() < 1e-9 && (coeffs[3] - 1.0).abs() < 1e-9);
+        }
+    }
+    // NL04: first two parts centred by stage 1, then the intermediate re-centred by stage 2 — with
+    // identity models the composition is again a pure translation.
+    for a in &out[2] {
+        let k = a.as_coeffs();
+        assert!((k[0] - 1.0).abs() < 1e-9 && k[1].abs() < 1e-9 && k[2].abs() < 1e-9 && (k[3] - 1.0).abs() < 1e-9);
+    }
+    let again = placer.place(em, &reqs).unwrap();
+    assert_eq!(out, again);
+}
