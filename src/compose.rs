@@ -18,23 +18,41 @@ use crate::plan::{Plan, Source};
 pub struct ComposedGlyph {
     /// Index of the plan item.
     pub item: usize,
-    /// Glyph id in the output font: numGlyphs of the source + item index.
-    pub gid: GlyphId,
+    /// Glyph id in the output font (numGlyphs of the source + rank among the plan's encoded
+    /// items), `None` for an unencoded intermediate: intermediates are composed (later items are
+    /// placed with their outlines) but cost no glyph, since the items that use them reference
+    /// their parts directly.
+    pub gid: Option<GlyphId>,
     /// The whole outline in font units (parts transformed and concatenated).
     pub outline: BezPath,
-    /// One (output glyph id, affine) per part: the part glyphs and where they went.
+    /// The glyphs the outline is made of and where they went: one per part, with intermediates
+    /// expanded into their own parts (affines composed), so every id here is a glyph of the output.
     pub components: Vec<(GlyphId, Affine)>,
     /// Whether `components` describe the outline exactly (a TrueType composite can be written).
     /// False when the placer replaced a part's outline.
     pub composable: bool,
 }
 
-/// Output glyph id of a part.
-pub fn part_gid(source: Source, num_glyphs: u16) -> GlyphId {
-    match source {
-        Source::Existing(g) => g,
-        Source::Planned(i) => GlyphId::new(num_glyphs as u32 + i as u32),
+impl ComposedGlyph {
+    /// The output glyph id of an encoded item (glyph 0 for an intermediate, which is never written).
+    pub fn gid(&self) -> GlyphId {
+        self.gid.unwrap_or(GlyphId::NOTDEF)
     }
+}
+
+/// Output glyph id of every plan item: encoded items get `num_glyphs, num_glyphs + 1, …` in plan
+/// order; intermediates get none.
+pub fn output_gids(plan: &Plan, num_glyphs: u16) -> Vec<Option<GlyphId>> {
+    let mut next = num_glyphs as u32;
+    plan.items
+        .iter()
+        .map(|it| {
+            it.target.map(|_| {
+                next += 1;
+                GlyphId::new(next - 1)
+            })
+        })
+        .collect()
 }
 
 /// Progress callback: (items done, items total).
@@ -46,6 +64,7 @@ pub fn compose(font: &SourceFont, plan: &Plan, placer: &dyn Placer, em: Rect, pr
     let mut out: Vec<Option<ComposedGlyph>> = vec![None; n];
     let mut existing: HashMap<GlyphId, (BezPath, Rect)> = HashMap::new();
     let max_depth = plan.items.iter().map(|i| i.depth).max().unwrap_or(0);
+    let gids = output_gids(plan, font.num_glyphs);
     let mut done = 0;
     for depth in 1..=max_depth {
         let wave: Vec<usize> = (0..n).filter(|&i| plan.items[i].depth == depth).collect();
@@ -97,6 +116,9 @@ pub fn compose(font: &SourceFont, plan: &Plan, placer: &dyn Placer, em: Rect, pr
             if transforms.len() != requests.len() {
                 return Err(Error::Usage(format!("placer '{}' returned {} placements for {} requests", placer.name(), transforms.len(), requests.len())));
             }
+            if transforms.iter().zip(&requests).any(|(ts, r)| ts.len() != r.parts.len()) {
+                return Err(Error::Usage(format!("placer '{}' returned the wrong number of transforms", placer.name())));
+            }
             let composed: Vec<ComposedGlyph> = chunk
                 .iter()
                 .zip(requests.iter().zip(&transforms))
@@ -106,14 +128,24 @@ pub fn compose(font: &SourceFont, plan: &Plan, placer: &dyn Placer, em: Rect, pr
                         let own = t.outline.as_deref().unwrap_or(p.outline);
                         outline.extend(transform_path(own, t.transform));
                     }
-                    let components = plan.items[i].parts.iter().zip(ts).map(|(p, t)| (part_gid(p.source, font.num_glyphs), t.transform)).collect();
-                    let composable = ts.iter().all(|t| t.outline.is_none());
-                    ComposedGlyph { item: i, gid: GlyphId::new(font.num_glyphs as u32 + i as u32), outline, components, composable }
+                    let mut components = Vec::with_capacity(ts.len());
+                    let mut composable = ts.iter().all(|t| t.outline.is_none());
+                    for (p, t) in plan.items[i].parts.iter().zip(ts) {
+                        match p.source {
+                            Source::Existing(g) => components.push((g, t.transform)),
+                            Source::Planned(j) => match (gids[j], out[j].as_ref()) {
+                                (Some(g), _) => components.push((g, t.transform)),
+                                (None, Some(inter)) => {
+                                    composable &= inter.composable;
+                                    components.extend(inter.components.iter().map(|(g, t2)| (*g, t.transform * *t2)));
+                                }
+                                (None, None) => {}
+                            },
+                        }
+                    }
+                    ComposedGlyph { item: i, gid: gids[i], outline, components, composable }
                 })
                 .collect();
-            if composed.iter().any(|c| c.components.len() != plan.items[c.item].parts.len()) {
-                return Err(Error::Usage(format!("placer '{}' returned the wrong number of transforms", placer.name())));
-            }
             drop(requests);
             for c in composed {
                 let i = c.item;

@@ -80,7 +80,7 @@ pub struct PlanOptions {
     pub chars: Option<Vec<char>>,
     /// Only characters in these blocks (see `BLOCKS`, by short name like "URO", "A", "B").
     pub blocks: Option<Vec<String>>,
-    /// At most this many new glyphs (intermediates included).
+    /// At most this many new glyphs (= new characters; intermediates cost none).
     pub max_new: Option<usize>,
 }
 
@@ -338,6 +338,7 @@ pub fn plan_with(have: &BTreeMap<char, GlyphId>, num_glyphs: usize, table: &IdsT
     // arena index → plan index, for entries already emitted.
     let mut emitted: HashMap<usize, usize> = HashMap::new();
     let mut depth_of: Vec<usize> = Vec::new();
+    let mut glyphs_used = 0;
     for &c in &targets {
         if have.contains_key(&c) {
             continue; // already in the font
@@ -378,10 +379,13 @@ pub fn plan_with(have: &BTreeMap<char, GlyphId>, num_glyphs: usize, table: &IdsT
                 }
             }
         }
-        if plan.items.len() + order.len() > limit {
+        // Only encoded items cost a glyph: intermediates are composed inline (see compose).
+        let cost = order.iter().filter(|&&e| res.arena[e].target.is_some()).count();
+        if glyphs_used + cost > limit {
             plan.left_out.push(c);
             continue;
         }
+        glyphs_used += cost;
         for e in order {
             let entry = &res.arena[e];
             let parts: Vec<PlanPart> = entry

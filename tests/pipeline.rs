@@ -60,7 +60,7 @@ fn truetype_completion_is_valid_and_keeps_the_original() {
         assert_eq!(cmap_len, cmap.len());
         for g in &c.glyphs {
             if let Some(ch) = c.plan.items[g.item].target {
-                assert_eq!(cmap.get(&(ch as u32)), Some(&g.gid), "{name}: {ch} not mapped to its new glyph");
+                assert_eq!(cmap.get(&(ch as u32)), g.gid.as_ref(), "{name}: {ch} not mapped to its new glyph");
             }
         }
         // Original mappings unchanged.
@@ -69,7 +69,7 @@ fn truetype_completion_is_valid_and_keeps_the_original() {
         }
         // Original glyph data byte-identical (the last glyph may gain up to 3 bytes of padding).
         let (a, b) = (glyf_slices(&before), glyf_slices(&after));
-        assert_eq!(b.len(), a.len() + c.glyphs.len());
+        assert_eq!(b.len(), a.len() + c.plan.new_chars());
         for (i, (x, y)) in a.iter().zip(&b).enumerate() {
             assert!(y.starts_with(x) && y.len() - x.len() < 4, "{name}: glyph {i} changed");
         }
@@ -102,16 +102,16 @@ fn new_outlines_are_the_transformed_components() {
         let c = complete("LXGWWenKai-subset.ttf", flatten);
         let out = SourceFont::from_bytes("out.ttf".into(), c.bytes.clone(), 0).unwrap();
         let mut composites = 0;
-        for g in c.glyphs.iter().step_by(7) {
+        for g in c.glyphs.iter().filter(|g| g.gid.is_some()).step_by(7) {
             // Expected: each part's outline (as the output font draws it) under its affine.
             let mut expected = kurbo::BezPath::new();
             for (gid, t) in &g.components {
                 expected.extend(compose::transform_path(&out.outline(*gid).unwrap(), *t));
             }
-            let drawn = out.outline(g.gid).unwrap();
-            let d = path_distance(&drawn, &expected).unwrap_or_else(|| panic!("glyph {}: structure differs", g.gid.to_u32()));
+            let drawn = out.outline(g.gid()).unwrap();
+            let d = path_distance(&drawn, &expected).unwrap_or_else(|| panic!("glyph {}: structure differs", g.gid().to_u32()));
             // Integer rounding of points and offsets, F2Dot14 scales, per nesting level.
-            assert!(d <= 1.5, "glyph {} (flatten {flatten}, depth {}, {:?}): points differ by {d}", g.gid.to_u32(), c.plan.items[g.item].depth, g.components);
+            assert!(d <= 1.5, "glyph {} (flatten {flatten}, depth {}, {:?}): points differ by {d}", g.gid().to_u32(), c.plan.items[g.item].depth, g.components);
             if !flatten && g.components.iter().all(|(_, t)| t.as_coeffs()[..4].iter().all(|v| v.abs() < 2.0)) {
                 composites += 1;
             }
@@ -124,8 +124,8 @@ fn new_outlines_are_the_transformed_components() {
             let f = FontRef::new(&c.bytes).unwrap();
             let glyf = f.glyf().unwrap();
             let loca = f.loca(None).unwrap();
-            for g in &c.glyphs {
-                let glyph = loca.get_glyf(g.gid, &glyf).unwrap().unwrap();
+            for g in c.glyphs.iter().filter(|g| g.gid.is_some()) {
+                let glyph = loca.get_glyf(g.gid(), &glyf).unwrap().unwrap();
                 assert!(matches!(glyph, read_fonts::tables::glyf::Glyph::Simple(_)));
             }
         }

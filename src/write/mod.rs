@@ -68,6 +68,9 @@ pub fn glyph_name(target: Option<char>, item: usize) -> String {
 pub fn build_font(font: &SourceFont, plan: &Plan, glyphs: &[ComposedGlyph], opts: &WriteOptions) -> Result<(Vec<u8>, WriteSummary)> {
     let f = font.font_ref();
     let werr = |m: String| Error::write(&font.path, m);
+    // Intermediates are composed inline: only encoded items become glyphs, in gid order.
+    let glyphs: Vec<&ComposedGlyph> = glyphs.iter().filter(|g| g.gid.is_some()).collect();
+    let glyphs = glyphs.as_slice();
     let n_old = font.num_glyphs as usize;
     let n_new = n_old + glyphs.len();
     if n_new > crate::plan::MAX_GLYPHS {
@@ -116,7 +119,7 @@ pub fn build_font(font: &SourceFont, plan: &Plan, glyphs: &[ComposedGlyph], opts
             if let Some(vorg) = font.table(b"VORG") {
                 let origins: Vec<(u16, i16)> = glyphs
                     .iter()
-                    .map(|g| (g.gid.to_u32() as u16, vert.origin_y.round() as i16))
+                    .map(|g| (g.gid().to_u32() as u16, vert.origin_y.round() as i16))
                     .collect();
                 let v = cff::extend_vorg(vorg, &origins).map_err(|e| werr(format!("VORG: {e}")))?;
                 builder.add_raw(Tag::new(b"VORG"), v);
@@ -178,7 +181,7 @@ pub fn build_font(font: &SourceFont, plan: &Plan, glyphs: &[ComposedGlyph], opts
     let mut new_cps = Vec::new();
     for g in glyphs {
         if let Some(c) = plan.items[g.item].target {
-            mappings.insert(c as u32, g.gid);
+            mappings.insert(c as u32, g.gid());
             new_cps.push(c as u32);
         }
     }
@@ -235,7 +238,7 @@ pub fn build_font(font: &SourceFont, plan: &Plan, glyphs: &[ComposedGlyph], opts
 
 /// Extends the CFF table with the new glyphs (always flattened: CFF has no composites). A CID-keyed
 /// glyph takes the FD of its main part, the one covering the largest area once placed.
-fn cff_outlines(font: &SourceFont, plan: &Plan, glyphs: &[ComposedGlyph], advance: u16) -> Result<Vec<u8>> {
+fn cff_outlines(font: &SourceFont, plan: &Plan, glyphs: &[&ComposedGlyph], advance: u16) -> Result<Vec<u8>> {
     let bad = |e: String| Error::bad_font(&font.path, format!("CFF: {e}"));
     let cff = font.table(b"CFF ").ok_or_else(|| Error::bad_font(&font.path, "missing 'CFF ' table"))?;
     let fd_select = cff::fd_select(cff).map_err(bad)?;
@@ -406,7 +409,7 @@ fn build_cmap(f: &FontRef<'_>, mappings: &BTreeMap<u32, GlyphId>) -> std::result
 
 /// post format 2 gets names for the new glyphs (uniXXXX, uXXXXX, fc.ids.N); other formats are copied.
 /// When the names no longer fit format 2 (the name index is 16-bit), the table becomes format 3.
-fn extend_post(f: &FontRef<'_>, raw: &[u8], plan: &Plan, glyphs: &[ComposedGlyph]) -> std::result::Result<(Vec<u8>, Option<String>), String> {
+fn extend_post(f: &FontRef<'_>, raw: &[u8], plan: &Plan, glyphs: &[&ComposedGlyph]) -> std::result::Result<(Vec<u8>, Option<String>), String> {
     let post = f.post().map_err(|e| format!("bad 'post' table: {e}"))?;
     if post.version() != read_fonts::types::Version16Dot16::VERSION_2_0 || glyphs.is_empty() {
         return Ok((raw.to_vec(), None));

@@ -78,7 +78,7 @@ fn simple_counts(g: &SimpleGlyph) -> (usize, usize) {
     (g.contours.iter().map(|c| c.len()).sum(), g.contours.len())
 }
 
-pub fn build_glyf(font: &FontRef<'_>, num_glyphs: u16, glyphs: &[ComposedGlyph], flatten: bool) -> Result<GlyfOutput, String> {
+pub fn build_glyf(font: &FontRef<'_>, num_glyphs: u16, glyphs: &[&ComposedGlyph], flatten: bool) -> Result<GlyfOutput, String> {
     let glyf = font.table_data(read_fonts::types::Tag::new(b"glyf")).ok_or("missing 'glyf'")?.as_bytes();
     let loca = font.loca(None).map_err(|e| format!("bad 'loca' table: {e}"))?;
     let maxp = font.maxp().map_err(|e| format!("bad 'maxp' table: {e}"))?;
@@ -116,7 +116,7 @@ pub fn build_glyf(font: &FontRef<'_>, num_glyphs: u16, glyphs: &[ComposedGlyph],
     let existing_depth = out.max_component_depth.max(1);
     for g in glyphs {
         let flat = rounded(&g.outline);
-        let simple = SimpleGlyph::from_bezpath(&flat).map_err(|e| format!("glyph {}: {e:?}", g.gid.to_u32()))?;
+        let simple = SimpleGlyph::from_bezpath(&flat).map_err(|e| format!("glyph {}: {e:?}", g.gid().to_u32()))?;
         let (pts, cts) = simple_counts(&simple);
         // TrueType bounding boxes (and hence hmtx lsb, which rasterisers align xMin to) are taken
         // over every point, off-curve ones included, not over the curves' extrema.
@@ -167,7 +167,7 @@ pub fn build_glyf(font: &FontRef<'_>, num_glyphs: u16, glyphs: &[ComposedGlyph],
                 Glyph::from(simple)
             }
         };
-        let bytes = write_fonts::dump_table(&glyph).map_err(|e| format!("glyph {}: {e}", g.gid.to_u32()))?;
+        let bytes = write_fonts::dump_table(&glyph).map_err(|e| format!("glyph {}: {e}", g.gid().to_u32()))?;
         data.extend_from_slice(&bytes);
         while data.len() % 4 != 0 {
             data.push(0);
