@@ -213,7 +213,7 @@ fn print_summary(plan: &Plan, font: &SourceFont, log: &Log) {
         s.existing_chars,
         s.budget
     ));
-    log.info(format!("plan: {} new characters + {} intermediate glyphs (max depth {})", s.new_chars, s.intermediates, s.max_depth));
+    log.info(format!("plan: {} new characters, using {} unencoded intermediate parts (composed inline, no glyph of their own; max depth {})", s.new_chars, s.intermediates, s.max_depth));
     let layouts: Vec<String> = s.per_layout.iter().map(|(k, v)| format!("{k} {v}")).collect();
     log.info(format!("  per layout: {}", layouts.join(", ")));
     let blocks: Vec<String> = s.per_block.iter().map(|(k, v)| format!("{k} {v}")).collect();
@@ -234,7 +234,7 @@ fn run_plan(a: PlanArgs) -> Result<u8, Error> {
         let s = p.summary();
         println!("font: {} (face {})", l.font.path.display(), l.font.index);
         println!("glyphs: {}   characters with outlines: {}   glyph budget: {}", l.font.num_glyphs, s.existing_chars, s.budget);
-        println!("new characters: {}   intermediate glyphs: {}   left out (budget): {}   max depth: {}", s.new_chars, s.intermediates, s.left_out, s.max_depth);
+        println!("new characters: {}   intermediate parts (no glyph): {}   left out (budget): {}   max depth: {}", s.new_chars, s.intermediates, s.left_out, s.max_depth);
         println!("per layout:");
         for (k, v) in &s.per_layout {
             println!("  {k:<16} {v:>7}");
