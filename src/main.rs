@@ -227,25 +227,36 @@ fn run_plan(a: PlanArgs) -> Result<u8, Error> {
     let log = Log::new(&a.input);
     let l = load(&a.input)?;
     let p = plan::plan(&l.font, l.table(), &l.opts)?;
+    use std::fmt::Write as _;
+    let mut out = String::new();
     if a.json {
         let json = serde_json::json!({ "font": l.font.path, "summary": p.summary(), "skipped": if l.opts.chars.is_some() { serde_json::to_value(&p.skipped).unwrap_or_default() } else { serde_json::Value::Null } });
-        println!("{}", serde_json::to_string_pretty(&json).unwrap_or_default());
+        out.push_str(&serde_json::to_string_pretty(&json).unwrap_or_default());
+        out.push('\n');
     } else {
         let s = p.summary();
-        println!("font: {} (face {})", l.font.path.display(), l.font.index);
-        println!("glyphs: {}   characters with outlines: {}   glyph budget: {}", l.font.num_glyphs, s.existing_chars, s.budget);
-        println!("new characters: {}   intermediate parts (no glyph): {}   left out (budget): {}   max depth: {}", s.new_chars, s.intermediates, s.left_out, s.max_depth);
-        println!("per layout:");
+        let _ = writeln!(out, "font: {} (face {})", l.font.path.display(), l.font.index);
+        let _ = writeln!(out, "glyphs: {}   characters with outlines: {}   glyph budget: {}", l.font.num_glyphs, s.existing_chars, s.budget);
+        let _ = writeln!(out, "new characters: {}   intermediate parts (no glyph): {}   left out (budget): {}   max depth: {}", s.new_chars, s.intermediates, s.left_out, s.max_depth);
+        let _ = writeln!(out, "per layout:");
         for (k, v) in &s.per_layout {
-            println!("  {k:<16} {v:>7}");
+            let _ = writeln!(out, "  {k:<16} {v:>7}");
         }
-        println!("per block:");
+        let _ = writeln!(out, "per block:");
         for (k, v) in &s.per_block {
-            println!("  {k:<16} {v:>7}");
+            let _ = writeln!(out, "  {k:<16} {v:>7}");
         }
     }
+    print_stdout(&out);
     log.debug(format!("{} characters skipped", p.skipped.len()));
     Ok(requested_status(&l.opts, &p))
+}
+
+/// Writes to stdout; a closed pipe (`fontcomplete plan x | head`) is not an error worth a panic.
+fn print_stdout(text: &str) {
+    use std::io::Write as _;
+    let mut stdout = std::io::stdout().lock();
+    let _ = stdout.write_all(text.as_bytes()).and_then(|_| stdout.flush());
 }
 
 fn requested_status(opts: &PlanOptions, p: &Plan) -> u8 {
