@@ -21,5 +21,6 @@ pub mod raster;
 pub mod car;
 pub mod compose;
 pub mod write;
+pub mod eval;
 
 pub use error::{Error, Result};

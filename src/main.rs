@@ -46,6 +46,8 @@ enum Cmd {
     Plan(PlanArgs),
     /// Train a CAR model on a font's own compositions (see models/README.md).
     Train(fontcomplete::car::train::TrainArgs),
+    /// Rebuild held-out characters of a font with each placer and measure them (see docs/results.md).
+    Eval(fontcomplete::eval::EvalArgs),
 }
 
 #[derive(Args, Clone)]
@@ -156,6 +158,7 @@ fn main() -> ExitCode {
         Some(Cmd::Complete(a)) => run_complete(a),
         Some(Cmd::Plan(a)) => run_plan(a),
         Some(Cmd::Train(a)) => fontcomplete::car::train::train(&a).map(|_| 0),
+        Some(Cmd::Eval(a)) => fontcomplete::eval::main(&a),
         None => run_complete(cli.complete),
     };
     match result {

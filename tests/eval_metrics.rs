@@ -1,0 +1,189 @@
+//! `fontcomplete eval`: the metrics on hand-made images with known answers, and an end-to-end
+//! evaluation on the LXGW WenKai fixture.
+
+mod common;
+
+use std::collections::HashSet;
+
+use common::*;
+use fontcomplete::{
+    car,
+    eval::{self, EvalOptions, EvalPlacer, chamfer, mae, metrics, mse},
+    font::SourceFont,
+    ids::IdsTable,
+    layout::Layout,
+    place::{GeometricPlacer, NaivePlacer},
+    plan,
+};
+
+const S: usize = 32;
+
+/// A `S × S` image with the pixels `x0..x1 × y0..y1` set to `v`.
+fn rect(x0: usize, y0: usize, x1: usize, y1: usize, v: f32) -> Vec<f32> {
+    let mut img = vec![0.0; S * S];
+    for y in y0..y1 {
+        for x in x0..x1 {
+            img[y * S + x] = v;
+        }
+    }
+    img
+}
+
+fn close(a: f64, b: f64) -> bool {
+    (a - b).abs() < 1e-9
+}
+
+#[test]
+fn identical_images() {
+    let a = rect(5, 7, 20, 15, 1.0);
+    let m = metrics(&a, &a, S);
+    assert_eq!(m.mae, 0.0);
+    assert_eq!(m.mse, 0.0);
+    assert_eq!(m.iou, 1.0);
+    assert_eq!(m.chamfer, 0.0);
+}
+
+#[test]
+fn shifted_square() {
+    // 10×10 square, shifted 2 px to the right: overlap 8×10, union 12×10.
+    let a = rect(10, 10, 20, 20, 1.0);
+    let b = rect(12, 10, 22, 20, 1.0);
+    let m = metrics(&a, &b, S);
+    assert!(close(m.iou, 80.0 / 120.0), "{}", m.iou);
+    // 40 pixels differ by 1.
+    assert!(close(m.mae, 40.0 / (S * S) as f64));
+    assert!(close(m.mse, 40.0 / (S * S) as f64));
+    // Boundary of A: 36 pixels. Distances to B's boundary: left column 10×2; right column
+    // 0,1,2,2,2,2,2,2,1,0 (14); top and bottom rows without corners: one pixel at 1 each (2).
+    // Sum 36 → mean 1.0, and B → A is the mirror image.
+    assert!(close(m.chamfer, 1.0), "{}", m.chamfer);
+    assert!(close(chamfer(&b, &a, S), 1.0));
+}
+
+#[test]
+fn shifted_line_and_grey_values() {
+    // A 1-px horizontal line moved 3 px down: every boundary pixel is 3 px away.
+    let a = rect(4, 10, 24, 11, 1.0);
+    let b = rect(4, 13, 24, 14, 1.0);
+    assert!(close(chamfer(&a, &b, S), 3.0));
+    assert_eq!(metrics(&a, &b, S).iou, 0.0);
+    // Grey values: MAE/MSE use them, IoU and chamfer threshold at 0.5.
+    let g = rect(0, 0, S, S, 0.25);
+    let z = vec![0.0; S * S];
+    assert!(close(mae(&g, &z), 0.25));
+    assert!(close(mse(&g, &z), 0.0625));
+    let m = metrics(&g, &z, S);
+    assert_eq!((m.iou, m.chamfer), (1.0, 0.0), "below threshold: both count as empty");
+}
+
+#[test]
+fn empty_images_have_defined_values() {
+    let z = vec![0.0; S * S];
+    let a = rect(3, 3, 6, 6, 1.0);
+    let m = metrics(&z, &z, S);
+    assert_eq!((m.mae, m.mse, m.iou, m.chamfer), (0.0, 0.0, 1.0, 0.0));
+    let m = metrics(&a, &z, S);
+    assert_eq!(m.iou, 0.0);
+    assert!(close(m.chamfer, S as f64 * 2f64.sqrt()), "one empty image: the diagonal");
+    assert!(close(metrics(&z, &a, S).chamfer, m.chamfer));
+    // Zero-sized images do not divide by zero.
+    let e: Vec<f32> = Vec::new();
+    let m = metrics(&e, &e, 0);
+    assert_eq!((m.mae, m.mse, m.iou, m.chamfer), (0.0, 0.0, 1.0, 0.0));
+    // A full image: its boundary is the image edge.
+    let f = rect(0, 0, S, S, 1.0);
+    assert_eq!(metrics(&f, &f, S).chamfer, 0.0);
+    assert!(metrics(&f, &a, S).chamfer > 0.0);
+}
+
+#[test]
+fn summary_rmse_is_over_all_pixels() {
+    let ms = [eval::Metrics { mae: 0.1, mse: 0.04, iou: 0.5, chamfer: 1.0 }, eval::Metrics { mae: 0.3, mse: 0.16, iou: 1.0, chamfer: 3.0 }];
+    let s = eval::Summary::of(&ms);
+    assert_eq!(s.n, 2);
+    assert!(close(s.mae, 0.2) && close(s.rmse, 0.1f64.sqrt()) && close(s.iou, 0.75) && close(s.chamfer, 2.0));
+    let e = eval::Summary::of(&[]);
+    assert_eq!((e.n, e.mae, e.rmse), (0, 0.0, 0.0));
+}
+
+#[test]
+fn end_to_end_on_the_wenkai_fixture() {
+    let font = SourceFont::open(fixture("LXGWWenKai-subset.ttf"), 0).unwrap();
+    let table = IdsTable::builtin();
+    let opts = EvalOptions::default();
+    let em = font.em_box();
+    let fitted_on = std::cell::Cell::new(0usize);
+    let make = |train: &[plan::Composition]| {
+        fitted_on.set(train.len());
+        Ok(vec![
+            EvalPlacer { name: "geometric".into(), placer: Box::new(GeometricPlacer::from_compositions(&font, train, em)), covers: None },
+            EvalPlacer { name: "naive".into(), placer: Box::new(NaivePlacer), covers: None },
+        ])
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let r = eval::evaluate(&font, table, &opts, &make, Some((dir.path(), 4))).unwrap();
+    eprintln!("{}", r.table());
+
+    // The split is car::data::split per layout class, at seed 30 / 20 %.
+    let comps = plan::font_compositions(&font, table, opts.region);
+    assert_eq!(r.compositions, comps.len());
+    let nl01: Vec<_> = comps.iter().filter(|c| c.layout == Layout::LeftRight).cloned().collect();
+    let (_, val01) = car::data::split(nl01, 30, 0.2);
+    let (train, val) = eval::holdout_split(&comps, 30, 0.2);
+    assert_eq!(fitted_on.get(), train.len(), "geometric is fitted on the training split");
+    assert_eq!(r.train + r.held_out, r.compositions);
+    assert_eq!(r.held_out, val.len());
+    let val_chars: HashSet<char> = val.iter().map(|c| c.ch).collect();
+    assert!(train.iter().all(|c| !val_chars.contains(&c.ch)));
+    let nested01 = val01.iter().filter(|c| c.parts.iter().any(|p| val_chars.contains(&p.0))).count();
+    let row = |l: &str| r.rows.iter().find(|x| x.layout == l).unwrap_or_else(|| panic!("no row {l}"));
+    assert_eq!(row("NL01").count, val01.len() - nested01);
+    let evaluated: HashSet<char> = r.chars.iter().map(|c| c.ch).collect();
+    assert!(val01.iter().filter(|c| !c.parts.iter().any(|p| val_chars.contains(&p.0))).all(|c| evaluated.contains(&c.ch)));
+    assert_eq!(r.evaluated + r.nested, r.held_out);
+    assert_eq!(row("all").count, r.evaluated);
+    assert!(row("NL01").count >= 10, "{}", row("NL01").count);
+    assert!(row("all").unbuilt == 0, "every held-out character is buildable from its parts");
+    for row in &r.rows {
+        for s in row.placers.values() {
+            assert_eq!(s.n, row.count - row.unbuilt);
+            assert!((0.0..=1.0).contains(&s.iou) && s.mae >= 0.0 && s.chamfer >= 0.0);
+        }
+    }
+    let g = row("NL01").placers["geometric"];
+    let n = row("NL01").placers["naive"];
+    assert!(g.iou > n.iou, "geometric IoU {} should beat naive {} on NL01", g.iou, n.iou);
+    assert!(g.mae < n.mae, "geometric MAE {} vs naive {}", g.mae, n.mae);
+    assert!(g.chamfer < n.chamfer, "geometric chamfer {} vs naive {}", g.chamfer, n.chamfer);
+
+    // Proofs: one sheet per strip, an index page that shows them.
+    let html = std::fs::read_to_string(dir.path().join("index.html")).unwrap();
+    assert!(html.contains("NL01-0.png") && html.contains("worst for naive"));
+    assert!(dir.path().join("NL01-0.png").exists());
+
+    // max-per-layout: a deterministic prefix of the same split.
+    let small = EvalOptions { max_per_layout: Some(3), layouts: Some(vec!["NL01".into(), "NL02".into()]), ..EvalOptions::default() };
+    let r2 = eval::evaluate(&font, table, &small, &make, None).unwrap();
+    assert_eq!(r2.evaluated, 6);
+    let first: Vec<char> = r.chars.iter().filter(|c| c.layout == "NL01").take(3).map(|c| c.ch).collect();
+    let again: Vec<char> = r2.chars.iter().filter(|c| c.layout == "NL01").map(|c| c.ch).collect();
+    assert_eq!(first, again);
+}
+
+#[test]
+fn cli_eval_prints_the_table_and_json() {
+    let f = fixture("LXGWWenKai-subset.ttf");
+    let out = run(&["eval", f.to_str().unwrap(), "--placer", "geometric,naive", "--layouts", "NL01", "--max-per-layout", "5"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.contains("64×64 px") && text.contains("NL01") && text.contains("geometric") && text.contains("naive"), "{text}");
+    let out = run(&["eval", f.to_str().unwrap(), "--placer", "naive", "--layouts", "NL02", "--max-per-layout", "2", "--size", "32", "--json"]);
+    assert!(out.status.success());
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["size"], 32);
+    assert_eq!(v["evaluated"], 2);
+    assert_eq!(v["rows"][0]["layout"], "NL02");
+    // A placer that has no model is a usage error when asked for explicitly.
+    let out = run(&["eval", f.to_str().unwrap(), "--placer", "car", "--model", "/nonexistent.safetensors"]);
+    assert!(!out.status.success());
+}
