@@ -224,3 +224,44 @@ fn bad_input_gives_one_line_errors_and_no_output() {
     assert!(String::from_utf8_lossy(&o.stderr).contains("nothing to build"), "{}", String::from_utf8_lossy(&o.stderr));
     assert!(!out.exists());
 }
+
+#[test]
+fn cff_completion_is_valid_and_keeps_the_original() {
+    let c = complete("NotoSansSC-subset.otf", false);
+    assert!(c.plan.new_chars() > 1000);
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out.otf");
+    std::fs::write(&out, &c.bytes).unwrap();
+    ots_ok(&out).unwrap();
+    fonttools_load(&out).unwrap();
+    let after = SourceFont::from_bytes("out.otf".into(), c.bytes.clone(), 0).unwrap();
+    assert_eq!(after.flavor, fontcomplete::font::Flavor::Cff);
+    // Still CID-keyed, and every new glyph has a CID and an FD.
+    let cff = after.table(b"CFF ").unwrap();
+    let fds = fontcomplete::write::cff::fd_select(cff).unwrap().expect("CID-keyed output");
+    assert_eq!(fds.len(), after.num_glyphs as usize);
+    // Old glyphs draw exactly as before.
+    for gid in 0..c.src.num_glyphs as u32 {
+        let g = GlyphId::new(gid);
+        assert_eq!(c.src.outline(g).unwrap(), after.outline(g).unwrap(), "glyph {gid} changed");
+    }
+    // New glyphs are their components under the placer's affines (rounded to integers).
+    let cmap = after.cmap();
+    for g in c.glyphs.iter().filter(|g| g.gid.is_some()).step_by(5) {
+        let mut expected = kurbo::BezPath::new();
+        for (gid, t) in &g.components {
+            expected.extend(compose::transform_path(&after.outline(*gid).unwrap(), *t));
+        }
+        let drawn = after.outline(g.gid()).unwrap();
+        let d = path_distance(&drawn, &expected).unwrap_or_else(|| panic!("glyph {}: structure differs", g.gid().to_u32()));
+        // Rounding of this glyph (≤ 0.71) plus that of a new component glyph, scaled (≤ 0.71).
+        assert!(d <= 1.5, "glyph {}: points differ by {d}", g.gid().to_u32());
+        let ch = c.plan.items[g.item].target.unwrap();
+        assert_eq!(cmap.get(&(ch as u32)), g.gid.as_ref());
+    }
+    // Vertical metrics extended for the new glyphs.
+    let f = FontRef::new(&c.bytes).unwrap();
+    let vorg = f.table_data(Tag::new(b"VORG")).expect("VORG kept");
+    assert!(vorg.len() >= 8);
+    assert_eq!(f.vmtx().unwrap().v_metrics().len(), after.num_glyphs as usize);
+}
