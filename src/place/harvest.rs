@@ -1,0 +1,574 @@
+//! `harvest`: reuse each component as the designer drew it in position.
+//!
+//! An affine transform of a stand-alone component is not what a designer draws: 女 on the left of
+//! 好 is narrower, its last stroke rises, its stroke weight is kept. The font already contains
+//! those positional forms (女 in 好, 妈, 她 …), so this placer takes them from there.
+//!
+//! **Harvest.** Every character the font has whose single-level decomposition is known
+//! (`compositions_in`) is split into its parts by grouping its contours
+//! ([`split_contour_groups`]: holes go with the filled contour that contains them, side-by-side
+//! layouts are cut at the widest gap along the layout axis, enclosures by which contours reach the
+//! surrounded sides). Each group, kept exactly as drawn (font units, in position), is the
+//! positional form of that component in that slot of that layout. A source is rejected as a whole
+//! (a bad split spoils every slot) when one of its groups is not a plausible drawing of its
+//! component: the stand-alone component stretched onto the group's box must overlap the group's
+//! ink (raster IoU ≥ [`MIN_FORM_IOU`]) and have a similar amount of ink
+//! ([`INK_RATIO`]).
+//!
+//! **Choice rule.** For a planned character, each part that is an encoded character takes, among
+//! the harvested forms of that component in that slot of that layout, the form whose source
+//! character's *other* parts are most like this character's other parts: distance 0 for the same
+//! component, else `PARTNER_BASE` + |Δ ln aspect| + ½ |Δ ln ink| + ¼ |Δ ln(contours + 1)| of the
+//! stand-alone partners (aspect = bbox width / height, ink = filled area / em area), summed over the
+//! other slots; plus `IOU_WEIGHT` · (1 − IoU) so that forms that agree with their component win ties;
+//! ties by the source's code point. In an enclosure the inner form is chosen first, and when its
+//! source has the same outer component the outer form is taken from that same source (the pair as
+//! drawn together).
+//!
+//! **Fit.** Harvested forms keep their position in the em. Side by side (⿰ ⿱ ⿲ ⿳), each
+//! boundary between neighbouring slots is the mean of the boundaries measured in the harvested
+//! forms' sources (with their mean gap); when the sources agree (within 1 % of the em) nothing
+//! moves, otherwise each part keeps its outer edge and its inner edge moves to the common boundary
+//! (scale along the layout axis clamped to [`AXIS_SCALE`], then centred), so parts neither collide
+//! nor leave a gap. Enclosures: the inner part goes into the inner box of the outer form's source
+//! (or of the fallback's placement), scaled with a limited aspect change.
+//!
+//! **Fallback.** Slot by slot: parts without a character (unencoded intermediates), components
+//! with no harvested form in that slot, and NL00 are placed by the fallback placer (CAR when
+//! available, else geometric), then moved along the layout axis to meet the harvested neighbours.
+//! Only characters the font has are sources: generated characters never are.
+
+use std::collections::{BTreeMap, HashMap};
+use std::sync::Arc;
+
+use kurbo::{Affine, BezPath, PathEl, Rect, Shape};
+use rayon::prelude::*;
+
+use super::geometric::{MAX_ENLARGE, contours};
+use super::{PlaceRequest, Placed, Placer, box_to_box};
+use crate::error::{Error, Result};
+use crate::font::SourceFont;
+use crate::ids::{IdsTable, Region};
+use crate::layout::{Enclosure, Layout};
+use crate::plan::{Composition, compositions_in, inked_chars};
+use crate::raster;
+
+/// A harvested group must overlap its stand-alone component (stretched onto the group's box) at
+/// least this much (ink IoU of 24×24 rasters of the box).
+pub const MIN_FORM_IOU: f64 = 0.3;
+/// Allowed ratio of a group's ink to its stand-alone component's ink stretched onto the group's box.
+pub const INK_RATIO: (f64, f64) = (0.4, 2.5);
+/// Scale along the layout axis when a part is moved to meet its neighbour.
+pub const AXIS_SCALE: (f64, f64) = (0.8, 1.15);
+/// Partner distance for a different component (the same one is 0).
+const PARTNER_BASE: f64 = 0.3;
+const IOU_WEIGHT: f64 = 0.3;
+const RASTER: usize = 24;
+
+/// Contour groups of a composed character, one `BezPath` per slot (IDS order), the contours exactly
+/// as drawn and in their original order, or `None` when the character does not split cleanly.
+///
+/// Like `geometric::split_contours`, but returning the contours: a counter (hole, a contour wound
+/// against the largest contour) goes with the smallest filled contour that contains it; the filled
+/// contours are then grouped (widest gaps along the layout axis; for enclosures, the outer part is
+/// every filled contour that reaches a surrounded side).
+pub fn split_contour_groups(outline: &BezPath, layout: Layout) -> Option<Vec<BezPath>> {
+    let cs = contours(outline);
+    let info: Vec<(Rect, f64)> = cs.iter().map(|c| (c.bounding_box(), c.area())).collect();
+    let valid: Vec<usize> = (0..cs.len()).filter(|&i| info[i].1.abs() > 0.0).collect();
+    if valid.len() < 2 {
+        return None;
+    }
+    let big = *valid.iter().max_by(|&&a, &&b| info[a].0.area().total_cmp(&info[b].0.area()))?;
+    let sign = info[big].1.signum();
+    // units: (filled contour, its holes)
+    let mut units: Vec<(usize, Vec<usize>)> = valid.iter().filter(|&&i| info[i].1.signum() == sign).map(|&i| (i, Vec::new())).collect();
+    for &h in valid.iter().filter(|&&i| info[i].1.signum() != sign) {
+        let hb = info[h].0;
+        let start = cs[h].elements().iter().find_map(|e| if let PathEl::MoveTo(p) = e { Some(*p) } else { None });
+        let host = units
+            .iter()
+            .enumerate()
+            .filter(|(_, (f, _))| {
+                let fb = info[*f].0;
+                fb.x0 <= hb.x0 + 1.0 && fb.y0 <= hb.y0 + 1.0 && fb.x1 >= hb.x1 - 1.0 && fb.y1 >= hb.y1 - 1.0 && start.is_none_or(|p| cs[*f].winding(p) != 0)
+            })
+            .min_by(|a, b| info[a.1.0].0.area().total_cmp(&info[b.1.0].0.area()))
+            .map(|(k, _)| k);
+        match host {
+            Some(k) => units[k].1.push(h),
+            None => units.push((h, Vec::new())),
+        }
+    }
+    let n = units.len();
+    let arity = layout.arity();
+    if n < arity {
+        return None;
+    }
+    let ub: Vec<Rect> = units.iter().map(|u| info[u.0].0).collect();
+    let all = ub.iter().skip(1).fold(ub[0], |a, b| a.union(*b));
+    let mut slot_of = vec![0usize; n];
+    match layout {
+        Layout::LeftRight | Layout::TopBottom | Layout::LeftMiddleRight | Layout::TopMiddleBottom => {
+            let horizontal = matches!(layout, Layout::LeftRight | Layout::LeftMiddleRight);
+            let key = |b: &Rect| if horizontal { b.center().x } else { -b.center().y };
+            let lo = |b: &Rect| if horizontal { b.x0 } else { -b.y1 };
+            let hi = |b: &Rect| if horizontal { b.x1 } else { -b.y0 };
+            let mut order: Vec<usize> = (0..n).collect();
+            order.sort_by(|&a, &b| key(&ub[a]).total_cmp(&key(&ub[b])));
+            let mut prefix_hi = vec![f64::MIN; n];
+            let mut suffix_lo = vec![f64::MAX; n + 1];
+            for i in 0..n {
+                prefix_hi[i] = hi(&ub[order[i]]).max(if i > 0 { prefix_hi[i - 1] } else { f64::MIN });
+            }
+            for i in (0..n).rev() {
+                suffix_lo[i] = lo(&ub[order[i]]).min(suffix_lo[i + 1]);
+            }
+            let gap = |k: usize| suffix_lo[k + 1] - prefix_hi[k];
+            let cuts: Vec<usize> = if arity == 2 {
+                vec![(0..n - 1).max_by(|&a, &b| gap(a).total_cmp(&gap(b)))?]
+            } else {
+                let mut best = None;
+                let mut best_score = f64::MIN;
+                for a in 0..n - 2 {
+                    for b in a + 1..n - 1 {
+                        let s = gap(a).min(gap(b));
+                        if s > best_score {
+                            best_score = s;
+                            best = Some(vec![a, b]);
+                        }
+                    }
+                }
+                best?
+            };
+            let extent = if horizontal { all.width() } else { all.height() };
+            if cuts.iter().any(|&k| gap(k) < -0.1 * extent) {
+                return None;
+            }
+            for (pos, &u) in order.iter().enumerate() {
+                slot_of[u] = cuts.iter().filter(|&&k| pos > k).count();
+            }
+        }
+        Layout::Enclosed(e) => {
+            let tol = 0.06 * all.width().max(all.height());
+            let (l, r, t, b) = match e {
+                Enclosure::Full => (true, true, true, true),
+                Enclosure::Above => (true, true, true, false),
+                Enclosure::Below => (true, true, false, true),
+                Enclosure::Left => (true, false, true, true),
+                Enclosure::Right => (false, true, true, true),
+                Enclosure::UpperLeft => (true, false, true, false),
+                Enclosure::UpperRight => (false, true, true, false),
+                Enclosure::LowerLeft => (true, false, false, true),
+                Enclosure::LowerRight => (false, true, false, true),
+            };
+            for (u, bb) in ub.iter().enumerate() {
+                let touches = (l && bb.x0 - all.x0 < tol) || (r && all.x1 - bb.x1 < tol) || (t && all.y1 - bb.y1 < tol) || (b && bb.y0 - all.y0 < tol);
+                slot_of[u] = if touches { 0 } else { 1 };
+            }
+        }
+        Layout::Single => return None,
+    }
+    let mut idx: Vec<Vec<usize>> = vec![Vec::new(); arity];
+    for (u, (f, holes)) in units.iter().enumerate() {
+        idx[slot_of[u]].push(*f);
+        idx[slot_of[u]].extend(holes.iter().copied());
+    }
+    if idx.iter().any(|v| v.is_empty()) {
+        return None;
+    }
+    Some(
+        idx.into_iter()
+            .map(|mut v| {
+                v.sort_unstable();
+                let mut p = BezPath::new();
+                for i in v {
+                    p.extend(cs[i].elements().iter().copied());
+                }
+                p
+            })
+            .collect(),
+    )
+}
+
+/// A stand-alone glyph's shape features.
+#[derive(Debug, Clone, Copy)]
+struct Feat {
+    bbox: Rect,
+    /// |filled area| in font units².
+    ink: f64,
+    contours: usize,
+}
+
+fn feat(p: &BezPath, bbox: Rect) -> Feat {
+    let n = p.elements().iter().filter(|e| matches!(e, PathEl::MoveTo(_))).count();
+    Feat { bbox, ink: p.area().abs(), contours: n }
+}
+
+fn ln_aspect(b: Rect) -> f64 {
+    (b.width().max(1.0) / b.height().max(1.0)).ln()
+}
+
+/// Distance between two stand-alone shapes (features in their own ems).
+fn feat_dist(a: &Feat, a_em: f64, b: &Feat, b_em: f64) -> f64 {
+    let ia = (a.ink / a_em).max(1e-6);
+    let ib = (b.ink / b_em).max(1e-6);
+    (ln_aspect(a.bbox) - ln_aspect(b.bbox)).abs() + 0.5 * (ia / ib).ln().abs() + 0.25 * ((a.contours as f64 + 1.0) / (b.contours as f64 + 1.0)).ln().abs()
+}
+
+/// Maps rectangle `r` onto the `size × size` image (y down).
+fn rect_to_pixels(r: Rect, size: usize) -> Affine {
+    let s = size as f64;
+    let sx = s / r.width().max(1e-3);
+    let sy = s / r.height().max(1e-3);
+    Affine::new([sx, 0.0, 0.0, -sy, -r.x0 * sx, r.y1 * sy])
+}
+
+/// One harvested source character: its parts' positional forms.
+struct SourceChar {
+    ch: char,
+    parts: Vec<char>,
+    /// Per slot: the group's ink box (font units, in the em of the harvest font).
+    boxes: Vec<Rect>,
+    outlines: Vec<Arc<BezPath>>,
+    ious: Vec<f64>,
+}
+
+/// A harvested positional form (for inspection and tests).
+#[derive(Debug, Clone, Copy)]
+pub struct Form<'a> {
+    /// The character it was drawn in.
+    pub source: char,
+    pub outline: &'a BezPath,
+    pub bbox: Rect,
+    /// Raster IoU with the stand-alone component stretched onto `bbox`.
+    pub iou: f64,
+}
+
+/// Counts of the harvest, per layout code: (compositions, split cleanly, accepted).
+#[derive(Debug, Clone, Default, serde::Serialize)]
+pub struct HarvestStats {
+    pub per_layout: BTreeMap<String, (usize, usize, usize)>,
+    pub seconds: f64,
+}
+
+impl HarvestStats {
+    pub fn accepted(&self) -> usize {
+        self.per_layout.values().map(|v| v.2).sum()
+    }
+    pub fn compositions(&self) -> usize {
+        self.per_layout.values().map(|v| v.0).sum()
+    }
+}
+
+/// The `harvest` placer (see the module documentation).
+pub struct HarvestPlacer {
+    sources: Vec<SourceChar>,
+    /// (layout, slot, component) → indices into `sources`.
+    index: HashMap<(Layout, usize, char), Vec<u32>>,
+    /// Stand-alone features of every component harvested.
+    feats: HashMap<char, Feat>,
+    /// The em box of the harvest font.
+    em: Rect,
+    fallback: Box<dyn Placer>,
+    pub stats: HarvestStats,
+}
+
+/// Outcome of harvesting one composition.
+enum Harvest {
+    NoSplit,
+    Rejected,
+    Ok(SourceChar),
+}
+
+impl HarvestPlacer {
+    /// Harvests every composition of the font.
+    pub fn from_font(font: &SourceFont, table: &IdsTable, region: Region, fallback: Box<dyn Placer>) -> Result<HarvestPlacer> {
+        let have = inked_chars(font);
+        let comps = compositions_in(&have, table, region);
+        Ok(HarvestPlacer::from_compositions(font, &comps, font.em_box(), fallback))
+    }
+
+    /// Harvests the given compositions only (eval passes its training split).
+    pub fn from_compositions(font: &SourceFont, comps: &[Composition], em: Rect, fallback: Box<dyn Placer>) -> HarvestPlacer {
+        let t0 = std::time::Instant::now();
+        // Stand-alone components.
+        let mut comp_gids: Vec<(char, skrifa::GlyphId)> = comps.iter().flat_map(|c| c.parts.iter().copied()).collect();
+        comp_gids.sort_unstable_by_key(|x| x.0);
+        comp_gids.dedup_by_key(|x| x.0);
+        let standalone: HashMap<char, (Arc<BezPath>, Feat)> = comp_gids
+            .par_iter()
+            .filter_map(|&(c, g)| {
+                let p = font.outline(g).ok()?;
+                if p.elements().is_empty() {
+                    return None;
+                }
+                let b = p.bounding_box();
+                let f = feat(&p, b);
+                Some((c, (Arc::new(p), f)))
+            })
+            .collect();
+        let results: Vec<(Layout, Harvest)> = comps
+            .par_iter()
+            .filter(|c| c.layout != Layout::Single)
+            .map(|c| (c.layout, harvest_one(font, c, &standalone)))
+            .collect();
+        let mut stats = HarvestStats::default();
+        let mut sources = Vec::new();
+        let mut index: HashMap<(Layout, usize, char), Vec<u32>> = HashMap::new();
+        for (layout, h) in results {
+            let e = stats.per_layout.entry(layout.code()).or_default();
+            e.0 += 1;
+            match h {
+                Harvest::NoSplit => {}
+                Harvest::Rejected => e.1 += 1,
+                Harvest::Ok(s) => {
+                    e.1 += 1;
+                    e.2 += 1;
+                    let k = sources.len() as u32;
+                    for (slot, &p) in s.parts.iter().enumerate() {
+                        index.entry((layout, slot, p)).or_default().push(k);
+                    }
+                    sources.push(s);
+                }
+            }
+        }
+        let feats = standalone.into_iter().map(|(c, (_, f))| (c, f)).collect();
+        stats.seconds = t0.elapsed().as_secs_f64();
+        HarvestPlacer { sources, index, feats, em, fallback, stats }
+    }
+
+    /// The harvested forms of `component` in `slot` of `layout`.
+    pub fn forms(&self, layout: Layout, slot: usize, component: char) -> Vec<Form<'_>> {
+        self.index
+            .get(&(layout, slot, component))
+            .into_iter()
+            .flatten()
+            .map(|&k| {
+                let s = &self.sources[k as usize];
+                Form { source: s.ch, outline: &s.outlines[slot], bbox: s.boxes[slot], iou: s.ious[slot] }
+            })
+            .collect()
+    }
+
+    /// Number of source characters whose forms were harvested.
+    pub fn num_sources(&self) -> usize {
+        self.sources.len()
+    }
+
+    pub fn fallback(&self) -> &dyn Placer {
+        self.fallback.as_ref()
+    }
+
+    /// The chosen source (index into `sources`) for every slot of a request, `None` to fall back.
+    fn choose(&self, em: Rect, r: &PlaceRequest<'_>) -> Vec<Option<u32>> {
+        let n = r.parts.len();
+        let mut out = vec![None; n];
+        if r.layout == Layout::Single {
+            return out;
+        }
+        let em_area = em.area().max(1.0);
+        let h_area = self.em.area().max(1.0);
+        let pf: Vec<Feat> = r.parts.iter().map(|p| feat(p.outline, p.bbox)).collect();
+        let score = |k: u32, slot: usize| -> f64 {
+            let s = &self.sources[k as usize];
+            let mut d = IOU_WEIGHT * (1.0 - s.ious[slot]);
+            for j in (0..n).filter(|&j| j != slot) {
+                let partner = s.parts[j];
+                if r.parts[j].ch == Some(partner) {
+                    continue;
+                }
+                d += PARTNER_BASE + self.feats.get(&partner).map_or(2.0, |f| feat_dist(f, h_area, &pf[j], em_area));
+            }
+            d
+        };
+        for (slot, p) in r.parts.iter().enumerate() {
+            let Some(c) = p.ch else { continue };
+            let Some(cands) = self.index.get(&(r.layout, slot, c)) else { continue };
+            out[slot] = cands
+                .iter()
+                .map(|&k| (score(k, slot), self.sources[k as usize].ch, k))
+                .min_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)))
+                .map(|x| x.2);
+        }
+        if let (Layout::Enclosed(_), Some(inner)) = (r.layout, out.get(1).copied().flatten()) {
+            let s = &self.sources[inner as usize];
+            if r.parts[0].ch == Some(s.parts[0]) {
+                out[0] = Some(inner);
+            }
+        }
+        out
+    }
+
+    /// Fits the chosen forms (and the fallback's placements) together.
+    fn fit(&self, em: Rect, r: &PlaceRequest<'_>, choice: &[Option<u32>], fb: Option<Vec<Placed>>) -> Vec<Placed> {
+        let m = if (self.em.x0 - em.x0).abs() < 1e-6 && (self.em.y1 - em.y1).abs() < 1e-6 && (self.em.width() - em.width()).abs() < 1e-6 {
+            Affine::IDENTITY
+        } else {
+            box_to_box(self.em, em)
+        };
+        let n = r.parts.len();
+        // base placement and the placed ink box of every slot
+        let mut placed: Vec<Placed> = Vec::with_capacity(n);
+        let mut boxes: Vec<Rect> = Vec::with_capacity(n);
+        for slot in 0..n {
+            match choice[slot] {
+                Some(k) => {
+                    let s = &self.sources[k as usize];
+                    placed.push(Placed { transform: m, outline: Some(s.outlines[slot].clone()) });
+                    boxes.push(m.transform_rect_bbox(s.boxes[slot]));
+                }
+                None => {
+                    let p = fb.as_ref().map(|v| v[slot].clone()).unwrap_or_else(|| Placed::from(Affine::IDENTITY));
+                    let b = p.outline.as_deref().map(|o| o.bounding_box()).unwrap_or(r.parts[slot].bbox);
+                    boxes.push(p.transform.transform_rect_bbox(b));
+                    placed.push(p);
+                }
+            }
+        }
+        if choice.iter().all(|c| c.is_none()) {
+            return placed;
+        }
+        let src_box = |k: u32, slot: usize| m.transform_rect_bbox(self.sources[k as usize].boxes[slot]);
+        match r.layout {
+            Layout::LeftRight | Layout::TopBottom | Layout::LeftMiddleRight | Layout::TopMiddleBottom => {
+                let horizontal = matches!(r.layout, Layout::LeftRight | Layout::LeftMiddleRight);
+                let lo = |b: &Rect| if horizontal { b.x0 } else { -b.y1 };
+                let hi = |b: &Rect| if horizontal { b.x1 } else { -b.y0 };
+                let extent = if horizontal { em.width() } else { em.height() };
+                // (boundary, gap) between slot k and k+1
+                let mut bounds: Vec<(f64, f64)> = Vec::new();
+                for k in 0..n - 1 {
+                    let mut est = Vec::new();
+                    for s in [k, k + 1] {
+                        if let Some(src) = choice[s] {
+                            let (a, b) = (src_box(src, k), src_box(src, k + 1));
+                            est.push(((hi(&a) + lo(&b)) / 2.0, lo(&b) - hi(&a)));
+                        }
+                    }
+                    if est.is_empty() {
+                        est.push(((hi(&boxes[k]) + lo(&boxes[k + 1])) / 2.0, lo(&boxes[k + 1]) - hi(&boxes[k])));
+                    }
+                    let b = est.iter().map(|e| e.0).sum::<f64>() / est.len() as f64;
+                    let g = est.iter().map(|e| e.1).sum::<f64>() / est.len() as f64;
+                    bounds.push((b, g));
+                }
+                for slot in 0..n {
+                    let (l0, h0) = (lo(&boxes[slot]), hi(&boxes[slot]));
+                    let l1 = if slot == 0 { l0 } else { bounds[slot - 1].0 + bounds[slot - 1].1 / 2.0 };
+                    let h1 = if slot == n - 1 { h0 } else { bounds[slot].0 - bounds[slot].1 / 2.0 };
+                    if (l1 - l0).abs() < 0.01 * extent && (h1 - h0).abs() < 0.01 * extent {
+                        continue; // the sources agree: keep the form where the designer drew it
+                    }
+                    let (s, t) = axis_map(l0, h0, l1, h1, extent);
+                    let a = if horizontal { Affine::new([s, 0.0, 0.0, 1.0, t, 0.0]) } else { Affine::new([1.0, 0.0, 0.0, s, 0.0, -t]) };
+                    placed[slot].transform = a * placed[slot].transform;
+                }
+            }
+            Layout::Enclosed(_) => {
+                // The inner box: that of the outer form's source, or the fallback's placement.
+                let target = match choice[0] {
+                    Some(k) if choice[1] == Some(k) => None, // drawn together: keep both
+                    Some(k) => Some(src_box(k, 1)),
+                    None => Some(boxes[1]),
+                };
+                if let Some(t) = target {
+                    placed[1] = match choice[1] {
+                        Some(k) => Placed { transform: fit_limited(src_box(k, 1), t) * m, outline: placed[1].outline.clone() },
+                        None => Placed { transform: fit_limited(r.parts[1].bbox, t), outline: None },
+                    };
+                }
+            }
+            Layout::Single => {}
+        }
+        placed
+    }
+}
+
+/// The 1-D map (scale, translation) taking [l0, h0] to [l1, h1]: scale clamped to `AXIS_SCALE`
+/// (flat parts are only moved), centred in the target when clamped.
+fn axis_map(l0: f64, h0: f64, l1: f64, h1: f64, extent: f64) -> (f64, f64) {
+    let w0 = h0 - l0;
+    let w1 = h1 - l1;
+    let s = if w0 < 0.12 * extent || w1 <= 0.0 { 1.0 } else { (w1 / w0).clamp(AXIS_SCALE.0, AXIS_SCALE.1) };
+    let t = (l1 + h1) / 2.0 - s * (l0 + h0) / 2.0;
+    (s, t)
+}
+
+/// Fits box `from` into `to`, changing the aspect ratio by at most 1.25 and never enlarging an
+/// axis more than `MAX_ENLARGE`; centred.
+fn fit_limited(from: Rect, to: Rect) -> Affine {
+    let sx0 = if from.width() > 1e-6 { to.width() / from.width() } else { 1.0 };
+    let sy0 = if from.height() > 1e-6 { to.height() / from.height() } else { 1.0 };
+    let g = (sx0 * sy0).sqrt();
+    let mut sx = sx0.clamp(g / 1.25, g * 1.25).min(MAX_ENLARGE);
+    let mut sy = sy0.clamp(g / 1.25, g * 1.25).min(MAX_ENLARGE);
+    let k = (sx0 / sx).min(sy0 / sy).min(1.0);
+    sx *= k;
+    sy *= k;
+    let tx = to.center().x - sx * from.center().x;
+    let ty = to.center().y - sy * from.center().y;
+    Affine::new([sx, 0.0, 0.0, sy, tx, ty])
+}
+
+fn harvest_one(font: &SourceFont, c: &Composition, standalone: &HashMap<char, (Arc<BezPath>, Feat)>) -> Harvest {
+    let Ok(outline) = font.outline(c.gid) else { return Harvest::NoSplit };
+    let Some(groups) = split_contour_groups(&outline, c.layout) else { return Harvest::NoSplit };
+    let mut boxes = Vec::with_capacity(groups.len());
+    let mut ious = Vec::with_capacity(groups.len());
+    for (g, (pc, _)) in groups.iter().zip(&c.parts) {
+        let Some((sp, sf)) = standalone.get(pc) else { return Harvest::Rejected };
+        let gb = g.bounding_box();
+        if gb.width() <= 0.0 || gb.height() <= 0.0 {
+            return Harvest::Rejected;
+        }
+        // The stand-alone component stretched onto the group's box: similar ink, overlapping shape.
+        let stretch = (gb.area() / sf.bbox.area().max(1.0)).max(1e-6);
+        let ratio = g.area().abs() / (sf.ink * stretch).max(1e-6);
+        let flat = sf.bbox.width() < 1.0 || sf.bbox.height() < 1.0;
+        if !flat && !(INK_RATIO.0..=INK_RATIO.1).contains(&ratio) {
+            return Harvest::Rejected;
+        }
+        let a = raster::rasterize(g, rect_to_pixels(gb, RASTER), RASTER);
+        let b = raster::rasterize(sp, rect_to_pixels(sf.bbox, RASTER), RASTER);
+        let iou = raster::ink_iou(&a, &b);
+        if iou < MIN_FORM_IOU {
+            return Harvest::Rejected;
+        }
+        boxes.push(gb);
+        ious.push(iou);
+    }
+    Harvest::Ok(SourceChar { ch: c.ch, parts: c.parts.iter().map(|p| p.0).collect(), boxes, outlines: groups.into_iter().map(Arc::new).collect(), ious })
+}
+
+impl Placer for HarvestPlacer {
+    fn name(&self) -> &str {
+        "harvest"
+    }
+
+    /// Without outline replacement, harvesting cannot be expressed: this is the fallback's placement.
+    /// The composer calls `place_forms`.
+    fn place(&self, em: Rect, requests: &[PlaceRequest<'_>]) -> Result<Vec<Vec<Affine>>> {
+        self.fallback.place(em, requests)
+    }
+
+    fn place_forms(&self, em: Rect, requests: &[PlaceRequest<'_>]) -> Result<Vec<Vec<Placed>>> {
+        let choices: Vec<Vec<Option<u32>>> = requests.par_iter().map(|r| self.choose(em, r)).collect();
+        let need: Vec<usize> = (0..requests.len()).filter(|&i| choices[i].iter().any(|c| c.is_none())).collect();
+        let mut fb: Vec<Option<Vec<Placed>>> = vec![None; requests.len()];
+        if !need.is_empty() {
+            let sub: Vec<PlaceRequest<'_>> = need.iter().map(|&i| requests[i].clone()).collect();
+            let res = self.fallback.place_forms(em, &sub)?;
+            if res.len() != sub.len() {
+                return Err(Error::Usage(format!("fallback placer '{}' returned {} placements for {} requests", self.fallback.name(), res.len(), sub.len())));
+            }
+            for (i, p) in need.into_iter().zip(res) {
+                if p.len() != requests[i].parts.len() {
+                    return Err(Error::Usage(format!("fallback placer '{}' returned the wrong number of placements", self.fallback.name())));
+                }
+                fb[i] = Some(p);
+            }
+        }
+        Ok(requests.par_iter().zip(choices.par_iter()).zip(fb.into_par_iter()).map(|((r, c), f)| self.fit(em, r, c, f)).collect())
+    }
+}

@@ -1,0 +1,71 @@
+//! The `harvest` placer: positional forms taken from the characters the font has.
+
+mod common;
+
+use fontcomplete::font::SourceFont;
+use fontcomplete::ids::{IdsTable, Region};
+use fontcomplete::layout::Layout;
+use fontcomplete::place::{GeometricPlacer, HarvestPlacer, Part, PlaceRequest, Placer};
+use fontcomplete::plan::{compositions_in, inked_chars};
+use kurbo::Shape;
+
+fn harvest(path: &std::path::Path, index: u32) -> (SourceFont, HarvestPlacer, Vec<fontcomplete::plan::Composition>) {
+    let font = SourceFont::open(path, index).unwrap();
+    let table = IdsTable::builtin();
+    let have = inked_chars(&font);
+    let comps = compositions_in(&have, table, Region::default());
+    let em = font.em_box();
+    let geo = GeometricPlacer::from_compositions(&font, &comps, em);
+    let h = HarvestPlacer::from_compositions(&font, &comps, em, Box::new(geo));
+    (font, h, comps)
+}
+
+#[test]
+fn harvests_positional_forms_and_uses_them() {
+    let (font, h, comps) = harvest(&common::fixture("LXGWWenKai-subset.ttf"), 0);
+    assert!(h.num_sources() > 50, "{:?}", h.stats);
+    // Hold one ⿰ character out: rebuild it from the others' forms.
+    let c = comps.iter().find(|c| c.layout == Layout::LeftRight && !h.forms(Layout::LeftRight, 0, c.parts[0].0).is_empty()).unwrap();
+    let left = c.parts[0].0;
+    let forms = h.forms(Layout::LeftRight, 0, left);
+    for f in &forms {
+        assert!(f.iou >= fontcomplete::place::harvest::MIN_FORM_IOU);
+        assert!(f.bbox.x1 < font.em_box().center().x + 0.2 * font.em_box().width(), "left forms sit on the left: {f:?}");
+    }
+    let outlines: Vec<_> = c.parts.iter().map(|p| font.outline(p.1).unwrap()).collect();
+    let parts: Vec<Part<'_>> = outlines.iter().zip(&c.parts).map(|(o, p)| Part { outline: o, bbox: o.bounding_box(), ch: Some(p.0) }).collect();
+    let req = PlaceRequest { layout: c.layout, parts };
+    let placed = h.place_forms(font.em_box(), &[req]).unwrap();
+    assert_eq!(placed.len(), 1);
+    assert_eq!(placed[0].len(), 2);
+    let form = placed[0][0].outline.as_ref().expect("the left part is a harvested form");
+    assert!(forms.iter().any(|f| f.outline.elements() == form.elements()));
+    // Parts without a character always fall back (own outline).
+    let parts: Vec<Part<'_>> = outlines.iter().map(|o| Part { outline: o, bbox: o.bounding_box(), ch: None }).collect();
+    let placed = h.place_forms(font.em_box(), &[PlaceRequest { layout: c.layout, parts }]).unwrap();
+    assert!(placed[0].iter().all(|p| p.outline.is_none()));
+}
+
+/// `cargo test --test harvest_forms -- --ignored --nocapture`: harvest statistics on system fonts.
+#[test]
+#[ignore]
+fn harvest_statistics_on_system_fonts() {
+    for (p, i) in [
+        ("/usr/share/fonts/opentype/noto/NotoSansCJK-Regular.ttc", 2),
+        ("/usr/share/fonts/truetype/lxgw-wenkai/LXGWWenKai-Regular.ttf", 0),
+        ("/usr/share/fonts/truetype/smiley-sans/SmileySans-Oblique.ttf", 0),
+        ("/usr/share/fonts/truetype/wqy/wqy-zenhei.ttc", 0),
+        ("/usr/share/fonts/truetype/arphic/ukai.ttc", 0),
+    ] {
+        let path = std::path::Path::new(p);
+        if !path.exists() {
+            continue;
+        }
+        let t = std::time::Instant::now();
+        let (_, h, comps) = harvest(path, i);
+        println!("{p}: {} compositions, {} sources harvested in {:.2}s (harvest {:.2}s)", comps.len(), h.num_sources(), t.elapsed().as_secs_f64(), h.stats.seconds);
+        for (k, v) in &h.stats.per_layout {
+            println!("  {k:<16} {:>6} split {:>6} accepted {:>6}", v.0, v.1, v.2);
+        }
+    }
+}
