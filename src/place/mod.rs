@@ -12,6 +12,8 @@ use crate::layout::Layout;
 
 pub mod geometric;
 pub use geometric::{GeometricPlacer, NaivePlacer};
+pub mod harvest;
+pub use harvest::HarvestPlacer;
 
 /// One part of a character to be placed.
 #[derive(Clone, Copy)]
