@@ -59,3 +59,26 @@ pub fn path_distance(a: &kurbo::BezPath, b: &kurbo::BezPath) -> Option<f64> {
     }
     Some(pa.iter().zip(&pb).map(|(x, y)| x.1.distance(y.1)).fold(0.0, f64::max))
 }
+
+/// Symmetric Hausdorff distance between the point sets (on- and off-curve) of two paths.
+pub fn point_hausdorff(a: &kurbo::BezPath, b: &kurbo::BezPath) -> f64 {
+    let pts = |p: &kurbo::BezPath| -> Vec<kurbo::Point> {
+        let mut v = Vec::new();
+        for el in p.elements() {
+            use kurbo::PathEl::*;
+            match *el {
+                MoveTo(p) | LineTo(p) => v.push(p),
+                QuadTo(a, b) => v.extend([a, b]),
+                CurveTo(a, b, c) => v.extend([a, b, c]),
+                ClosePath => {}
+            }
+        }
+        v
+    };
+    let (pa, pb) = (pts(a), pts(b));
+    if pa.is_empty() || pb.is_empty() {
+        return if pa.len() == pb.len() { 0.0 } else { f64::INFINITY };
+    }
+    let one_way = |x: &[kurbo::Point], y: &[kurbo::Point]| x.iter().map(|p| y.iter().map(|q| p.distance(*q)).fold(f64::INFINITY, f64::min)).fold(0.0, f64::max);
+    one_way(&pa, &pb).max(one_way(&pb, &pa))
+}

@@ -170,6 +170,30 @@ fn end_to_end_on_the_wenkai_fixture() {
     assert_eq!(first, again);
 }
 
+/// The held-out split is the one `fontcomplete train` validates on: same characters per class.
+#[test]
+fn holdout_is_the_training_validation_split() {
+    use clap::Parser;
+    #[derive(Parser)]
+    struct W {
+        #[command(flatten)]
+        c: car::train::TrainConfig,
+    }
+    let path = fixture("LXGWWenKai-subset.ttf");
+    let font = SourceFont::open(&path, 0).unwrap();
+    let comps = plan::font_compositions(&font, IdsTable::builtin(), Default::default());
+    let (_, val) = eval::holdout_split(&comps, 30, 0.2);
+    for layout in ["NL01", "NL02", "NL03"] {
+        let w = W::parse_from(["x", path.to_str().unwrap(), "-o", "/nonexistent.safetensors", "--layout", layout]);
+        let (ds, _, vi) = car::train::layout_data(&w.c, &font).unwrap();
+        let mut theirs: Vec<char> = vi.iter().map(|&i| ds.samples[i].ch).collect();
+        let mut ours: Vec<char> = val.iter().filter(|c| c.layout.class() == layout).map(|c| c.ch).collect();
+        theirs.sort();
+        ours.sort();
+        assert_eq!(ours, theirs, "{layout}");
+    }
+}
+
 #[test]
 fn cli_eval_prints_the_table_and_json() {
     let f = fixture("LXGWWenKai-subset.ttf");

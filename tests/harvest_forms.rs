@@ -58,14 +58,63 @@ fn harvest_statistics_on_system_fonts() {
         ("/usr/share/fonts/truetype/arphic/ukai.ttc", 0),
     ] {
         let path = std::path::Path::new(p);
-        if !path.exists() {
+        if !path.exists() || std::env::var("HARVEST_FONT").is_ok_and(|f| !p.contains(&f)) {
             continue;
         }
         let t = std::time::Instant::now();
         let (_, h, comps) = harvest(path, i);
         println!("{p}: {} compositions, {} sources harvested in {:.2}s (harvest {:.2}s)", comps.len(), h.num_sources(), t.elapsed().as_secs_f64(), h.stats.seconds);
         for (k, v) in &h.stats.per_layout {
-            println!("  {k:<16} {:>6} split {:>6} accepted {:>6}", v.0, v.1, v.2);
+            let r = h.stats.rejected.get(k).copied().unwrap_or_default();
+            println!("  {k:<16} {:>6} split {:>6} accepted {:>6} (rejected: ink {}, shape {})", v.0, v.1, v.2, r.0, r.1);
         }
+    }
+}
+
+/// `HARVEST_FONT=path HARVEST_LAYOUT=NL03-LowerLeft cargo test --test harvest_forms dump -- --ignored --nocapture`:
+/// writes the contour groups of a few compositions of one layout to /tmp/harvest-*.png.
+#[test]
+#[ignore]
+fn dump_groups() {
+    let path = std::env::var("HARVEST_FONT").unwrap_or("/usr/share/fonts/truetype/arphic/ukai.ttc".into());
+    let code = std::env::var("HARVEST_LAYOUT").unwrap_or("NL03-LowerLeft".into());
+    let layout = Layout::from_code(&code).unwrap();
+    let font = SourceFont::open(&path, 0).unwrap();
+    let t = std::time::Instant::now();
+    let have = inked_chars(&font);
+    println!("inked_chars {:.2}s", t.elapsed().as_secs_f64());
+    let t = std::time::Instant::now();
+    let comps = compositions_in(&have, IdsTable::builtin(), Region::default());
+    println!("compositions {:.2}s", t.elapsed().as_secs_f64());
+    let t = std::time::Instant::now();
+    for c in &comps {
+        let _ = font.outline(c.gid);
+    }
+    println!("outlines {:.2}s", t.elapsed().as_secs_f64());
+    let em = font.em_box();
+    for c in comps.iter().filter(|c| c.layout == layout).take(12) {
+        let o = font.outline(c.gid).unwrap();
+        let Some(g) = fontcomplete::place::harvest::split_contour_groups(&o, layout) else {
+            println!("{}: no split", c.ch);
+            continue;
+        };
+        let mut img = vec![0f32; 64 * 64 * 3];
+        for (k, p) in g.iter().enumerate() {
+            let r = fontcomplete::raster::rasterize_em(p, em, 64);
+            for y in 0..64 {
+                for x in 0..64 {
+                    img[y * 192 + k * 64 + x] = r[y * 64 + x];
+                }
+            }
+        }
+        let r = fontcomplete::raster::rasterize_em(&o, em, 64);
+        for y in 0..64 {
+            for x in 0..64 {
+                img[y * 192 + 128 + x] = r[y * 64 + x];
+            }
+        }
+        let file = format!("/tmp/harvest-{}.png", c.ch);
+        fontcomplete::raster::save_png(std::path::Path::new(&file), &img, 192, 64).unwrap();
+        println!("{} {:?} → {file}", c.ch, c.parts.iter().map(|p| p.0).collect::<String>());
     }
 }

@@ -253,8 +253,9 @@ fn cff_completion_is_valid_and_keeps_the_original() {
             expected.extend(compose::transform_path(&after.outline(*gid).unwrap(), *t));
         }
         let drawn = after.outline(g.gid()).unwrap();
-        let d = path_distance(&drawn, &expected).unwrap_or_else(|| panic!("glyph {}: structure differs", g.gid().to_u32()));
-        // Rounding of this glyph (≤ 0.71) plus that of a new component glyph, scaled (≤ 0.71).
+        // Rounding to integers can make a sub-unit line vanish, or a vanishing one appear, so the
+        // CFF comparison is over point sets (Hausdorff distance), not point by point.
+        let d = point_hausdorff(&drawn, &expected);
         assert!(d <= 1.5, "glyph {}: points differ by {d}", g.gid().to_u32());
         let ch = c.plan.items[g.item].target.unwrap();
         assert_eq!(cmap.get(&(ch as u32)), g.gid.as_ref());
