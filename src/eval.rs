@@ -264,6 +264,9 @@ pub struct EvalArgs {
     /// Print the report as JSON (per-character figures included).
     #[arg(long)]
     pub json: bool,
+    /// Print the table as Markdown (as in docs/results.md).
+    #[arg(long, conflicts_with = "json")]
+    pub markdown: bool,
     /// Write proof sheets (PNG) and an index.html page into this directory.
     #[arg(long)]
     pub proof: Option<PathBuf>,
@@ -763,6 +766,8 @@ pub fn main(a: &EvalArgs) -> Result<u8> {
     report.seconds = t0.elapsed().as_secs_f64();
     if a.json {
         println!("{}", serde_json::to_string_pretty(&report).map_err(|e| Error::Usage(e.to_string()))?);
+    } else if a.markdown {
+        print!("{}", report.markdown());
     } else {
         print!("{}", report.table());
         if let Some(d) = &a.proof {
