@@ -11,6 +11,7 @@
 //! applied to the control points ([`theta_to_font_affine`]).
 
 pub mod data;
+pub mod eval;
 pub mod loss;
 pub mod model;
 pub mod sampler;

@@ -212,6 +212,11 @@ impl Car {
         for l in &self.layers {
             x = l.forward(&x)?.relu()?;
         }
+        // The last layer sees its input scaled by 1/√width: with zero-initialised weights, one SGD
+        // step changes theta by lr·g·|x|², and |x|² grows with the width (hundreds here), which
+        // made the first steps shrink every part out of the image (see models/README.md).
+        let width = x.dim(1)? as f64;
+        let x = (x / width.sqrt())?;
         self.out.forward(&x)?.reshape((b, self.config.parts, 2, 3))
     }
 

@@ -39,7 +39,7 @@ pub struct TrainConfig {
     #[arg(long, default_value = "NL01")]
     pub layout: String,
     /// Output model file (.safetensors). A checkpoint `<out>.ckpt` is written next to it.
-    #[arg(short = 'o', long)]
+    #[arg(short = 'o', long, required_unless_present = "eval_only", default_value = "")]
     pub out: PathBuf,
     /// Start from this model file, or `builtin` (the shipped model of the same class, or of NL01
     /// for NL02 through the switcher). An NL01 model given for NL02 goes through the switcher.
@@ -103,6 +103,17 @@ pub struct TrainConfig {
     /// IDS region for decompositions.
     #[arg(long, default_value = "G")]
     pub region: String,
+    /// Do not train: evaluate the `car` placer in font units (compose outlines, rasterise, compare
+    /// with the font's glyphs) on the validation split of --layout (NL01–NL05; NL04/NL05 use all
+    /// their compositions, which no model trains on), print JSON metrics to stdout.
+    #[arg(long)]
+    pub eval_only: bool,
+    /// --eval-only: model files overriding the built-in ones (per layout class).
+    #[arg(long = "model")]
+    pub models: Vec<PathBuf>,
+    /// --eval-only: also evaluate the geometric placer (fitted on the whole font) for comparison.
+    #[arg(long)]
+    pub compare_geometric: bool,
 }
 
 /// The clap arguments are the configuration.
@@ -402,12 +413,58 @@ fn ckpt_path(out: &std::path::Path) -> PathBuf {
     PathBuf::from(s)
 }
 
-/// Trains one layout class; writes the model after every epoch (and a resumable checkpoint).
-pub fn train(cfg: &TrainConfig) -> Result<TrainReport> {
-    if cfg.threads > 0 {
+/// `--eval-only`: font-unit evaluation of the car placer (and optionally the geometric one).
+pub fn eval_only(cfg: &TrainConfig) -> Result<serde_json::Value> {
+    let font = SourceFont::open(&cfg.font, cfg.index)?;
+    let region: crate::ids::Region = cfg.region.parse()?;
+    let table = crate::ids::IdsTable::builtin();
+    let comps: Vec<_> = crate::plan::font_compositions(&font, table, region)
+        .into_iter()
+        .filter(|c| c.layout.class() == cfg.layout && c.parts.len() == c.layout.arity())
+        .collect();
+    let n_all = comps.len();
+    let comps = if matches!(cfg.layout.as_str(), "NL04" | "NL05") { comps } else { data::split(comps, cfg.seed, cfg.val_fraction).1 };
+    let em = font.em_box();
+    let placer = super::CarPlacer::from_files(&cfg.models)?;
+    let t = Instant::now();
+    let car = super::eval::evaluate_placer(&placer, &font, em, &comps, cfg.image_size)?;
+    let car_secs = t.elapsed().as_secs_f64();
+    let mut out = serde_json::json!({
+        "font": cfg.font, "index": cfg.index, "layout": cfg.layout, "compositions": n_all,
+        "evaluated": comps.len(), "image_size": cfg.image_size, "models": placer.sources(),
+        "car": car, "car_seconds": car_secs,
+    });
+    if cfg.compare_geometric {
+        let g = crate::place::GeometricPlacer::from_font(&font, table, region)?;
+        out["geometric"] = serde_json::to_value(super::eval::evaluate_placer(&g, &font, em, &comps, cfg.image_size)?).unwrap();
+    }
+    Ok(out)
+}
+
+fn set_threads(n: usize) {
+    if n > 0 {
         // SAFETY: set before any worker thread is started by this process' rayon pool users.
-        unsafe { std::env::set_var("RAYON_NUM_THREADS", cfg.threads.to_string()) };
-        let _ = rayon::ThreadPoolBuilder::new().num_threads(cfg.threads).build_global();
+        unsafe { std::env::set_var("RAYON_NUM_THREADS", n.to_string()) };
+        let _ = rayon::ThreadPoolBuilder::new().num_threads(n).build_global();
+    }
+}
+
+/// Trains one layout class; writes the model after every epoch (and a resumable checkpoint).
+/// With `eval_only`, evaluates instead (printing JSON) and returns an empty report.
+pub fn train(cfg: &TrainConfig) -> Result<TrainReport> {
+    set_threads(cfg.threads);
+    if cfg.eval_only {
+        let v = eval_only(cfg)?;
+        println!("{}", serde_json::to_string_pretty(&v).unwrap());
+        return Ok(TrainReport {
+            out: cfg.out.clone(),
+            layout: cfg.layout.clone(),
+            train_samples: 0,
+            val_samples: v["evaluated"].as_u64().unwrap_or(0) as usize,
+            mean_step_seconds: 0.0,
+            epochs: Vec::new(),
+            init: None,
+        });
     }
     if !matches!(cfg.layout.as_str(), "NL01" | "NL02" | "NL03") {
         return Err(Error::Usage(format!(
