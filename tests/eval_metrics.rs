@@ -211,3 +211,31 @@ fn cli_eval_prints_the_table_and_json() {
     let out = run(&["eval", f.to_str().unwrap(), "--placer", "car", "--model", "/nonexistent.safetensors"]);
     assert!(!out.status.success());
 }
+
+/// The car placer runs through the same path; layouts without a model are not measured for it.
+#[test]
+fn cli_eval_with_a_car_model_measures_only_its_layouts() {
+    use candle_core::{DType, Device};
+    use candle_nn::{VarBuilder, VarMap};
+    use fontcomplete::car::model::{self, Car, CarConfig};
+    let dir = tempfile::tempdir().unwrap();
+    let vm = VarMap::new();
+    let vb = VarBuilder::from_varmap(&vm, DType::F32, &Device::Cpu);
+    let mut cfg = CarConfig::default_for("NL01");
+    cfg.image_size = 32;
+    cfg.channels = vec![4, 8];
+    cfg.hidden = vec![16];
+    let _car = Car::new(cfg.clone(), vb).unwrap();
+    let m = dir.path().join("nl01.safetensors");
+    model::save_model(&m, &cfg, &vm, None).unwrap();
+    let f = fixture("LXGWWenKai-subset.ttf");
+    let out = run(&["eval", f.to_str().unwrap(), "--model", m.to_str().unwrap(), "--layouts", "NL01,NL02,NL04", "--max-per-layout", "3", "--json"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["placers"], serde_json::json!(["car", "geometric", "naive"]));
+    let row = |l: &str| v["rows"].as_array().unwrap().iter().find(|r| r["layout"] == l).unwrap().clone();
+    assert_eq!(row("NL01")["placers"]["car"]["n"], 3);
+    assert_eq!(row("NL04")["placers"]["car"]["n"], row("NL04")["count"], "NL04 = NL01 model, iterated");
+    assert_eq!(row("NL02")["placers"]["car"]["n"], 0, "no NL02 model: not measured");
+    assert_eq!(row("NL02")["placers"]["geometric"]["n"], 3);
+}
