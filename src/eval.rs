@@ -238,7 +238,7 @@ pub struct EvalArgs {
     /// Face index in a collection (NotoSansCJK-Regular.ttc: 2 = SC).
     #[arg(long, default_value_t = 0)]
     pub index: u32,
-    /// Placers to compare, comma separated: car, geometric, naive. Default: all three, car only
+    /// Placers to compare, comma separated: car, geometric, naive, harvest. Default: all three, car only
     /// when a CAR model is available (built in, or --model).
     #[arg(long, value_delimiter = ',')]
     pub placer: Option<Vec<String>>,
@@ -729,8 +729,8 @@ pub fn main(a: &EvalArgs) -> Result<u8> {
     let explicit = a.placer.clone();
     let names: Vec<String> = explicit.clone().unwrap_or_else(|| vec!["car".into(), "geometric".into(), "naive".into()]);
     for n in &names {
-        if !matches!(n.as_str(), "car" | "geometric" | "naive") {
-            return Err(Error::Usage(format!("--placer: unknown placer '{n}' (car, geometric, naive)")));
+        if !matches!(n.as_str(), "car" | "geometric" | "naive" | "harvest") {
+            return Err(Error::Usage(format!("--placer: unknown placer '{n}' (car, geometric, naive, harvest)")));
         }
     }
     let car = if names.iter().any(|n| n == "car") { load_car(&a.model)? } else { None };
@@ -749,6 +749,11 @@ pub fn main(a: &EvalArgs) -> Result<u8> {
             match n.as_str() {
                 "geometric" => v.push(EvalPlacer { name: n.clone(), placer: Box::new(GeometricPlacer::from_compositions(&font, train, em)), covers: None }),
                 "naive" => v.push(EvalPlacer { name: n.clone(), placer: Box::new(NaivePlacer), covers: None }),
+                // Harvested from the training split only; geometric (also fitted on it) falls back.
+                "harvest" => {
+                    let fallback = Box::new(GeometricPlacer::from_compositions(&font, train, em));
+                    v.push(EvalPlacer { name: n.clone(), placer: Box::new(crate::place::HarvestPlacer::from_compositions(&font, train, em, fallback)), covers: None })
+                }
                 _ => {
                     if let Some(car) = car_cell.lock().unwrap().take() {
                         let covers: HashSet<Layout> = Layout::all().into_iter().filter(|&l| car.has_layout(l)).collect();

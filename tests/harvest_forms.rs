@@ -64,6 +64,7 @@ fn harvest_statistics_on_system_fonts() {
         let t = std::time::Instant::now();
         let (_, h, comps) = harvest(path, i);
         println!("{p}: {} compositions, {} sources harvested in {:.2}s (harvest {:.2}s)", comps.len(), h.num_sources(), t.elapsed().as_secs_f64(), h.stats.seconds);
+        println!("  min-IoU histogram of accepted sources: {:?}", h.stats.iou_histogram);
         for (k, v) in &h.stats.per_layout {
             let r = h.stats.rejected.get(k).copied().unwrap_or_default();
             println!("  {k:<16} {:>6} split {:>6} accepted {:>6} (rejected: ink {}, shape {})", v.0, v.1, v.2, r.0, r.1);

@@ -55,7 +55,7 @@ use crate::raster;
 
 /// A harvested group must overlap its stand-alone component (stretched onto the group's box) at
 /// least this much (ink IoU of 24×24 rasters of the box).
-pub const MIN_FORM_IOU: f64 = 0.3;
+pub const MIN_FORM_IOU: f64 = 0.4;
 /// Allowed ratio of a group's ink to its stand-alone component's ink stretched onto the group's box.
 pub const INK_RATIO: (f64, f64) = (0.4, 2.5);
 /// Scale along the layout axis when a part is moved to meet its neighbour.
@@ -249,6 +249,10 @@ pub struct Form<'a> {
 #[derive(Debug, Clone, Default, serde::Serialize)]
 pub struct HarvestStats {
     pub per_layout: BTreeMap<String, (usize, usize, usize)>,
+    /// Per layout code: sources rejected for their ink, for their shape.
+    pub rejected: BTreeMap<String, (usize, usize)>,
+    /// Accepted sources by their lowest slot IoU, in tenths (0.3–0.4 → bin 3).
+    pub iou_histogram: [usize; 10],
     pub seconds: f64,
 }
 
@@ -277,7 +281,8 @@ pub struct HarvestPlacer {
 /// Outcome of harvesting one composition.
 enum Harvest {
     NoSplit,
-    Rejected,
+    /// Implausible group: its ink (true) or its shape (false) differs from the component's.
+    Rejected(bool),
     Ok(SourceChar),
 }
 
@@ -296,7 +301,7 @@ impl HarvestPlacer {
         let mut comp_gids: Vec<(char, skrifa::GlyphId)> = comps.iter().flat_map(|c| c.parts.iter().copied()).collect();
         comp_gids.sort_unstable_by_key(|x| x.0);
         comp_gids.dedup_by_key(|x| x.0);
-        let standalone: HashMap<char, (Arc<BezPath>, Feat)> = comp_gids
+        let standalone: HashMap<char, (Arc<BezPath>, Feat, Vec<f32>)> = comp_gids
             .par_iter()
             .filter_map(|&(c, g)| {
                 let p = font.outline(g).ok()?;
@@ -305,7 +310,8 @@ impl HarvestPlacer {
                 }
                 let b = p.bounding_box();
                 let f = feat(&p, b);
-                Some((c, (Arc::new(p), f)))
+                let img = raster::rasterize(&p, rect_to_pixels(b, RASTER), RASTER);
+                Some((c, (Arc::new(p), f, img)))
             })
             .collect();
         let results: Vec<(Layout, Harvest)> = comps
@@ -321,9 +327,15 @@ impl HarvestPlacer {
             e.0 += 1;
             match h {
                 Harvest::NoSplit => {}
-                Harvest::Rejected => e.1 += 1,
+                Harvest::Rejected(ink) => {
+                    e.1 += 1;
+                    let r = stats.rejected.entry(layout.code()).or_default();
+                    if ink { r.0 += 1 } else { r.1 += 1 }
+                }
                 Harvest::Ok(s) => {
                     e.1 += 1;
+                    let lo = s.ious.iter().copied().fold(1.0, f64::min);
+                    stats.iou_histogram[((lo * 10.0) as usize).min(9)] += 1;
                     e.2 += 1;
                     let k = sources.len() as u32;
                     for (slot, &p) in s.parts.iter().enumerate() {
@@ -333,7 +345,7 @@ impl HarvestPlacer {
                 }
             }
         }
-        let feats = standalone.into_iter().map(|(c, (_, f))| (c, f)).collect();
+        let feats = standalone.into_iter().map(|(c, (_, f, _))| (c, f)).collect();
         stats.seconds = t0.elapsed().as_secs_f64();
         HarvestPlacer { sources, index, feats, em, fallback, stats }
     }
@@ -511,32 +523,59 @@ fn fit_limited(from: Rect, to: Rect) -> Affine {
     Affine::new([sx, 0.0, 0.0, sy, tx, ty])
 }
 
-fn harvest_one(font: &SourceFont, c: &Composition, standalone: &HashMap<char, (Arc<BezPath>, Feat)>) -> Harvest {
+/// Ink IoU of two `size × size` images after thresholding at 0.25 and dilating by one pixel: thin
+/// strokes drawn a little apart (a positional form against its stand-alone component) still meet.
+pub fn shape_iou(a: &[f32], b: &[f32], size: usize) -> f64 {
+    let dil = |img: &[f32]| -> Vec<bool> {
+        let m: Vec<bool> = img.iter().map(|&v| v >= 0.25).collect();
+        let mut out = vec![false; m.len()];
+        for y in 0..size {
+            for x in 0..size {
+                if m[y * size + x] {
+                    for yy in y.saturating_sub(1)..(y + 2).min(size) {
+                        for xx in x.saturating_sub(1)..(x + 2).min(size) {
+                            out[yy * size + xx] = true;
+                        }
+                    }
+                }
+            }
+        }
+        out
+    };
+    let (a, b) = (dil(a), dil(b));
+    let (mut i, mut u) = (0usize, 0usize);
+    for (&x, &y) in a.iter().zip(&b) {
+        i += (x && y) as usize;
+        u += (x || y) as usize;
+    }
+    if u == 0 { 1.0 } else { i as f64 / u as f64 }
+}
+
+fn harvest_one(font: &SourceFont, c: &Composition, standalone: &HashMap<char, (Arc<BezPath>, Feat, Vec<f32>)>) -> Harvest {
     let Ok(outline) = font.outline(c.gid) else { return Harvest::NoSplit };
     let Some(groups) = split_contour_groups(&outline, c.layout) else { return Harvest::NoSplit };
     let mut boxes = Vec::with_capacity(groups.len());
     let mut ious = Vec::with_capacity(groups.len());
     for (g, (pc, _)) in groups.iter().zip(&c.parts) {
-        let Some((sp, sf)) = standalone.get(pc) else { return Harvest::Rejected };
+        let Some((_, sf, b)) = standalone.get(pc) else { return Harvest::Rejected(false) };
         let gb = g.bounding_box();
         if gb.width() <= 0.0 || gb.height() <= 0.0 {
-            return Harvest::Rejected;
+            return Harvest::Rejected(false);
         }
         // The stand-alone component stretched onto the group's box: similar ink, overlapping shape.
         let stretch = (gb.area() / sf.bbox.area().max(1.0)).max(1e-6);
         let ratio = g.area().abs() / (sf.ink * stretch).max(1e-6);
         let flat = sf.bbox.width() < 1.0 || sf.bbox.height() < 1.0;
         if !flat && !(INK_RATIO.0..=INK_RATIO.1).contains(&ratio) {
-            return Harvest::Rejected;
+            return Harvest::Rejected(true);
         }
         let a = raster::rasterize(g, rect_to_pixels(gb, RASTER), RASTER);
-        let b = raster::rasterize(sp, rect_to_pixels(sf.bbox, RASTER), RASTER);
-        let iou = raster::ink_iou(&a, &b);
-        if iou < MIN_FORM_IOU {
-            return Harvest::Rejected;
-        }
+        let iou = shape_iou(&a, b, RASTER);
         boxes.push(gb);
         ious.push(iou);
+    }
+    if ious.iter().any(|&x| x < MIN_FORM_IOU) {
+        return Harvest::Rejected(false);
     }
     Harvest::Ok(SourceChar { ch: c.ch, parts: c.parts.iter().map(|p| p.0).collect(), boxes, outlines: groups.into_iter().map(Arc::new).collect(), ious })
 }
