@@ -88,7 +88,7 @@ struct CompleteArgs {
     #[arg(short, long)]
     output: Option<PathBuf>,
     /// Placement method.
-    #[arg(long, default_value = "geometric", value_parser = ["geometric", "naive"])]
+    #[arg(long, default_value = "geometric", value_parser = ["geometric", "naive", "harvest"])]
     placer: String,
     /// Write every new glyph as a simple (flattened) glyph, never as a composite.
     #[arg(long)]
@@ -307,6 +307,8 @@ fn run_complete(a: CompleteArgs) -> Result<u8, Error> {
     let em = font.em_box();
     let placer: Box<dyn Placer> = match a.placer.as_str() {
         "naive" => Box::new(NaivePlacer),
+        // Positional forms from the font's own characters; geometric where there are none.
+        "harvest" => Box::new(fontcomplete::place::HarvestPlacer::from_font(font, l.table(), l.opts.region, Box::new(GeometricPlacer::from_font(font, l.table(), l.opts.region)?))?),
         _ => Box::new(GeometricPlacer::from_font(font, l.table(), l.opts.region)?),
     };
     let t_plan = t0.elapsed();
