@@ -28,6 +28,8 @@ pub struct ComposedGlyph {
     /// The glyphs the outline is made of and where they went: one per part, with intermediates
     /// expanded into their own parts (affines composed), so every id here is a glyph of the output.
     pub components: Vec<(GlyphId, Affine)>,
+    /// The placer's affine for each part, in plan order (before intermediates are expanded).
+    pub transforms: Vec<Affine>,
     /// Whether `components` describe the outline exactly (a TrueType composite can be written).
     /// False when the placer replaced a part's outline.
     pub composable: bool,
@@ -143,7 +145,7 @@ pub fn compose(font: &SourceFont, plan: &Plan, placer: &dyn Placer, em: Rect, pr
                             },
                         }
                     }
-                    ComposedGlyph { item: i, gid: gids[i], outline, components, composable }
+                    ComposedGlyph { item: i, gid: gids[i], outline, components, transforms: ts.iter().map(|t| t.transform).collect(), composable }
                 })
                 .collect();
             drop(requests);

@@ -70,6 +70,16 @@ impl SourceFont {
             }
             Err(e) => return Err(Error::bad_font(&path, format!("not a font file ({e})"))),
         };
+        // A record past the end of the file would make its table silently "missing".
+        for rec in font.table_directory().table_records() {
+            let (off, len) = (rec.offset() as u64, rec.length() as u64);
+            if off + len > data.len() as u64 {
+                return Err(Error::bad_font(
+                    &path,
+                    format!("'{}' table (offset {off}, length {len}) extends past the end of the file ({} bytes)", rec.tag(), data.len()),
+                ));
+            }
+        }
         for tag in [b"head", b"maxp", b"cmap", b"hhea", b"hmtx"] {
             if font.table_data(Tag::new(tag)).is_none() {
                 return Err(Error::bad_font(
@@ -108,7 +118,45 @@ impl SourceFont {
         }
         font.hhea().map_err(|e| Error::bad_font(&path, format!("bad 'hhea' table: {e}")))?;
         font.cmap().map_err(|e| Error::bad_font(&path, format!("bad 'cmap' table: {e}")))?;
-        Ok(SourceFont { path, index, data, flavor, upem, num_glyphs })
+        check_structure(&font, flavor, num_glyphs).map_err(|m| Error::bad_font(&path, m))?;
+        let source = SourceFont { path, index, data, flavor, upem, num_glyphs };
+        if source.cmap().is_empty() {
+            return Err(Error::bad_font(&source.path, "the cmap maps no character to a glyph of the font"));
+        }
+        source.check_outlines()?;
+        Ok(source)
+    }
+
+    /// Every glyph must draw: the output keeps the original glyphs byte for byte, so a broken one
+    /// (bad point counts, a composite cycle or fan-out bomb, a component past numGlyphs) would
+    /// make the completed font invalid.
+    fn check_outlines(&self) -> Result<()> {
+        use rayon::prelude::*;
+        let font = self.font_ref();
+        let outlines = font.outline_glyphs();
+        let glyf = match self.flavor {
+            Flavor::TrueType => Some((font.loca(None), font.glyf())),
+            Flavor::Cff => None,
+        };
+        (0..self.num_glyphs as u32).into_par_iter().try_for_each(|g| {
+            let gid = GlyphId::new(g);
+            let bad = |m: &str| Error::bad_font(&self.path, format!("glyph {g}: {m}"));
+            // read-fonts reads a simple glyph's arrays lazily: a contour count larger than the data
+            // gives a short array (and an empty outline) instead of an error.
+            if let Some((Ok(loca), Ok(glyf))) = &glyf {
+                if let Ok(Some(read_fonts::tables::glyf::Glyph::Simple(s))) = loca.get_glyf(gid, glyf) {
+                    let ends = s.end_pts_of_contours();
+                    if ends.len() != s.number_of_contours().max(0) as usize || ends.windows(2).any(|w| w[1].get() <= w[0].get()) {
+                        return Err(bad(&format!("{} contours declared, end points truncated or not increasing", s.number_of_contours())));
+                    }
+                }
+            }
+            let glyph = outlines.get(gid).ok_or_else(|| bad("outline data cannot be read (malformed glyph, composite cycle or component out of range)"))?;
+            glyph
+                .draw(DrawSettings::unhinted(Size::unscaled(), LocationRef::default()), &mut NullPen)
+                .map(|_| ())
+                .map_err(|e| bad(&e.to_string()))
+        })
     }
 
     /// The whole file's bytes (for a TTC, the collection).
@@ -151,16 +199,19 @@ impl SourceFont {
         self.font_ref().glyph_metrics(Size::unscaled(), LocationRef::default()).advance_width(gid)
     }
 
-    /// The square in which the font's ideographs are designed, in font units (y up).
+    /// The box in which the font's ideographs are designed, in font units (y up).
     ///
-    /// Width: the median advance of URO ideographs. Height: the same, centred on the median ink
-    /// centre of those ideographs, so that fonts whose ascender/descender do not describe the
-    /// ideographic em box (most Kai and display fonts) still get the right box.
+    /// Width: the median advance of URO ideographs. Height: the em (unitsPerEm), or the median ink
+    /// height of those ideographs if that is taller; centred on their median ink centre, so that
+    /// fonts whose ascender/descender do not describe the ideographic em box (most Kai and display
+    /// fonts) still get the right box. Condensed fonts (Smiley Sans: advance 800, ink 969 high)
+    /// get a box narrower than it is tall: a square of the advance would clip their glyphs.
     pub fn em_box(&self) -> Rect {
         let cmap = self.cmap();
         let metrics = self.font_ref().glyph_metrics(Size::unscaled(), LocationRef::default());
         let mut advances = Vec::new();
         let mut centres = Vec::new();
+        let mut heights = Vec::new();
         // A sample is enough for a median; take every 7th ideograph to keep this cheap.
         for (i, (_, gid)) in cmap.range(0x4E00..=0x9FFF).enumerate() {
             if i % 7 != 0 {
@@ -173,6 +224,7 @@ impl SourceFont {
                 if !p.elements().is_empty() {
                     let b = p.bounding_box();
                     centres.push((b.y0 + b.y1) / 2.0);
+                    heights.push(b.height());
                 }
             }
         }
@@ -185,8 +237,89 @@ impl SourceFont {
                 .map(|os2| (os2.s_typo_ascender() as f64 + os2.s_typo_descender() as f64) / 2.0)
                 .unwrap_or(self.upem as f64 * 0.38)
         });
-        Rect::new(0.0, centre - width / 2.0, width, centre + width / 2.0)
+        let height = (self.upem as f64).max(median(&mut heights).unwrap_or(0.0) * 1.02);
+        Rect::new(0.0, centre - height / 2.0, width, centre + height / 2.0)
     }
+}
+
+/// Structural checks that the rest of the pipeline relies on, as ots-sanitize makes them: loca
+/// and hmtx/vmtx cover numGlyphs, CFF has numGlyphs charstrings, the Unicode cmap subtables parse.
+fn check_structure(font: &FontRef<'_>, flavor: Flavor, num_glyphs: u16) -> std::result::Result<(), String> {
+    let n = num_glyphs as usize;
+    match flavor {
+        Flavor::TrueType => {
+            let fmt = font.head().map_err(|e| e.to_string())?.index_to_loc_format();
+            if !(0..=1).contains(&fmt) {
+                return Err(format!("head.indexToLocFormat {fmt} is neither 0 nor 1"));
+            }
+            let glyf_len = font.table_data(Tag::new(b"glyf")).map_or(0, |d| d.len());
+            let loca = font.loca(None).map_err(|e| format!("bad 'loca' table: {e}"))?;
+            let mut prev = 0;
+            for i in 0..=n {
+                let o = loca.get_raw(i).ok_or_else(|| format!("'loca' has fewer than {} entries (numGlyphs {n} + 1)", n + 1))? as usize;
+                if o < prev || o > glyf_len {
+                    return Err(format!("'loca' offset {o} of glyph {i} is out of order or past the end of 'glyf' ({glyf_len} bytes)"));
+                }
+                prev = o;
+            }
+        }
+        Flavor::Cff => {
+            let cff = font.table_data(Tag::new(b"CFF ")).map_or(&[][..], |d| d.as_bytes());
+            let count = crate::write::cff::num_glyphs(cff)?;
+            if count != num_glyphs {
+                return Err(format!("'CFF ' has {count} charstrings, maxp.numGlyphs is {n}"));
+            }
+        }
+    }
+    for (hea, mtx) in [(b"hhea", b"hmtx"), (b"vhea", b"vmtx")] {
+        let (Some(h), Some(m)) = (font.table_data(Tag::new(hea)), font.table_data(Tag::new(mtx))) else { continue };
+        let (hea, mtx) = (Tag::new(hea), Tag::new(mtx));
+        let long = h.as_bytes().get(34..36).map(|b| u16::from_be_bytes([b[0], b[1]]) as usize).ok_or_else(|| format!("'{hea}' table too short"))?;
+        if long == 0 || long > n {
+            return Err(format!("'{hea}' has {long} long metrics, expected 1..={n} (numGlyphs)"));
+        }
+        let need = 4 * long + 2 * (n - long);
+        if m.len() < need {
+            return Err(format!("'{mtx}' is {} bytes, {need} needed for {n} glyphs with {long} long metrics", m.len()));
+        }
+    }
+    // Layout tables are copied as they are: their headers and lookup lists must at least parse
+    // (ots-sanitize rejects the whole font otherwise).
+    let layout = |tag: &str, r: std::result::Result<(), read_fonts::ReadError>| r.map_err(|e| format!("bad '{tag}' table: {e}"));
+    if font.table_data(Tag::new(b"GPOS")).is_some() {
+        let t = font.gpos().map_err(|e| format!("bad 'GPOS' table: {e}"))?;
+        layout("GPOS", t.script_list().map(|_| ()).and(t.feature_list().map(|_| ())).and(t.lookup_list().and_then(|l| l.lookups().iter().try_for_each(|x| x.map(|_| ())))))?;
+    }
+    if font.table_data(Tag::new(b"GSUB")).is_some() {
+        let t = font.gsub().map_err(|e| format!("bad 'GSUB' table: {e}"))?;
+        layout("GSUB", t.script_list().map(|_| ()).and(t.feature_list().map(|_| ())).and(t.lookup_list().and_then(|l| l.lookups().iter().try_for_each(|x| x.map(|_| ())))))?;
+    }
+    let cmap = font.cmap().map_err(|e| format!("bad 'cmap' table: {e}"))?;
+    for rec in cmap.encoding_records() {
+        let (p, e) = (rec.platform_id() as u16, rec.encoding_id());
+        if !(p == 0 || (p == 3 && matches!(e, 1 | 10))) {
+            continue; // not a Unicode subtable: never read
+        }
+        match rec.subtable(cmap.offset_data()) {
+            Err(err) => return Err(format!("bad 'cmap' subtable (platform {p}, encoding {e}): {err}")),
+            Ok(read_fonts::tables::cmap::CmapSubtable::Format4(t)) if t.seg_count_x2() == 0 || t.seg_count_x2() % 2 != 0 => {
+                return Err(format!("bad 'cmap' subtable (platform {p}, encoding {e}): format 4 segCountX2 {}", t.seg_count_x2()));
+            }
+            Ok(_) => {}
+        }
+    }
+    Ok(())
+}
+
+/// A pen that only lets the outline be walked (validation).
+struct NullPen;
+
+impl OutlinePen for NullPen {
+    fn move_to(&mut self, _: f32, _: f32) {}
+    fn line_to(&mut self, _: f32, _: f32) {}
+    fn quad_to(&mut self, _: f32, _: f32, _: f32, _: f32) {}
+    fn curve_to(&mut self, _: f32, _: f32, _: f32, _: f32, _: f32, _: f32) {}
+    fn close(&mut self) {}
 }
 
 pub fn median(v: &mut [f64]) -> Option<f64> {

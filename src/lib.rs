@@ -21,6 +21,8 @@ pub mod raster;
 pub mod car;
 pub mod compose;
 pub mod write;
+pub mod report;
+pub mod proof;
 pub mod eval;
 
 pub use error::{Error, Result};

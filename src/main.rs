@@ -13,6 +13,7 @@ use fontcomplete::{
     ids::{IdsTable, Region},
     place::{GeometricPlacer, NaivePlacer, Placer},
     plan::{self, Plan, PlanOptions},
+    proof, report,
     write::{self, WriteOptions},
 };
 
@@ -99,6 +100,13 @@ struct CompleteArgs {
     /// Worker threads (default: all cores).
     #[arg(long)]
     threads: Option<usize>,
+    /// Write a JSON report: every generated character (layout, parts, placer, transforms, glyph
+    /// id), every skipped character and why, counts per block, timings per stage.
+    #[arg(long, value_name = "FILE.json")]
+    report: Option<PathBuf>,
+    /// Write proof sheets (PNG pages and index.html) of the new glyphs into DIR.
+    #[arg(long, value_name = "DIR")]
+    proof: Option<PathBuf>,
 }
 
 #[derive(Args, Clone)]
@@ -266,6 +274,30 @@ fn requested_status(opts: &PlanOptions, p: &Plan) -> u8 {
     if opts.chars.is_some() && (!p.skipped.is_empty() || !p.left_out.is_empty()) { EXIT_UNBUILT } else { 0 }
 }
 
+/// Wall time of each stage, for the log and the report.
+#[derive(Default)]
+struct Stages(Vec<(&'static str, std::time::Duration)>, Option<Instant>);
+
+impl Stages {
+    fn start() -> Stages {
+        Stages(Vec::new(), Some(Instant::now()))
+    }
+    fn lap(&mut self, name: &'static str) {
+        let now = Instant::now();
+        if let Some(t) = self.1.replace(now) {
+            self.0.push((name, now - t));
+        }
+    }
+    fn map(&self) -> std::collections::BTreeMap<String, u64> {
+        self.0.iter().map(|(k, d)| (k.to_string(), d.as_millis() as u64)).collect()
+    }
+    fn line(&self) -> String {
+        let total: f64 = self.0.iter().map(|(_, d)| d.as_secs_f64()).sum();
+        let parts: Vec<String> = self.0.iter().map(|(k, d)| format!("{k} {:.2}s", d.as_secs_f64())).collect();
+        format!("{total:.1}s ({})", parts.join(", "))
+    }
+}
+
 fn run_complete(a: CompleteArgs) -> Result<u8, Error> {
     let Some(input) = a.input.clone() else {
         return Err(Error::Usage("no input font given (see --help)".into()));
@@ -277,30 +309,49 @@ fn run_complete(a: CompleteArgs) -> Result<u8, Error> {
     if let Some(t) = a.threads {
         rayon::ThreadPoolBuilder::new().num_threads(t.max(1)).build_global().map_err(|e| Error::Usage(format!("--threads: {e}")))?;
     }
-    let t0 = Instant::now();
+    let mut stages = Stages::start();
     let l = load(&input)?;
     let font = &l.font;
+    stages.lap("load");
     let plan = plan::plan(font, l.table(), &l.opts)?;
+    stages.lap("plan");
     print_summary(&plan, font, &log);
-    if let Some(chars) = &l.opts.chars {
+    if l.opts.chars.is_some() {
         for s in &plan.skipped {
             log.warn(format!("cannot build {} (U+{:04X}): {}", s.ch, s.ch as u32, s.reason));
         }
         for c in &plan.left_out {
             log.warn(format!("{c} (U+{:04X}) does not fit in the glyph budget", *c as u32));
         }
-        let _ = chars;
     }
     let status = requested_status(&l.opts, &plan);
+    let report_path = a.report.clone();
+    let save_report = |glyphs: &[compose::ComposedGlyph], summary: Option<&write::WriteSummary>, stages: &Stages, placer: &str| -> Result<(), Error> {
+        let Some(path) = &report_path else { return Ok(()) };
+        let r = report::build(
+            &font.path.display().to_string(),
+            font.index,
+            a.output.as_ref().filter(|_| summary.is_some()).map(|p| p.display().to_string()).as_deref(),
+            placer,
+            &plan,
+            glyphs,
+            summary,
+            stages.map(),
+        );
+        let json = serde_json::to_vec_pretty(&r).map_err(|e| Error::write(path, e))?;
+        write::write_atomically(&font.path, path, &json)
+    };
     if plan.items.is_empty() {
         if plan.budget == 0 {
             log.info(format!("{}: the font already has 65,535 glyphs: nothing can be added; no output written", font.path.display()));
         } else {
             log.info("nothing to build; no output written");
         }
+        save_report(&[], None, &stages, &a.placer)?;
         return Ok(status);
     }
     if a.dry_run {
+        save_report(&[], None, &stages, &a.placer)?;
         return Ok(status);
     }
     let out = a.output.clone().unwrap_or_default();
@@ -311,7 +362,7 @@ fn run_complete(a: CompleteArgs) -> Result<u8, Error> {
         "harvest" => Box::new(fontcomplete::place::HarvestPlacer::from_font(font, l.table(), l.opts.region, Box::new(GeometricPlacer::from_font(font, l.table(), l.opts.region)?))?),
         _ => Box::new(GeometricPlacer::from_font(font, l.table(), l.opts.region)?),
     };
-    let t_plan = t0.elapsed();
+    stages.lap("placer");
     let bar = progress_bar(plan.items.len() as u64);
     let progress = |done: usize, _total: usize| {
         if let Some(b) = &bar {
@@ -322,24 +373,31 @@ fn run_complete(a: CompleteArgs) -> Result<u8, Error> {
     if let Some(b) = &bar {
         b.finish_and_clear();
     }
-    let t_compose = t0.elapsed();
+    stages.lap("place+compose");
     let modified = std::env::var("SOURCE_DATE_EPOCH").ok().and_then(|s| s.trim().parse::<u64>().ok());
     let (bytes, summary) = write::build_font(font, &plan, &glyphs, &WriteOptions { flatten: a.flatten, modified })?;
     for w in &summary.warnings {
         log.warn(w);
     }
+    stages.lap("build");
     write::write_atomically(&font.path, &out, &bytes)?;
+    stages.lap("write");
+    if let Some(dir) = &a.proof {
+        let written = SourceFont::from_bytes(out.clone(), bytes, 0)?;
+        let comps = plan::font_compositions(font, l.table(), l.opts.region);
+        proof::write_proof(dir, &written, &plan, &glyphs, &comps, placer.name())?;
+        stages.lap("proof");
+        log.info(format!("proof: {}", dir.join("index.html").display()));
+    }
+    save_report(&glyphs, Some(&summary), &stages, placer.name())?;
     log.info(format!(
-        "wrote {}: {} → {} glyphs ({} composites), placer {}, in {:.1}s (plan {:.1}s, compose {:.1}s, write {:.1}s)",
+        "wrote {}: {} → {} glyphs ({} composites), placer {}, in {}",
         out.display(),
         summary.glyphs_before,
         summary.glyphs_after,
         summary.composites,
         placer.name(),
-        t0.elapsed().as_secs_f64(),
-        t_plan.as_secs_f64(),
-        (t_compose - t_plan).as_secs_f64(),
-        (t0.elapsed() - t_compose).as_secs_f64()
+        stages.line()
     ));
     Ok(status)
 }

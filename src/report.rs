@@ -1,0 +1,146 @@
+//! The run report (`--report FILE.json`): every generated character with its layout, parts,
+//! placer and transforms, every skipped character with the reason, counts and timings. Meant to be
+//! diffed and gated on in release CI.
+
+use std::collections::BTreeMap;
+
+use serde::Serialize;
+
+use crate::compose::ComposedGlyph;
+use crate::plan::{Plan, Source, block_of};
+use crate::write::WriteSummary;
+
+#[derive(Serialize)]
+pub struct Report {
+    pub tool: String,
+    pub input: String,
+    pub face_index: u32,
+    pub output: Option<String>,
+    pub placer: String,
+    pub glyphs_before: usize,
+    pub glyphs_after: usize,
+    pub composites: usize,
+    pub new_characters: usize,
+    pub intermediates: usize,
+    pub per_layout: BTreeMap<String, usize>,
+    pub per_block: BTreeMap<String, usize>,
+    pub generated: Vec<Generated>,
+    pub skipped: Vec<SkippedEntry>,
+    /// Buildable but left out because the glyph budget (or --max-new) ran out.
+    pub left_out: Vec<String>,
+    pub warnings: Vec<String>,
+    /// Wall time per stage, milliseconds.
+    pub timings_ms: BTreeMap<String, u64>,
+}
+
+#[derive(Serialize)]
+pub struct Generated {
+    pub char: String,
+    pub codepoint: String,
+    pub gid: u32,
+    pub layout: String,
+    pub sequence: String,
+    pub parts: Vec<PartEntry>,
+    /// One affine per part, `[xx, yx, xy, yy, dx, dy]` in font units (kurbo order: x' = xx·x +
+    /// xy·y + dx, y' = yx·x + yy·y + dy), as the placer returned it.
+    pub transforms: Vec<[f64; 6]>,
+    /// The output glyphs the outline is made of (intermediates expanded) and their affines.
+    pub components: Vec<(u32, [f64; 6])>,
+    /// Whether a part's outline was replaced by the placer (e.g. a harvested positional form).
+    pub replaced_outlines: bool,
+}
+
+#[derive(Serialize)]
+pub struct PartEntry {
+    pub text: String,
+    /// "glyph N" for a glyph of the source font, "new" for a character built in this run,
+    /// "intermediate" for an unencoded part composed inline.
+    pub source: String,
+}
+
+#[derive(Serialize)]
+pub struct SkippedEntry {
+    pub char: String,
+    pub codepoint: String,
+    pub reason: String,
+}
+
+fn cp(c: char) -> String {
+    format!("U+{:04X}", c as u32)
+}
+
+fn coeffs(a: &kurbo::Affine) -> [f64; 6] {
+    a.as_coeffs().map(|v| (v * 1e4).round() / 1e4)
+}
+
+/// Assembles the report.
+#[allow(clippy::too_many_arguments)]
+pub fn build(
+    input: &str,
+    face_index: u32,
+    output: Option<&str>,
+    placer: &str,
+    plan: &Plan,
+    glyphs: &[ComposedGlyph],
+    write: Option<&WriteSummary>,
+    timings_ms: BTreeMap<String, u64>,
+) -> Report {
+    let summary = plan.summary();
+    let generated = glyphs
+        .iter()
+        .filter_map(|g| {
+            let item = &plan.items[g.item];
+            let c = item.target?;
+            Some(Generated {
+                char: c.to_string(),
+                codepoint: cp(c),
+                gid: g.gid().to_u32(),
+                layout: item.layout.code(),
+                sequence: item.sequence.clone(),
+                parts: item
+                    .parts
+                    .iter()
+                    .map(|p| PartEntry {
+                        text: p.text.clone(),
+                        source: match p.source {
+                            Source::Existing(gid) => format!("glyph {}", gid.to_u32()),
+                            Source::Planned(j) if plan.items[j].target.is_some() => "new".into(),
+                            Source::Planned(_) => "intermediate".into(),
+                        },
+                    })
+                    .collect(),
+                transforms: g.transforms.iter().map(coeffs).collect(),
+                components: g.components.iter().map(|(gid, a)| (gid.to_u32(), coeffs(a))).collect(),
+                replaced_outlines: !g.composable,
+            })
+        })
+        .collect();
+    Report {
+        tool: format!("fontcomplete {}", env!("CARGO_PKG_VERSION")),
+        input: input.to_string(),
+        face_index,
+        output: output.map(str::to_string),
+        placer: placer.to_string(),
+        glyphs_before: write.map_or(0, |w| w.glyphs_before),
+        glyphs_after: write.map_or(0, |w| w.glyphs_after),
+        composites: write.map_or(0, |w| w.composites),
+        new_characters: summary.new_chars,
+        intermediates: summary.intermediates,
+        per_layout: summary.per_layout,
+        per_block: summary.per_block,
+        generated,
+        skipped: plan.skipped.iter().map(|s| SkippedEntry { char: s.ch.to_string(), codepoint: cp(s.ch), reason: s.reason.clone() }).collect(),
+        left_out: plan.left_out.iter().map(|&c| cp(c)).collect(),
+        warnings: write.map(|w| w.warnings.clone()).unwrap_or_default(),
+        timings_ms,
+    }
+}
+
+/// Counts of skipped characters per block, for the terminal summary.
+pub fn skipped_per_block(plan: &Plan) -> BTreeMap<&'static str, usize> {
+    let mut m = BTreeMap::new();
+    for s in &plan.skipped {
+        *m.entry(block_of(s.ch)).or_insert(0) += 1;
+    }
+    m
+}
