@@ -104,6 +104,11 @@ struct CompleteArgs {
     /// id), every skipped character and why, counts per block, timings per stage.
     #[arg(long, value_name = "FILE.json")]
     report: Option<PathBuf>,
+    /// Also (or, without -o, only) write a companion font with the new glyphs that do not fit:
+    /// .notdef plus the new glyphs, flattened, same metrics and vertical data, family "<name> Ext".
+    /// For fonts that are full (Noto Sans CJK has 65,535 glyphs) and font fallback stacks.
+    #[arg(long, value_name = "EXT.otf")]
+    split_output: Option<PathBuf>,
     /// Write proof sheets (PNG pages and index.html) of the new glyphs into DIR.
     #[arg(long, value_name = "DIR")]
     proof: Option<PathBuf>,
@@ -303,35 +308,81 @@ fn run_complete(a: CompleteArgs) -> Result<u8, Error> {
         return Err(Error::Usage("no input font given (see --help)".into()));
     };
     let log = Log::new(&input);
-    if a.output.is_none() && !a.dry_run {
-        return Err(Error::Usage("no output given: use -o OUT (or --dry-run)".into()));
+    if a.output.is_none() && a.split_output.is_none() && !a.dry_run {
+        return Err(Error::Usage("no output given: use -o OUT, --split-output EXT (or --dry-run)".into()));
     }
     if let Some(t) = a.threads {
         rayon::ThreadPoolBuilder::new().num_threads(t.max(1)).build_global().map_err(|e| Error::Usage(format!("--threads: {e}")))?;
     }
     let mut stages = Stages::start();
     let l = load(&input)?;
-    let font = &l.font;
     stages.lap("load");
-    let plan = plan::plan(font, l.table(), &l.opts)?;
+    let have = plan::inked_chars(&l.font);
+    // The main output gets what fits in the font; the companion (--split-output) gets the rest,
+    // or everything when there is no main output.
+    let mut status = 0;
+    let mut left_out = None;
+    if a.output.is_some() || a.dry_run {
+        let (st, plan) = run_pass(&a, &l, &have, &log, stages, a.output.clone(), false, l.opts.chars.clone())?;
+        status = st;
+        left_out = Some(plan.left_out);
+        stages = Stages::start();
+    }
+    if let Some(ext) = &a.split_output {
+        let chars = match left_out {
+            Some(v) if v.is_empty() => {
+                log.info(format!("{}: everything fits in the main output; no companion font written", ext.display()));
+                return Ok(status);
+            }
+            Some(v) => Some(v),
+            None => l.opts.chars.clone(),
+        };
+        let (st, _) = run_pass(&a, &l, &have, &log, stages, Some(ext.clone()), true, chars)?;
+        status = status.max(st);
+    }
+    Ok(status)
+}
+
+/// One completion: plan, place, compose, write `output` (a completed font, or a companion font).
+#[allow(clippy::too_many_arguments)]
+fn run_pass(
+    a: &CompleteArgs,
+    l: &Loaded,
+    have: &std::collections::BTreeMap<char, skrifa::GlyphId>,
+    log: &Log,
+    mut stages: Stages,
+    output: Option<PathBuf>,
+    companion: bool,
+    chars: Option<Vec<char>>,
+) -> Result<(u8, Plan), Error> {
+    let font = &l.font;
+    // --max-new limits the main output; a companion after it takes everything left out.
+    let max_new = if companion && a.output.is_some() { None } else { l.opts.max_new };
+    let opts = PlanOptions { chars, max_new, ..l.opts.clone() };
+    // A companion font holds .notdef and the new glyphs.
+    let num_glyphs = if companion { 1 } else { font.num_glyphs as usize };
+    let plan = plan::plan_with(have, num_glyphs, l.table(), &opts)?;
     stages.lap("plan");
-    print_summary(&plan, font, &log);
-    if l.opts.chars.is_some() {
+    print_summary(&plan, font, log);
+    if opts.chars.is_some() {
         for s in &plan.skipped {
             log.warn(format!("cannot build {} (U+{:04X}): {}", s.ch, s.ch as u32, s.reason));
         }
-        for c in &plan.left_out {
-            log.warn(format!("{c} (U+{:04X}) does not fit in the glyph budget", *c as u32));
+        if !companion || a.output.is_none() {
+            for c in &plan.left_out {
+                log.warn(format!("{c} (U+{:04X}) does not fit in the glyph budget", *c as u32));
+            }
         }
     }
-    let status = requested_status(&l.opts, &plan);
-    let report_path = a.report.clone();
+    // Exit 3 only for characters the user asked for (the companion's list is derived).
+    let status = if l.opts.chars.is_some() { requested_status(&opts, &plan) } else { 0 };
+    let report_path = a.report.clone().filter(|_| !companion || a.output.is_none());
     let save_report = |glyphs: &[compose::ComposedGlyph], summary: Option<&write::WriteSummary>, stages: &Stages, placer: &str| -> Result<(), Error> {
         let Some(path) = &report_path else { return Ok(()) };
         let r = report::build(
             &font.path.display().to_string(),
             font.index,
-            a.output.as_ref().filter(|_| summary.is_some()).map(|p| p.display().to_string()).as_deref(),
+            output.as_ref().filter(|_| summary.is_some()).map(|p| p.display().to_string()).as_deref(),
             placer,
             &plan,
             glyphs,
@@ -343,23 +394,20 @@ fn run_complete(a: CompleteArgs) -> Result<u8, Error> {
     };
     if plan.items.is_empty() {
         if plan.budget == 0 {
-            log.info(format!("{}: the font already has 65,535 glyphs: nothing can be added; no output written", font.path.display()));
+            log.info(format!("{}: the font already has 65,535 glyphs: nothing can be added; no output written (--split-output writes a companion font)", font.path.display()));
         } else {
             log.info("nothing to build; no output written");
         }
         save_report(&[], None, &stages, &a.placer)?;
-        return Ok(status);
+        return Ok((status, plan));
     }
-    if a.dry_run {
+    let Some(out) = output.clone().filter(|_| !a.dry_run) else {
         save_report(&[], None, &stages, &a.placer)?;
-        return Ok(status);
-    }
-    let out = a.output.clone().unwrap_or_default();
+        return Ok((status, plan));
+    };
     let em = font.em_box();
     let placer: Box<dyn Placer> = match a.placer.as_str() {
         "naive" => Box::new(NaivePlacer),
-        // Positional forms from the font's own characters; geometric where there are none.
-        "harvest" => Box::new(fontcomplete::place::HarvestPlacer::from_font(font, l.table(), l.opts.region, Box::new(GeometricPlacer::from_font(font, l.table(), l.opts.region)?))?),
         _ => Box::new(GeometricPlacer::from_font(font, l.table(), l.opts.region)?),
     };
     stages.lap("placer");
@@ -375,23 +423,25 @@ fn run_complete(a: CompleteArgs) -> Result<u8, Error> {
     }
     stages.lap("place+compose");
     let modified = std::env::var("SOURCE_DATE_EPOCH").ok().and_then(|s| s.trim().parse::<u64>().ok());
-    let (bytes, summary) = write::build_font(font, &plan, &glyphs, &WriteOptions { flatten: a.flatten, modified })?;
+    let (bytes, summary) = write::build_font(font, &plan, &glyphs, &WriteOptions { flatten: a.flatten, modified, companion })?;
     for w in &summary.warnings {
         log.warn(w);
     }
     stages.lap("build");
     write::write_atomically(&font.path, &out, &bytes)?;
     stages.lap("write");
-    if let Some(dir) = &a.proof {
+    // Proof sheets and the report describe the main output (the companion's when it is the only one).
+    if let Some(dir) = a.proof.as_ref().filter(|_| !companion || a.output.is_none()) {
         let written = SourceFont::from_bytes(out.clone(), bytes, 0)?;
-        let comps = plan::font_compositions(font, l.table(), l.opts.region);
+        let comps = plan::compositions_in(have, l.table(), l.opts.region);
         proof::write_proof(dir, &written, &plan, &glyphs, &comps, placer.name())?;
         stages.lap("proof");
         log.info(format!("proof: {}", dir.join("index.html").display()));
     }
     save_report(&glyphs, Some(&summary), &stages, placer.name())?;
     log.info(format!(
-        "wrote {}: {} → {} glyphs ({} composites), placer {}, in {}",
+        "wrote {}{}: {} → {} glyphs ({} composites), placer {}, in {}",
+        if companion { "companion font " } else { "" },
         out.display(),
         summary.glyphs_before,
         summary.glyphs_after,
@@ -399,7 +449,7 @@ fn run_complete(a: CompleteArgs) -> Result<u8, Error> {
         placer.name(),
         stages.line()
     ));
-    Ok(status)
+    Ok((status, plan))
 }
 
 fn progress_bar(n: u64) -> Option<indicatif::ProgressBar> {

@@ -31,7 +31,7 @@ fn complete(name: &str, flatten: bool) -> Completed {
     let plan = plan::plan(&src, table, &opts).unwrap();
     let placer = GeometricPlacer::from_font(&src, table, opts.region).unwrap();
     let glyphs = compose::compose(&src, &plan, &placer as &dyn Placer, src.em_box(), &|_, _| {}).unwrap();
-    let (bytes, _) = write::build_font(&src, &plan, &glyphs, &WriteOptions { flatten, modified: None }).unwrap();
+    let (bytes, _) = write::build_font(&src, &plan, &glyphs, &WriteOptions { flatten, ..Default::default() }).unwrap();
     Completed { src, plan, glyphs, bytes }
 }
 
@@ -265,4 +265,42 @@ fn cff_completion_is_valid_and_keeps_the_original() {
     let vorg = f.table_data(Tag::new(b"VORG")).expect("VORG kept");
     assert!(vorg.len() >= 8);
     assert_eq!(f.vmtx().unwrap().v_metrics().len(), after.num_glyphs as usize);
+}
+
+#[test]
+fn split_output_writes_a_valid_companion_font() {
+    let dir = tempfile::tempdir().unwrap();
+    for name in ["SmileySans-subset.ttf", "NotoSansSC-subset.otf"] {
+        let input = fixture(name);
+        let ext = dir.path().join(format!("ext-{name}"));
+        // The main output may take 100 glyphs; the companion gets the rest.
+        let main = dir.path().join(format!("main-{name}"));
+        let o = run(&[input.to_str().unwrap(), "-o", main.to_str().unwrap(), "--max-new", "100", "--split-output", ext.to_str().unwrap(), "--log", "error"]);
+        assert!(o.status.success(), "{name}: {}", String::from_utf8_lossy(&o.stderr));
+        ots_ok(&ext).unwrap();
+        fonttools_load(&ext).unwrap();
+        let src = SourceFont::open(&input, 0).unwrap();
+        let m = SourceFont::open(&main, 0).unwrap();
+        let e = SourceFont::open(&ext, 0).unwrap();
+        assert_eq!(m.num_glyphs as usize, src.num_glyphs as usize + 100);
+        let (src_cmap, main_cmap, ext_cmap) = (src.cmap(), m.cmap(), e.cmap());
+        // The companion maps only new characters, none of the source's, and together the two
+        // outputs hold everything the plan could build.
+        assert!(ext_cmap.keys().all(|cp| !src_cmap.contains_key(cp)));
+        assert_eq!(e.num_glyphs as usize, 1 + ext_cmap.len());
+        let all = plan::plan(&src, IdsTable::builtin(), &PlanOptions::default()).unwrap();
+        for it in all.items.iter().filter_map(|i| i.target) {
+            assert!(main_cmap.contains_key(&(it as u32)) || ext_cmap.contains_key(&(it as u32)), "{name}: {it} in neither output");
+        }
+        // Same metrics as the main output for the same character.
+        let (fm, fe) = (m.font_ref(), e.font_ref());
+        let (hm, he) = (fm.hmtx().unwrap(), fe.hmtx().unwrap());
+        let (&cp, &g) = ext_cmap.iter().next().unwrap();
+        assert_eq!(he.advance(g), hm.advance(*main_cmap.iter().find(|(c, _)| !src_cmap.contains_key(c)).unwrap().1));
+        assert!(cp > 0);
+        // Renamed family.
+        use skrifa::MetadataProvider;
+        let fam = fe.localized_strings(skrifa::string::StringId::FAMILY_NAME).english_or_first().unwrap().to_string();
+        assert!(fam.ends_with(" Ext"), "{fam}");
+    }
 }

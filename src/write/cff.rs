@@ -43,6 +43,22 @@ pub fn extend_cff(cff: &[u8], new: &[NewCffGlyph]) -> Result<Vec<u8>, String> {
     font.write(new)
 }
 
+/// Like `extend_cff`, but keeps only the first `keep` glyphs of `cff` (at least .notdef): the
+/// companion font of `--split-output` is glyph 0 plus the new glyphs. Subroutines, Private DICTs
+/// and FDs are kept whole (unused ones are harmless).
+pub fn extend_cff_keeping(cff: &[u8], keep: usize, new: &[NewCffGlyph]) -> Result<Vec<u8>, String> {
+    let mut font = Cff::parse(cff)?;
+    let keep = keep.max(1).min(font.charstrings.len());
+    font.charstrings.truncate(keep);
+    if let Charset::Ids(ids) = &mut font.charset {
+        ids.truncate(keep);
+    }
+    if let Some(sel) = &mut font.fd_select {
+        sel.truncate(keep);
+    }
+    font.write(new)
+}
+
 /// FD index of glyph `gid` for a CID-keyed font, `None` for a name-keyed font.
 pub fn fd_of_glyph(cff: &[u8], gid: u16) -> Result<Option<u16>, String> {
     let font = Cff::parse(cff)?;

@@ -25,6 +25,10 @@ use crate::plan::Plan;
 pub struct WriteOptions {
     /// Always write simple (flattened) glyphs instead of composites (TrueType only; CFF is always flat).
     pub flatten: bool,
+    /// Write a companion font (`--split-output`): the source's .notdef and the new glyphs only,
+    /// flattened, with the same metrics, names and vertical data, and the family renamed
+    /// "<family> Ext"; for a font stack next to a full font. Layout tables are not carried over.
+    pub companion: bool,
     /// head.modified, in seconds since 1970 (SOURCE_DATE_EPOCH); `None` keeps the source's value.
     pub modified: Option<u64>,
 }
@@ -36,6 +40,28 @@ pub struct WriteSummary {
     pub glyphs_after: usize,
     pub composites: usize,
     pub warnings: Vec<String>,
+}
+
+/// Tables a companion font copies from the source as they are (no glyph references in them).
+const COMPANION_COPIED: &[&[u8; 4]] = &[b"gasp", b"BASE", b"prep", b"fpgm", b"cvt "];
+
+/// The source's name table with " Ext" appended to the family names (IDs 1, 4, 16, 18, 21) and
+/// "-Ext" to the PostScript name (ID 6) and unique ID (3), so the companion installs beside it.
+fn companion_name(f: &FontRef<'_>, _raw: &[u8]) -> std::result::Result<Vec<u8>, String> {
+    use write_fonts::from_obj::ToOwnedTable;
+    let name = f.name().map_err(|e| format!("bad 'name' table: {e}"))?;
+    let mut owned: write_fonts::tables::name::Name = name.to_owned_table();
+    for rec in owned.name_record.iter_mut() {
+        let id = rec.name_id.to_u16();
+        let suffix = match id {
+            1 | 4 | 16 | 18 | 21 => " Ext",
+            3 | 6 => "-Ext",
+            _ => continue,
+        };
+        let s: String = format!("{}{suffix}", rec.string.as_str());
+        rec.string = s.into();
+    }
+    write_fonts::dump_table(&owned).map_err(|e| format!("name: {e}"))
 }
 
 /// Tables that hold one entry per glyph and that the tool cannot extend: dropped with a warning.
@@ -72,11 +98,14 @@ pub fn build_font(font: &SourceFont, plan: &Plan, glyphs: &[ComposedGlyph], opts
     let glyphs: Vec<&ComposedGlyph> = glyphs.iter().filter(|g| g.gid.is_some()).collect();
     let glyphs = glyphs.as_slice();
     let n_old = font.num_glyphs as usize;
-    let n_new = n_old + glyphs.len();
+    // Glyphs of the source kept in the output: all of them, or .notdef for a companion font.
+    let keep = if opts.companion { 1 } else { n_old };
+    let n_new = keep + glyphs.len();
+    let out_gid = |k: usize| GlyphId::new((keep + k) as u32);
     if n_new > crate::plan::MAX_GLYPHS {
         return Err(werr(format!("{n_new} glyphs exceed the 65,535-glyph limit")));
     }
-    let mut summary = WriteSummary { glyphs_before: n_old, glyphs_after: n_new, ..Default::default() };
+    let mut summary = WriteSummary { glyphs_before: keep, glyphs_after: n_new, ..Default::default() };
     let mut builder = FontBuilder::new();
     let mut replaced: HashSet<Tag> = HashSet::new();
 
@@ -89,7 +118,7 @@ pub fn build_font(font: &SourceFont, plan: &Plan, glyphs: &[ComposedGlyph], opts
     let bboxes: Vec<Rect>;
     match font.flavor {
         Flavor::TrueType => {
-            let out = truetype::build_glyf(&f, font.num_glyphs, glyphs, opts.flatten).map_err(werr)?;
+            let out = truetype::build_glyf(&f, keep as u16, glyphs, opts.flatten || opts.companion).map_err(werr)?;
             bboxes = out.bboxes.clone();
             summary.composites = out.composites;
             builder.add_raw(Tag::new(b"glyf"), out.glyf);
@@ -109,7 +138,7 @@ pub fn build_font(font: &SourceFont, plan: &Plan, glyphs: &[ComposedGlyph], opts
             builder.add_raw(Tag::new(b"maxp"), maxp);
         }
         Flavor::Cff => {
-            let cff = cff_outlines(font, plan, glyphs, advance)?;
+            let cff = cff_outlines(font, plan, glyphs, advance, keep)?;
             bboxes = glyphs.iter().map(|g| round_rect(g.outline.bounding_box())).collect();
             builder.add_raw(Tag::new(b"CFF "), cff);
             replaced.insert(Tag::new(b"CFF "));
@@ -117,11 +146,16 @@ pub fn build_font(font: &SourceFont, plan: &Plan, glyphs: &[ComposedGlyph], opts
             put16(&mut maxp, 4, n_new as u16);
             builder.add_raw(Tag::new(b"maxp"), maxp);
             if let Some(vorg) = font.table(b"VORG") {
-                let origins: Vec<(u16, i16)> = glyphs
-                    .iter()
-                    .map(|g| (g.gid().to_u32() as u16, vert.origin_y.round() as i16))
-                    .collect();
-                let v = cff::extend_vorg(vorg, &origins).map_err(|e| werr(format!("VORG: {e}")))?;
+                let base: Vec<u8> = if opts.companion {
+                    // Version 1.0, the source's default origin, no per-glyph records.
+                    let mut v = vorg.get(..6).unwrap_or(&[0, 1, 0, 0, 0, 0]).to_vec();
+                    v.extend_from_slice(&[0, 0]);
+                    v
+                } else {
+                    vorg.to_vec()
+                };
+                let origins: Vec<(u16, i16)> = (0..glyphs.len()).map(|k| (out_gid(k).to_u32() as u16, vert.origin_y.round() as i16)).collect();
+                let v = cff::extend_vorg(&base, &origins).map_err(|e| werr(format!("VORG: {e}")))?;
                 builder.add_raw(Tag::new(b"VORG"), v);
                 replaced.insert(Tag::new(b"VORG"));
             }
@@ -153,7 +187,7 @@ pub fn build_font(font: &SourceFont, plan: &Plan, glyphs: &[ComposedGlyph], opts
     replaced.insert(Tag::new(b"head"));
 
     // hmtx/hhea.
-    let (hmtx, hstats) = extend_metrics(&f, false, n_old, glyphs.iter().zip(&bboxes).map(|(_, b)| (advance, b.x0.round() as i16, b.x1.round() as i16)))
+    let (hmtx, hstats) = extend_metrics(&f, false, keep, glyphs.iter().zip(&bboxes).map(|(_, b)| (advance, b.x0.round() as i16, b.x1.round() as i16)))
         .map_err(werr)?;
     builder.add_raw(Tag::new(b"hmtx"), hmtx);
     let mut hhea = font.table(b"hhea").unwrap_or_default().to_vec();
@@ -168,7 +202,7 @@ pub fn build_font(font: &SourceFont, plan: &Plan, glyphs: &[ComposedGlyph], opts
             let tsb = (vert.origin_y - b.y1).round() as i16;
             (vadv, tsb, (vert.origin_y - b.y0).round() as i16)
         });
-        let (vmtx, vstats) = extend_metrics(&f, true, n_old, rows).map_err(werr)?;
+        let (vmtx, vstats) = extend_metrics(&f, true, keep, rows).map_err(werr)?;
         builder.add_raw(Tag::new(b"vmtx"), vmtx);
         let mut vhea = font.table(b"vhea").unwrap_or_default().to_vec();
         update_hea(&mut vhea, &vstats, n_new);
@@ -177,11 +211,11 @@ pub fn build_font(font: &SourceFont, plan: &Plan, glyphs: &[ComposedGlyph], opts
     }
 
     // cmap: every original mapping plus the new characters; format 14 kept.
-    let mut mappings: BTreeMap<u32, GlyphId> = font.cmap();
+    let mut mappings: BTreeMap<u32, GlyphId> = if opts.companion { BTreeMap::new() } else { font.cmap() };
     let mut new_cps = Vec::new();
-    for g in glyphs {
+    for (k, g) in glyphs.iter().enumerate() {
         if let Some(c) = plan.items[g.item].target {
-            mappings.insert(c as u32, g.gid());
+            mappings.insert(c as u32, out_gid(k));
             new_cps.push(c as u32);
         }
     }
@@ -190,7 +224,7 @@ pub fn build_font(font: &SourceFont, plan: &Plan, glyphs: &[ComposedGlyph], opts
 
     // post: names for the new glyphs when the font has names.
     if let Some(post) = font.table(b"post") {
-        let (p, warn) = extend_post(&f, post, plan, glyphs).map_err(werr)?;
+        let (p, warn) = extend_post(&f, post, plan, glyphs, keep, opts.companion && font.flavor == Flavor::TrueType).map_err(werr)?;
         if let Some(w) = warn {
             summary.warnings.push(w);
         }
@@ -217,10 +251,21 @@ pub fn build_font(font: &SourceFont, plan: &Plan, glyphs: &[ComposedGlyph], opts
         replaced.insert(Tag::new(b"OS/2"));
     }
 
+    if opts.companion {
+        if let Some(name) = font.table(b"name") {
+            builder.add_raw(Tag::new(b"name"), companion_name(&f, name).map_err(werr)?);
+            replaced.insert(Tag::new(b"name"));
+        }
+    }
+
     // Everything else is copied; per-glyph tables we cannot extend are dropped.
     for rec in f.table_directory().table_records() {
         let tag = rec.tag();
         if replaced.contains(&tag) {
+            continue;
+        }
+        if opts.companion && !COMPANION_COPIED.iter().any(|t| Tag::new(t) == tag) {
+            summary.warnings.push(format!("companion font: '{tag}' not carried over (it describes the source's glyphs)"));
             continue;
         }
         if let Some((_, why)) = DROPPED.iter().find(|(t, _)| Tag::new(t) == tag) {
@@ -238,7 +283,7 @@ pub fn build_font(font: &SourceFont, plan: &Plan, glyphs: &[ComposedGlyph], opts
 
 /// Extends the CFF table with the new glyphs (always flattened: CFF has no composites). A CID-keyed
 /// glyph takes the FD of its main part, the one covering the largest area once placed.
-fn cff_outlines(font: &SourceFont, plan: &Plan, glyphs: &[&ComposedGlyph], advance: u16) -> Result<Vec<u8>> {
+fn cff_outlines(font: &SourceFont, plan: &Plan, glyphs: &[&ComposedGlyph], advance: u16, keep: usize) -> Result<Vec<u8>> {
     let bad = |e: String| Error::bad_font(&font.path, format!("CFF: {e}"));
     let cff = font.table(b"CFF ").ok_or_else(|| Error::bad_font(&font.path, "missing 'CFF ' table"))?;
     let fd_select = cff::fd_select(cff).map_err(bad)?;
@@ -260,7 +305,8 @@ fn cff_outlines(font: &SourceFont, plan: &Plan, glyphs: &[&ComposedGlyph], advan
         .zip(&fds)
         .map(|((g, name), fd)| cff::NewCffGlyph { name, outline: &g.outline, advance, fd: *fd })
         .collect();
-    cff::extend_cff(cff, &new).map_err(|e| Error::write(&font.path, format!("CFF: {e}")))
+    let out = if keep < n_old { cff::extend_cff_keeping(cff, keep, &new) } else { cff::extend_cff(cff, &new) };
+    out.map_err(|e| Error::write(&font.path, format!("CFF: {e}")))
 }
 
 fn round_rect(r: Rect) -> Rect {
@@ -409,13 +455,20 @@ fn build_cmap(f: &FontRef<'_>, mappings: &BTreeMap<u32, GlyphId>) -> std::result
 
 /// post format 2 gets names for the new glyphs (uniXXXX, uXXXXX, fc.ids.N); other formats are copied.
 /// When the names no longer fit format 2 (the name index is 16-bit), the table becomes format 3.
-fn extend_post(f: &FontRef<'_>, raw: &[u8], plan: &Plan, glyphs: &[&ComposedGlyph]) -> std::result::Result<(Vec<u8>, Option<String>), String> {
+fn extend_post(f: &FontRef<'_>, raw: &[u8], plan: &Plan, glyphs: &[&ComposedGlyph], keep: usize, always_names: bool) -> std::result::Result<(Vec<u8>, Option<String>), String> {
     let post = f.post().map_err(|e| format!("bad 'post' table: {e}"))?;
-    if post.version() != read_fonts::types::Version16Dot16::VERSION_2_0 || glyphs.is_empty() {
+    let has_names = post.version() == read_fonts::types::Version16Dot16::VERSION_2_0;
+    if !(has_names || always_names) || glyphs.is_empty() {
         return Ok((raw.to_vec(), None));
     }
-    let n_old = f.maxp().map(|m| m.num_glyphs()).unwrap_or(0);
-    let mut names: Vec<String> = (0..n_old).map(|g| post.glyph_name(read_fonts::types::GlyphId16::new(g)).map(str::to_string).unwrap_or_else(|| format!("glyph{g:05}"))).collect();
+    let n_old = keep as u16;
+    let mut names: Vec<String> = (0..n_old)
+        .map(|g| match post.glyph_name(read_fonts::types::GlyphId16::new(g)) {
+            Some(n) if has_names => n.to_string(),
+            _ if g == 0 => ".notdef".to_string(),
+            _ => format!("glyph{g:05}"),
+        })
+        .collect();
     let mut used: HashSet<String> = names.iter().cloned().collect();
     for g in glyphs {
         let mut name = glyph_name(plan.items[g.item].target, g.item);
