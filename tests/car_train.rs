@@ -17,7 +17,7 @@ fn config(out: &Path, layout: &str) -> TrainConfig {
         font: fixture("NotoSansSC-subset.otf"),
         index: 0,
         layout: layout.into(),
-        out: out.to_path_buf(),
+        out: Some(out.to_path_buf()),
         init: None,
         reset_head: false,
         resume: false,

@@ -39,8 +39,8 @@ pub struct TrainConfig {
     #[arg(long, default_value = "NL01")]
     pub layout: String,
     /// Output model file (.safetensors). A checkpoint `<out>.ckpt` is written next to it.
-    #[arg(short = 'o', long, required_unless_present = "eval_only", default_value = "")]
-    pub out: PathBuf,
+    #[arg(short = 'o', long, required_unless_present = "eval_only")]
+    pub out: Option<PathBuf>,
     /// Start from this model file, or `builtin` (the shipped model of the same class, or of NL01
     /// for NL02 through the switcher). An NL01 model given for NL02 goes through the switcher.
     #[arg(long)]
@@ -457,7 +457,7 @@ pub fn train(cfg: &TrainConfig) -> Result<TrainReport> {
         let v = eval_only(cfg)?;
         println!("{}", serde_json::to_string_pretty(&v).unwrap());
         return Ok(TrainReport {
-            out: cfg.out.clone(),
+            out: cfg.out.clone().unwrap_or_default(),
             layout: cfg.layout.clone(),
             train_samples: 0,
             val_samples: v["evaluated"].as_u64().unwrap_or(0) as usize,
@@ -472,6 +472,7 @@ pub fn train(cfg: &TrainConfig) -> Result<TrainReport> {
             cfg.layout
         )));
     }
+    let out = cfg.out.clone().ok_or_else(|| Error::Usage("train: -o/--out is required".into()))?;
     let t0 = Instant::now();
     let font = SourceFont::open(&cfg.font, cfg.index)?;
     let (ds, train_idx, val_idx) = layout_data(cfg, &font)?;
@@ -486,7 +487,7 @@ pub fn train(cfg: &TrainConfig) -> Result<TrainReport> {
     );
 
     // Model: from the checkpoint (resume), from an init model, or fresh.
-    let ckpt = ckpt_path(&cfg.out);
+    let ckpt = ckpt_path(&out);
     let mut start_epoch = 0;
     let mut history: Vec<EpochRecord> = Vec::new();
     let mut momentum_bufs: HashMap<String, Tensor> = HashMap::new();
@@ -570,7 +571,7 @@ pub fn train(cfg: &TrainConfig) -> Result<TrainReport> {
             let synth = synthesise(&car, &parts, variants.as_ref(), true).map_err(merr)?;
             let (loss, terms) = car_loss(&synth, &targets, &weights).map_err(merr)?;
             if !terms.total.is_finite() {
-                return Err(Error::Model { path: cfg.out.clone(), message: format!("loss diverged at epoch {} step {k}", epoch + 1) });
+                return Err(Error::Model { path: out.clone(), message: format!("loss diverged at epoch {} step {k}", epoch + 1) });
             }
             let grads = loss.backward().map_err(merr)?;
             opt.step(&grads, lr).map_err(merr)?;
@@ -631,7 +632,7 @@ pub fn train(cfg: &TrainConfig) -> Result<TrainReport> {
             "mean_step_seconds": step_time.0 / step_time.1.max(1) as f64,
         })
         .to_string();
-        model::save_model(&cfg.out, &config, &vm, Some(record.clone()))?;
+        model::save_model(&out, &config, &vm, Some(record.clone()))?;
         let mut tensors = model::varmap_tensors(&vm);
         let mut names: Vec<&String> = opt.bufs.keys().collect();
         names.sort();
@@ -650,7 +651,7 @@ pub fn train(cfg: &TrainConfig) -> Result<TrainReport> {
         }
     }
     Ok(TrainReport {
-        out: cfg.out.clone(),
+        out,
         layout: cfg.layout.clone(),
         train_samples: train_idx.len(),
         val_samples: val_idx.len(),
