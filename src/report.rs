@@ -7,7 +7,7 @@ use std::collections::BTreeMap;
 use serde::Serialize;
 
 use crate::compose::ComposedGlyph;
-use crate::plan::{Plan, Source, block_of};
+use crate::plan::{Plan, Source};
 use crate::write::WriteSummary;
 
 #[derive(Serialize)]
@@ -134,13 +134,4 @@ pub fn build(
         warnings: write.map(|w| w.warnings.clone()).unwrap_or_default(),
         timings_ms,
     }
-}
-
-/// Counts of skipped characters per block, for the terminal summary.
-pub fn skipped_per_block(plan: &Plan) -> BTreeMap<&'static str, usize> {
-    let mut m = BTreeMap::new();
-    for s in &plan.skipped {
-        *m.entry(block_of(s.ch)).or_insert(0) += 1;
-    }
-    m
 }

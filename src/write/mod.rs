@@ -522,11 +522,3 @@ pub fn write_atomically(input: &Path, out: &Path, bytes: &[u8]) -> Result<()> {
     }
     Ok(())
 }
-
-/// Glyph outline as the written font would draw it, for tests and proofs.
-pub fn written_outline(font_bytes: &[u8], gid: GlyphId) -> Option<kurbo::BezPath> {
-    let f = FontRef::new(font_bytes).ok()?;
-    let src = SourceFont::from_bytes(PathBuf::from("<output>"), font_bytes.to_vec(), 0).ok()?;
-    let _ = f.charmap();
-    src.outline(gid).ok()
-}
