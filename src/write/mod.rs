@@ -13,7 +13,7 @@ use std::path::{Path, PathBuf};
 
 use kurbo::{Rect, Shape};
 use read_fonts::{FontRef, TableProvider, types::Tag};
-use skrifa::{GlyphId, MetadataProvider};
+use skrifa::GlyphId;
 use write_fonts::FontBuilder;
 
 use crate::compose::ComposedGlyph;
