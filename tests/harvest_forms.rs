@@ -119,3 +119,18 @@ fn dump_groups() {
         println!("{} {:?} → {file}", c.ch, c.parts.iter().map(|p| p.0).collect::<String>());
     }
 }
+
+/// `HARVEST_FONT=path HARVEST_LAYOUT=NL02 HARVEST_SLOT=0 HARVEST_CHAR=浦 cargo test --test harvest_forms list_forms -- --ignored --nocapture`
+#[test]
+#[ignore]
+fn list_forms() {
+    let path = std::env::var("HARVEST_FONT").unwrap();
+    let layout = Layout::from_code(&std::env::var("HARVEST_LAYOUT").unwrap()).unwrap();
+    let slot: usize = std::env::var("HARVEST_SLOT").unwrap().parse().unwrap();
+    let c = std::env::var("HARVEST_CHAR").unwrap().chars().next().unwrap();
+    let (_, h, _) = harvest(std::path::Path::new(&path), 0);
+    for f in h.forms(layout, slot, c) {
+        println!("{} iou {:.2} box {:?}", f.source, f.iou, f.bbox);
+        for g in h.forms(layout, 1 - slot.min(1), c) { let _ = g; }
+    }
+}

@@ -12,7 +12,7 @@
 //! positional form of that component in that slot of that layout. A source is rejected as a whole
 //! (a bad split spoils every slot) when one of its groups is not a plausible drawing of its
 //! component: the stand-alone component stretched onto the group's box must overlap the group's
-//! ink (raster IoU ≥ [`MIN_FORM_IOU`]) and have a similar amount of ink
+//! ink ([`shape_iou`] ≥ [`MIN_FORM_IOU`], enclosures [`MIN_FORM_IOU_ENCLOSED`]) and have a similar amount of ink
 //! ([`INK_RATIO`]).
 //!
 //! **Choice rule.** For a planned character, each part that is an encoded character takes, among
@@ -53,9 +53,13 @@ use crate::layout::{Enclosure, Layout};
 use crate::plan::{Composition, compositions_in, inked_chars};
 use crate::raster;
 
-/// A harvested group must overlap its stand-alone component (stretched onto the group's box) at
-/// least this much (ink IoU of 24×24 rasters of the box).
-pub const MIN_FORM_IOU: f64 = 0.4;
+/// A harvested group must agree with its stand-alone component stretched onto the group's box at
+/// least this much ([`shape_iou`] of 24×24 rasters of the box). Chosen on Noto Sans CJK SC's
+/// held-out characters (all-layout IoU 0.659 at 0.5, 0.672 at 0.7, 0.672 at 0.8).
+pub const MIN_FORM_IOU: f64 = 0.75;
+/// The same for enclosures, whose outer parts change most between characters (NL03 held-out IoU
+/// 0.555 at 0.5, 0.547 at 0.7).
+pub const MIN_FORM_IOU_ENCLOSED: f64 = 0.5;
 /// Allowed ratio of a group's ink to its stand-alone component's ink stretched onto the group's box.
 pub const INK_RATIO: (f64, f64) = (0.4, 2.5);
 /// Scale along the layout axis when a part is moved to meet its neighbour.
@@ -523,11 +527,13 @@ fn fit_limited(from: Rect, to: Rect) -> Affine {
     Affine::new([sx, 0.0, 0.0, sy, tx, ty])
 }
 
-/// Ink IoU of two `size × size` images after thresholding at 0.25 and dilating by one pixel: thin
-/// strokes drawn a little apart (a positional form against its stand-alone component) still meet.
+/// Shape agreement of two `size × size` images (ink = value ≥ 0.25): the smaller of the fraction of
+/// `a`'s ink within one pixel of `b`'s ink and the converse. An extra stroke (a piece of the
+/// neighbouring part) or a missing one lowers it; thin strokes drawn a little apart (a positional
+/// form against its stand-alone component) do not.
 pub fn shape_iou(a: &[f32], b: &[f32], size: usize) -> f64 {
-    let dil = |img: &[f32]| -> Vec<bool> {
-        let m: Vec<bool> = img.iter().map(|&v| v >= 0.25).collect();
+    let mask = |img: &[f32]| -> Vec<bool> { img.iter().map(|&v| v >= 0.25).collect() };
+    let dil = |m: &[bool]| -> Vec<bool> {
         let mut out = vec![false; m.len()];
         for y in 0..size {
             for x in 0..size {
@@ -542,13 +548,13 @@ pub fn shape_iou(a: &[f32], b: &[f32], size: usize) -> f64 {
         }
         out
     };
-    let (a, b) = (dil(a), dil(b));
-    let (mut i, mut u) = (0usize, 0usize);
-    for (&x, &y) in a.iter().zip(&b) {
-        i += (x && y) as usize;
-        u += (x || y) as usize;
-    }
-    if u == 0 { 1.0 } else { i as f64 / u as f64 }
+    let (ma, mb) = (mask(a), mask(b));
+    let (da, db) = (dil(&ma), dil(&mb));
+    let cov = |m: &[bool], d: &[bool]| -> f64 {
+        let n = m.iter().filter(|&&x| x).count();
+        if n == 0 { 1.0 } else { m.iter().zip(d).filter(|(x, y)| **x && **y).count() as f64 / n as f64 }
+    };
+    cov(&ma, &db).min(cov(&mb, &da))
 }
 
 fn harvest_one(font: &SourceFont, c: &Composition, standalone: &HashMap<char, (Arc<BezPath>, Feat, Vec<f32>)>) -> Harvest {
@@ -574,7 +580,8 @@ fn harvest_one(font: &SourceFont, c: &Composition, standalone: &HashMap<char, (A
         boxes.push(gb);
         ious.push(iou);
     }
-    if ious.iter().any(|&x| x < MIN_FORM_IOU) {
+    let min_iou = if matches!(c.layout, Layout::Enclosed(_)) { MIN_FORM_IOU_ENCLOSED } else { MIN_FORM_IOU };
+    if ious.iter().any(|&x| x < min_iou) {
         return Harvest::Rejected(false);
     }
     Harvest::Ok(SourceChar { ch: c.ch, parts: c.parts.iter().map(|p| p.0).collect(), boxes, outlines: groups.into_iter().map(Arc::new).collect(), ious })
