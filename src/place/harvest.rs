@@ -618,3 +618,65 @@ impl Placer for HarvestPlacer {
         Ok(requests.par_iter().zip(choices.par_iter()).zip(fb.into_par_iter()).map(|((r, c), f)| self.fit(em, r, c, f)).collect())
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn rect(x0: f64, y0: f64, x1: f64, y1: f64, ccw: bool) -> BezPath {
+        let mut p = BezPath::new();
+        p.move_to((x0, y0));
+        if ccw {
+            p.line_to((x1, y0));
+            p.line_to((x1, y1));
+            p.line_to((x0, y1));
+        } else {
+            p.line_to((x0, y1));
+            p.line_to((x1, y1));
+            p.line_to((x1, y0));
+        }
+        p.close_path();
+        p
+    }
+
+    #[test]
+    fn groups_keep_contours_and_holes_with_their_part() {
+        // ⿰: 口 (frame + counter) on the left, two strokes on the right.
+        let mut p = rect(0.0, 0.0, 400.0, 800.0, true);
+        p.extend(rect(100.0, 100.0, 300.0, 700.0, false)); // counter, wider gap on its right than the frame
+        p.extend(rect(500.0, 0.0, 900.0, 100.0, true));
+        p.extend(rect(650.0, 0.0, 750.0, 800.0, true));
+        let g = split_contour_groups(&p, Layout::LeftRight).unwrap();
+        assert_eq!(g.len(), 2);
+        assert_eq!(contours(&g[0]).len(), 2, "the counter goes with its frame");
+        assert_eq!(g[0].bounding_box(), Rect::new(0.0, 0.0, 400.0, 800.0));
+        assert_eq!(contours(&g[1]).len(), 2);
+        // exactly as drawn: every element of the input is in one group, unchanged
+        let n: usize = g.iter().map(|x| x.elements().len()).sum();
+        assert_eq!(n, p.elements().len());
+        // ⿴: frame with counter around a square.
+        let mut f = rect(0.0, 0.0, 1000.0, 1000.0, true);
+        f.extend(rect(100.0, 100.0, 900.0, 900.0, false));
+        f.extend(rect(300.0, 300.0, 700.0, 700.0, true));
+        let g = split_contour_groups(&f, Layout::Enclosed(Enclosure::Full)).unwrap();
+        assert_eq!(contours(&g[0]).len(), 2);
+        assert_eq!(g[1].bounding_box(), Rect::new(300.0, 300.0, 700.0, 700.0));
+        assert!(split_contour_groups(&rect(0.0, 0.0, 1.0, 1.0, true), Layout::LeftRight).is_none());
+    }
+
+    #[test]
+    fn fitting_limits_scale_and_aspect() {
+        // agreeing sources: identity
+        assert_eq!(axis_map(100.0, 400.0, 100.0, 400.0, 1000.0), (1.0, 0.0));
+        // a big move is clamped and centred
+        let (s, t) = axis_map(100.0, 400.0, 100.0, 100.0 + 300.0 * 2.0, 1000.0);
+        assert_eq!(s, AXIS_SCALE.1);
+        assert!((s * 250.0 + t - 400.0).abs() < 1e-9);
+        // flat parts only move
+        assert_eq!(axis_map(0.0, 50.0, 100.0, 300.0, 1000.0).0, 1.0);
+        let a = fit_limited(Rect::new(0.0, 0.0, 100.0, 100.0), Rect::new(0.0, 0.0, 400.0, 100.0));
+        let r = a.transform_rect_bbox(Rect::new(0.0, 0.0, 100.0, 100.0));
+        assert!(r.width() / r.height() <= 1.25 * 1.25 + 1e-9 && r.width() <= 400.0 + 1e-9 && r.height() <= 100.0 + 1e-9, "{r:?}");
+        assert!(shape_iou(&[1.0; 16], &[1.0; 16], 4) == 1.0);
+    }
+}
