@@ -408,6 +408,8 @@ fn run_pass(
     let em = font.em_box();
     let placer: Box<dyn Placer> = match a.placer.as_str() {
         "naive" => Box::new(NaivePlacer),
+        // Positional forms from the font's own characters; geometric where there are none.
+        "harvest" => Box::new(fontcomplete::place::HarvestPlacer::from_font(font, l.table(), l.opts.region, Box::new(GeometricPlacer::from_font(font, l.table(), l.opts.region)?))?),
         _ => Box::new(GeometricPlacer::from_font(font, l.table(), l.opts.region)?),
     };
     stages.lap("placer");
