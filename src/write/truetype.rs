@@ -143,7 +143,8 @@ pub fn build_glyf(font: &FontRef<'_>, num_glyphs: u16, glyphs: &[&ComposedGlyph]
                     cg.add_component(c.clone(), bb);
                 }
                 cg.bbox = bb;
-                let depth = 1 + g
+                // Saturating: the existing glyphs' depth comes from maxp, which may hold anything.
+                let depth = g
                     .components
                     .iter()
                     .map(|(gid, _)| {
@@ -151,7 +152,8 @@ pub fn build_glyf(font: &FontRef<'_>, num_glyphs: u16, glyphs: &[&ComposedGlyph]
                         if id >= num_glyphs as usize { counts[id - num_glyphs as usize].2 } else { existing_depth - 1 }
                     })
                     .max()
-                    .unwrap_or(0);
+                    .unwrap_or(0)
+                    .saturating_add(1);
                 out.max_composite_points = out.max_composite_points.max(pts.min(u16::MAX as usize) as u16);
                 out.max_composite_contours = out.max_composite_contours.max(cts.min(u16::MAX as usize) as u16);
                 out.max_component_elements = out.max_component_elements.max(g.components.len() as u16);

@@ -1,0 +1,341 @@
+//! Hostile input: broken fonts through the CLI (fonts-fixtures/hostile/, made by
+//! scripts/make_hostile.py, described in cases.tsv) and random mutations of the fixtures through
+//! the library pipeline. A broken font must give one `error:` line naming the file, exit 1, no
+//! output file, and never a panic, a hang or a huge allocation.
+
+mod common;
+
+use std::io::Read as _;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+use common::*;
+use fontcomplete::{
+    compose,
+    font::SourceFont,
+    ids::IdsTable,
+    place::{NaivePlacer, Placer},
+    plan::{self, PlanOptions},
+    write::{self, WriteOptions},
+};
+
+/// Deadline of one CLI run; the corpus fonts are tiny, a healthy run takes about a second.
+const DEADLINE: Duration = Duration::from_secs(60);
+/// Address-space limit of one CLI run (KiB), so that a count-driven allocation fails loudly
+/// (abort, not exit 1) instead of swapping. A normal run of the corpus needs ~100 MB resident.
+const ADDRESS_SPACE_KIB: u64 = 3 * 1024 * 1024;
+
+struct Case {
+    file: String,
+    expect: String,
+    args: Vec<String>,
+    what: String,
+}
+
+fn cases() -> Vec<Case> {
+    let tsv = std::fs::read_to_string(fixture("hostile/cases.tsv")).expect("fonts-fixtures/hostile/cases.tsv (run scripts/make_hostile.py)");
+    tsv.lines()
+        .filter(|l| !l.starts_with('#') && !l.trim().is_empty())
+        .map(|l| {
+            let f: Vec<&str> = l.split('\t').collect();
+            assert_eq!(f.len(), 4, "bad cases.tsv line: {l}");
+            let args = if f[2] == "-" { Vec::new() } else { f[2].split(' ').map(String::from).collect() };
+            Case { file: f[0].into(), expect: f[1].into(), args, what: f[3].into() }
+        })
+        .collect()
+}
+
+struct Run {
+    code: Option<i32>,
+    stderr: String,
+    elapsed: Duration,
+}
+
+/// Runs the CLI under `ulimit -v`, killing it after `DEADLINE`.
+fn run_limited(args: &[String]) -> Run {
+    let script = format!("ulimit -v {ADDRESS_SPACE_KIB} && exec \"$0\" \"$@\"");
+    let mut child = Command::new("sh")
+        .arg("-c")
+        .arg(script)
+        .arg(env!("CARGO_BIN_EXE_fontcomplete"))
+        .args(args)
+        .env_remove("SOURCE_DATE_EPOCH")
+        .stdin(Stdio::null())
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("spawn fontcomplete");
+    let mut err = child.stderr.take().unwrap();
+    let reader = std::thread::spawn(move || {
+        let mut s = String::new();
+        let _ = err.read_to_string(&mut s);
+        s
+    });
+    let t0 = Instant::now();
+    let status = loop {
+        if let Some(st) = child.try_wait().expect("wait") {
+            break Some(st);
+        }
+        if t0.elapsed() > DEADLINE {
+            let _ = child.kill();
+            let _ = child.wait();
+            break None;
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    };
+    let elapsed = t0.elapsed();
+    let stderr = reader.join().unwrap_or_default();
+    match status {
+        Some(st) => Run { code: st.code(), stderr, elapsed },
+        None => Run { code: None, stderr: format!("{stderr}\n(killed after {DEADLINE:?}: hang)"), elapsed },
+    }
+}
+
+fn files_in(dir: &Path) -> Vec<PathBuf> {
+    std::fs::read_dir(dir).unwrap().map(|e| e.unwrap().path()).collect()
+}
+
+/// Checks one corpus case; returns a description of what went wrong.
+fn check_case(c: &Case) -> Result<(), String> {
+    let input = fixture(&format!("hostile/{}", c.file));
+    let dir = tempfile::tempdir().unwrap();
+    let ext = Path::new(&c.file).extension().and_then(|e| e.to_str()).unwrap_or("ttf");
+    let out = dir.path().join(format!("out.{ext}"));
+    let mut args: Vec<String> = vec![input.to_string_lossy().into(), "-o".into(), out.to_string_lossy().into()];
+    args.extend(c.args.iter().cloned());
+    let r = run_limited(&args);
+    let ctx = || format!("{} ({}): exit {:?} after {:.1?}, stderr:\n{}", c.file, c.what, r.code, r.elapsed, r.stderr);
+    if r.stderr.contains("panicked") || r.code.is_none() {
+        return Err(format!("panic or hang: {}", ctx()));
+    }
+    if r.stderr.contains("memory allocation") || r.code == Some(134) {
+        return Err(format!("out of memory: {}", ctx()));
+    }
+    let error_lines: Vec<&str> = r.stderr.lines().filter(|l| l.starts_with("error:")).collect();
+    let produced = files_in(dir.path());
+    match (c.expect.as_str(), r.code) {
+        ("ok", Some(0)) | ("ok-or-error", Some(0)) => {
+            if produced != vec![out.clone()] {
+                return Err(format!("expected exactly the output file, found {produced:?}: {}", ctx()));
+            }
+            ots_ok(&out).map_err(|e| format!("completed but the output is invalid: {e}: {}", ctx()))
+        }
+        ("error", Some(1)) | ("ok-or-error", Some(1)) => {
+            if error_lines.len() != 1 {
+                return Err(format!("expected exactly one 'error:' line, got {}: {}", error_lines.len(), ctx()));
+            }
+            if !error_lines[0].contains(&c.file) {
+                return Err(format!("the error line does not name the file: {}", ctx()));
+            }
+            if !produced.is_empty() {
+                return Err(format!("a failed run left files behind: {produced:?}: {}", ctx()));
+            }
+            Ok(())
+        }
+        _ => Err(format!("expected {}: {}", c.expect, ctx())),
+    }
+}
+
+#[test]
+fn hostile_corpus_through_the_cli() {
+    let cases = cases();
+    assert!(cases.len() >= 50, "only {} cases in cases.tsv", cases.len());
+    let failures: Vec<String> = cases.iter().filter_map(|c| check_case(c).err()).collect();
+    assert!(failures.is_empty(), "{} of {} hostile cases failed:\n\n{}", failures.len(), cases.len(), failures.join("\n\n"));
+}
+
+#[test]
+fn corpus_is_small_and_complete() {
+    for c in cases() {
+        let p = fixture(&format!("hostile/{}", c.file));
+        let len = std::fs::metadata(&p).unwrap_or_else(|e| panic!("{}: {e}", p.display())).len();
+        assert!(len <= 16 * 1024, "{}: {len} bytes; hostile fonts stay small", c.file);
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Random mutation (a stable-toolchain stand-in for fuzz/): fixed seed, every step deterministic.
+
+/// xorshift64*: small, fixed-seed, good enough to pick bytes.
+pub struct Rng(u64);
+
+impl Rng {
+    pub fn next(&mut self) -> u64 {
+        self.0 ^= self.0 >> 12;
+        self.0 ^= self.0 << 25;
+        self.0 ^= self.0 >> 27;
+        self.0.wrapping_mul(0x2545_F491_4F6C_DD1D)
+    }
+    pub fn below(&mut self, n: usize) -> usize {
+        (self.next() % n.max(1) as u64) as usize
+    }
+}
+
+/// Offsets of the table records' offset/length fields and of the tables, for targeted mutations.
+fn table_spans(data: &[u8]) -> Vec<(usize, usize)> {
+    let n = data.get(4..6).map_or(0, |b| u16::from_be_bytes([b[0], b[1]]) as usize).min(64);
+    (0..n)
+        .filter_map(|i| {
+            let r = data.get(12 + 16 * i..28 + 16 * i)?;
+            let off = u32::from_be_bytes([r[8], r[9], r[10], r[11]]) as usize;
+            let len = u32::from_be_bytes([r[12], r[13], r[14], r[15]]) as usize;
+            (off < data.len() && len > 0).then_some((off, len.min(data.len() - off)))
+        })
+        .collect()
+}
+
+/// One mutation: mostly inside a table (where the parsers live), sometimes in the directory.
+pub fn mutate(rng: &mut Rng, data: &mut Vec<u8>) {
+    let spans = table_spans(data);
+    let k = 1 + rng.below(4);
+    for _ in 0..k {
+        if data.is_empty() {
+            return;
+        }
+        let pos = match (rng.below(10), spans.is_empty()) {
+            (0, _) | (_, true) => rng.below(data.len().min(12 + 16 * 32)),
+            _ => {
+                let (o, l) = spans[rng.below(spans.len())];
+                // Headers hold the counts and offsets: favour the first bytes of a table.
+                o + if rng.below(2) == 0 { rng.below(l.min(64)) } else { rng.below(l) }
+            }
+        };
+        let pos = pos.min(data.len() - 1);
+        match rng.below(7) {
+            0 => data[pos] ^= 1 << rng.below(8),
+            1 => data[pos] = rng.next() as u8,
+            2 | 3 => {
+                let v: [u8; 2] = [[0, 0], [0xFF, 0xFF], [0x7F, 0xFF], [0x80, 0x00], [0, 1]][rng.below(5)];
+                let end = (pos + 2).min(data.len());
+                data[pos..end].copy_from_slice(&v[..end - pos]);
+            }
+            4 => {
+                let v = [0u32, u32::MAX, 0x7FFF_FFFF, 0x0001_0000, data.len() as u32][rng.below(5)].to_be_bytes();
+                let end = (pos + 4).min(data.len());
+                data[pos..end].copy_from_slice(&v[..end - pos]);
+            }
+            5 => data.truncate(pos.max(1)),
+            _ => {
+                // Copy a chunk from elsewhere in the file (plausible-looking structure).
+                let src = rng.below(data.len());
+                let n = rng.below(32).min(data.len() - src).min(data.len() - pos);
+                let chunk = data[src..src + n].to_vec();
+                data[pos..pos + n].copy_from_slice(&chunk);
+            }
+        }
+    }
+}
+
+/// What one input did in the pipeline.
+#[derive(Debug, PartialEq, Eq)]
+pub enum Outcome {
+    Rejected,
+    /// Completed; the output re-opens with our own validation.
+    Completed,
+    /// Completed from an input that ots-sanitize rejects, into an output it rejects too
+    /// (ots-sanitize runs unless HOSTILE_OTS=0).
+    CompletedInvalid,
+    /// Completed, but the output does not pass `SourceFont::from_bytes` (or
+    /// ots-sanitize while the input does): a bug.
+    BadOutput(String),
+}
+
+/// The library pipeline on `data`: open (all validation) → plan (at most 50 new glyphs, among
+/// `chars` when given: planning over the whole table costs ~0.3 s, the rest ~10 ms) → naive placer
+/// → compose → write → re-open the output.
+pub fn pipeline(data: &[u8], chars: Option<&[char]>) -> Outcome {
+    let Ok(font) = SourceFont::from_bytes(PathBuf::from("mutant"), data.to_vec(), 0) else { return Outcome::Rejected };
+    let table = IdsTable::builtin();
+    let opts = PlanOptions { max_new: Some(50), chars: chars.map(<[char]>::to_vec), ..PlanOptions::default() };
+    let have = plan::inked_chars(&font);
+    let Ok(p) = plan::plan_with(&have, font.num_glyphs as usize, table, &opts) else { return Outcome::Rejected };
+    if p.items.is_empty() {
+        return Outcome::Rejected;
+    }
+    let Ok(glyphs) = compose::compose(&font, &p, &NaivePlacer as &dyn Placer, font.em_box(), &|_, _| {}) else { return Outcome::Rejected };
+    let Ok((bytes, _)) = write::build_font(&font, &p, &glyphs, &WriteOptions::default()) else { return Outcome::Rejected };
+    if let Err(e) = SourceFont::from_bytes(PathBuf::from("output"), bytes.clone(), 0) {
+        return Outcome::BadOutput(e.to_string());
+    }
+    if std::env::var("HOSTILE_OTS").map_or(true, |v| v != "0") {
+        let dir = tempfile::tempdir().unwrap();
+        let out = dir.path().join("out.font");
+        std::fs::write(&out, &bytes).unwrap();
+        if let Err(e) = ots_ok(&out) {
+            let input = dir.path().join("in.font");
+            std::fs::write(&input, data).unwrap();
+            if ots_ok(&input).is_err() {
+                // Garbage in, garbage out: a table the tool copies (or only patches) is as broken
+                // as in the input. Counted, not a failure (see fonts-fixtures/hostile/README.md).
+                return Outcome::CompletedInvalid;
+            }
+            return Outcome::BadOutput(format!("a font that passes ots-sanitize gave one that does not: {e}"));
+        }
+    }
+    Outcome::Completed
+}
+
+#[test]
+fn mutated_fixtures_never_panic() {
+    // HOSTILE_ITERATIONS=100000 for a longer run (see CHANGELOG "Fuzzing").
+    let iterations: usize = std::env::var("HOSTILE_ITERATIONS").ok().and_then(|s| s.parse().ok()).unwrap_or(1500);
+    let seed: u64 = std::env::var("HOSTILE_SEED").ok().and_then(|s| s.parse().ok()).unwrap_or(0x5EED_F0C0);
+    let bases: Vec<(String, Vec<u8>)> = ["hostile/base.ttf", "hostile/base.otf", "NotoSansSC-namekeyed-subset.otf"]
+        .iter()
+        .map(|n| (n.to_string(), std::fs::read(fixture(n)).unwrap()))
+        .collect();
+    for (name, b) in &bases {
+        assert_eq!(pipeline(b, None), Outcome::Completed, "{name} must complete unmutated");
+    }
+    // What the unmutated bases build (max_new 50), plus every character they have: the mutants'
+    // requested characters (a mutant that loses a glyph builds fewer, or others from these).
+    let mut chars: Vec<char> = Vec::new();
+    for (_, b) in &bases {
+        let f = SourceFont::from_bytes(PathBuf::from("base"), b.clone(), 0).unwrap();
+        let have = plan::inked_chars(&f);
+        let p = plan::plan_with(&have, f.num_glyphs as usize, IdsTable::builtin(), &PlanOptions { max_new: Some(50), ..PlanOptions::default() }).unwrap();
+        chars.extend(p.items.iter().filter_map(|i| i.target));
+        chars.extend(have.keys());
+    }
+    chars.sort_unstable();
+    chars.dedup();
+    let prev_hook = std::panic::take_hook();
+    std::panic::set_hook(Box::new(|_| {})); // panics are reported below, with the input
+    let mut rng = Rng(seed);
+    let (mut rejected, mut completed, mut invalid) = (0, 0, 0);
+    let mut failures = Vec::new();
+    let t_all = Instant::now();
+    for i in 0..iterations {
+        let (name, base) = &bases[i % bases.len()];
+        let mut data = base.clone();
+        mutate(&mut rng, &mut data);
+        let t0 = Instant::now();
+        let r = std::panic::catch_unwind(|| pipeline(&data, Some(&chars)));
+        let dt = t0.elapsed();
+        let keep = |why: String, failures: &mut Vec<String>| {
+            let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("hostile-failures");
+            let _ = std::fs::create_dir_all(&dir);
+            let p = dir.join(format!("{i}-{}", name.replace('/', "_")));
+            let _ = std::fs::write(&p, &data);
+            failures.push(format!("iteration {i} ({name}): {why}; input saved to {}", p.display()));
+        };
+        match r {
+            Ok(Outcome::Rejected) => rejected += 1,
+            Ok(Outcome::Completed) => completed += 1,
+            Ok(Outcome::CompletedInvalid) => invalid += 1,
+            Ok(Outcome::BadOutput(e)) => keep(format!("output fails validation: {e}"), &mut failures),
+            Err(p) => {
+                let msg = p.downcast_ref::<String>().cloned().or_else(|| p.downcast_ref::<&str>().map(|s| s.to_string())).unwrap_or_default();
+                keep(format!("panic: {msg}"), &mut failures);
+            }
+        }
+        if dt > Duration::from_secs(20) {
+            keep(format!("took {dt:?}"), &mut failures);
+        }
+    }
+    std::panic::set_hook(prev_hook);
+    eprintln!("{iterations} mutants in {:.1?} (seed {seed:#x}): {rejected} rejected, {completed} completed, {invalid} completed from and into fonts ots-sanitize rejects, {} failures", t_all.elapsed(), failures.len());
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+    assert!(completed > 0 && rejected > 0, "the mutations should hit both outcomes ({completed} completed, {rejected} rejected)");
+}
