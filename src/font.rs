@@ -246,6 +246,30 @@ impl SourceFont {
 /// and hmtx/vmtx cover numGlyphs, CFF has numGlyphs charstrings, the Unicode cmap subtables parse.
 fn check_structure(font: &FontRef<'_>, flavor: Flavor, num_glyphs: u16) -> std::result::Result<(), String> {
     let n = num_glyphs as usize;
+    // The tables the writer patches in place must be well formed (ots-sanitize's header checks).
+    let raw = |tag: &[u8; 4]| font.table_data(Tag::new(tag)).map(|d| d.as_bytes());
+    let be32 = |d: &[u8], o: usize| d.get(o..o + 4).map(|b| u32::from_be_bytes([b[0], b[1], b[2], b[3]]));
+    let head = raw(b"head").unwrap_or_default();
+    let i16_at = |o: usize| head.get(o..o + 2).map_or(0, |b| i16::from_be_bytes([b[0], b[1]]));
+    if be32(head, 0).map(|v| v >> 16) != Some(1) || be32(head, 12) != Some(0x5F0F_3CF5) || i16_at(52) != 0 {
+        return Err("bad 'head' table: version, magic number or glyphDataFormat".into());
+    }
+    if i16_at(36) > i16_at(40) || i16_at(38) > i16_at(42) {
+        return Err("bad 'head' table: xMin > xMax or yMin > yMax".into());
+    }
+    let maxp = raw(b"maxp").unwrap_or_default();
+    match (flavor, be32(maxp, 0)) {
+        (Flavor::TrueType, Some(0x0001_0000)) if maxp.len() >= 32 => {}
+        (Flavor::Cff, Some(0x0000_5000 | 0x0001_0000)) => {}
+        (_, v) => return Err(format!("bad 'maxp' table: version {:#010x} with {} bytes", v.unwrap_or(0), maxp.len())),
+    }
+    for (tag, versions) in [(b"hhea", &[0x0001_0000u32][..]), (b"vhea", &[0x0001_0000, 0x0001_1000][..])] {
+        if let Some(d) = raw(tag) {
+            if d.len() < 36 || !be32(d, 0).is_some_and(|v| versions.contains(&v)) {
+                return Err(format!("bad '{}' table: version or length", Tag::new(tag)));
+            }
+        }
+    }
     match flavor {
         Flavor::TrueType => {
             let fmt = font.head().map_err(|e| e.to_string())?.index_to_loc_format();
