@@ -30,6 +30,8 @@ pub struct ComposedGlyph {
     pub components: Vec<(GlyphId, Affine)>,
     /// The placer's affine for each part, in plan order (before intermediates are expanded).
     pub transforms: Vec<Affine>,
+    /// For each part, the character its outline was harvested from, when the placer replaced it.
+    pub harvested_from: Vec<Option<char>>,
     /// Whether `components` describe the outline exactly (a TrueType composite can be written).
     /// False when the placer replaced a part's outline.
     pub composable: bool,
@@ -145,7 +147,7 @@ pub fn compose(font: &SourceFont, plan: &Plan, placer: &dyn Placer, em: Rect, pr
                             },
                         }
                     }
-                    ComposedGlyph { item: i, gid: gids[i], outline, components, transforms: ts.iter().map(|t| t.transform).collect(), composable }
+                    ComposedGlyph { item: i, gid: gids[i], outline, components, transforms: ts.iter().map(|t| t.transform).collect(), harvested_from: ts.iter().map(|t| t.from).collect(), composable }
                 })
                 .collect();
             drop(requests);

@@ -11,7 +11,7 @@ use fontcomplete::{
     compose,
     font::SourceFont,
     ids::{IdsTable, Region},
-    place::{GeometricPlacer, NaivePlacer, Placer},
+    place::Placer,
     plan::{self, Plan, PlanOptions},
     proof, report,
     write::{self, WriteOptions},
@@ -88,8 +88,9 @@ struct CompleteArgs {
     /// Output font file.
     #[arg(short, long)]
     output: Option<PathBuf>,
-    /// Placement method.
-    #[arg(long, default_value = "geometric", value_parser = ["geometric", "naive", "harvest"])]
+    /// Placement method: auto (default: harvested positional forms, geometric where none; chosen
+    /// per layout by the figures in docs/results.md), harvest, car, geometric, naive.
+    #[arg(long, default_value = "auto", value_parser = clap::builder::PossibleValuesParser::new(fontcomplete::place::PLACERS))]
     placer: String,
     /// Write every new glyph as a simple (flattened) glyph, never as a composite.
     #[arg(long)]
@@ -406,12 +407,7 @@ fn run_pass(
         return Ok((status, plan));
     };
     let em = font.em_box();
-    let placer: Box<dyn Placer> = match a.placer.as_str() {
-        "naive" => Box::new(NaivePlacer),
-        // Positional forms from the font's own characters; geometric where there are none.
-        "harvest" => Box::new(fontcomplete::place::HarvestPlacer::from_font(font, l.table(), l.opts.region, Box::new(GeometricPlacer::from_font(font, l.table(), l.opts.region)?))?),
-        _ => Box::new(GeometricPlacer::from_font(font, l.table(), l.opts.region)?),
-    };
+    let placer: Box<dyn Placer> = fontcomplete::place::build_placer(&a.placer, font, l.table(), l.opts.region)?;
     stages.lap("placer");
     let bar = progress_bar(plan.items.len() as u64);
     let progress = |done: usize, _total: usize| {

@@ -56,6 +56,9 @@ pub struct PartEntry {
     /// "glyph N" for a glyph of the source font, "new" for a character built in this run,
     /// "intermediate" for an unencoded part composed inline.
     pub source: String,
+    /// The character whose drawing of this component was used (harvest placer), if any.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub harvested_from: Option<String>,
 }
 
 #[derive(Serialize)]
@@ -100,7 +103,9 @@ pub fn build(
                 parts: item
                     .parts
                     .iter()
-                    .map(|p| PartEntry {
+                    .enumerate()
+                    .map(|(k, p)| PartEntry {
+                        harvested_from: g.harvested_from.get(k).copied().flatten().map(|c| c.to_string()),
                         text: p.text.clone(),
                         source: match p.source {
                             Source::Existing(gid) => format!("glyph {}", gid.to_u32()),

@@ -139,11 +139,19 @@ fn the_cli_is_deterministic_and_atomic() {
     let before = std::fs::read(&input).unwrap();
     let a = dir.path().join("a.ttf");
     let b = dir.path().join("b.ttf");
-    for out in [&a, &b] {
-        let o = run(&[input.to_str().unwrap(), "-o", out.to_str().unwrap(), "--log", "error"]);
+    for (out, threads) in [(&a, "2"), (&b, "1")] {
+        let o = run(&[input.to_str().unwrap(), "-o", out.to_str().unwrap(), "--log", "error", "--threads", threads]);
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     }
-    assert_eq!(std::fs::read(&a).unwrap(), std::fs::read(&b).unwrap(), "two runs differ");
+    assert_eq!(std::fs::read(&a).unwrap(), std::fs::read(&b).unwrap(), "runs on 1 and 2 threads differ");
+    // SOURCE_DATE_EPOCH sets head.modified, and only that.
+    let c = dir.path().join("c.ttf");
+    let o = bin().args([input.to_str().unwrap(), "-o", c.to_str().unwrap(), "--log", "error"]).env("SOURCE_DATE_EPOCH", "1700000000").output().unwrap();
+    assert!(o.status.success());
+    let c_bytes = std::fs::read(&c).unwrap();
+    let head = FontRef::new(&c_bytes).unwrap().head().unwrap();
+    assert_eq!(head.modified().as_secs(), 1_700_000_000 + 2_082_844_800);
+    std::fs::remove_file(&c).unwrap();
     assert_eq!(std::fs::read(&input).unwrap(), before, "input modified");
     // No temporary files are left behind.
     let names: Vec<_> = std::fs::read_dir(dir.path()).unwrap().map(|e| e.unwrap().file_name()).collect();

@@ -431,7 +431,7 @@ impl HarvestPlacer {
             match choice[slot] {
                 Some(k) => {
                     let s = &self.sources[k as usize];
-                    placed.push(Placed { transform: m, outline: Some(s.outlines[slot].clone()) });
+                    placed.push(Placed { transform: m, outline: Some(s.outlines[slot].clone()), from: Some(s.ch) });
                     boxes.push(m.transform_rect_bbox(s.boxes[slot]));
                 }
                 None => {
@@ -490,8 +490,8 @@ impl HarvestPlacer {
                 };
                 if let Some(t) = target {
                     placed[1] = match choice[1] {
-                        Some(k) => Placed { transform: fit_limited(src_box(k, 1), t) * m, outline: placed[1].outline.clone() },
-                        None => Placed { transform: fit_limited(r.parts[1].bbox, t), outline: None },
+                        Some(k) => Placed { transform: fit_limited(src_box(k, 1), t) * m, outline: placed[1].outline.clone(), from: placed[1].from },
+                        None => Placed { transform: fit_limited(r.parts[1].bbox, t), outline: None, from: None },
                     };
                 }
             }

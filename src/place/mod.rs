@@ -11,7 +11,9 @@ use crate::error::Result;
 use crate::layout::Layout;
 
 pub mod geometric;
+pub mod select;
 pub use geometric::{GeometricPlacer, NaivePlacer};
+pub use select::PerLayout;
 pub mod harvest;
 pub use harvest::HarvestPlacer;
 
@@ -43,11 +45,13 @@ pub struct Placed {
     pub transform: Affine,
     /// Replacement outline, in the coordinates `transform` applies to. `None`: the part's own.
     pub outline: Option<std::sync::Arc<BezPath>>,
+    /// The character the replacement outline was taken from (for the report).
+    pub from: Option<char>,
 }
 
 impl From<Affine> for Placed {
     fn from(transform: Affine) -> Placed {
-        Placed { transform, outline: None }
+        Placed { transform, outline: None, from: None }
     }
 }
 
@@ -83,3 +87,40 @@ pub fn fit_box(from: Rect, to: Rect, max_scale: f64) -> Affine {
     Affine::new([sx, 0.0, 0.0, sy, tx, ty])
 }
 
+
+/// The placers `fontcomplete --placer` offers.
+pub const PLACERS: &[&str] = &["auto", "harvest", "car", "geometric", "naive"];
+
+/// What `auto` (the default) uses per layout, chosen by the held-out figures of docs/results.md:
+/// positional forms harvested from the font's own characters beat every affine placer on NL01,
+/// NL02 and NL03 on all five fonts measured, and the geometric placer beats the shipped CAR model,
+/// so `auto` is harvest with the geometric placer for parts that have no positional form.
+pub fn auto_choice(_layout: Layout) -> &'static str {
+    "harvest"
+}
+
+/// Builds a placer by name for `font` (fitted on all of its compositions).
+pub fn build_placer(name: &str, font: &crate::font::SourceFont, table: &crate::ids::IdsTable, region: crate::ids::Region) -> Result<Box<dyn Placer>> {
+    let geometric = || GeometricPlacer::from_font(font, table, region);
+    Ok(match name {
+        "naive" => Box::new(NaivePlacer),
+        "geometric" => Box::new(geometric()?),
+        "harvest" => Box::new(harvest::HarvestPlacer::from_font(font, table, region, Box::new(geometric()?))?),
+        "auto" => {
+            // One placer per distinct choice, each layout sent to its own.
+            let mut names: Vec<&'static str> = Layout::all().into_iter().map(auto_choice).collect();
+            names.sort_unstable();
+            names.dedup();
+            let placers = names.iter().map(|n| build_placer(n, font, table, region)).collect::<Result<Vec<_>>>()?;
+            let label = format!("auto ({})", names.join(", "));
+            Box::new(PerLayout::new(label, placers, move |l| names.iter().position(|n| *n == auto_choice(l)).unwrap_or(0)))
+        }
+        "car" => {
+            // CAR where a model exists for the layout class, geometric elsewhere.
+            let car = crate::car::CarPlacer::builtin()?;
+            let covered: Vec<Layout> = Layout::all().into_iter().filter(|l| car.has_layout(*l)).collect();
+            Box::new(PerLayout::new("car (geometric where no model)", vec![Box::new(car), Box::new(geometric()?)], move |l| if covered.contains(&l) { 0 } else { 1 }))
+        }
+        other => return Err(crate::Error::Usage(format!("unknown placer '{other}' (expected one of {})", PLACERS.join(", ")))),
+    })
+}
