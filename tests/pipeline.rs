@@ -312,3 +312,26 @@ fn split_output_writes_a_valid_companion_font() {
         assert!(fam.ends_with(" Ext"), "{fam}");
     }
 }
+
+#[test]
+fn user_ids_table_and_region() {
+    let dir = tempfile::tempdir().unwrap();
+    let input = fixture("LXGWWenKai-subset.ttf");
+    // A user table with one buildable character (a private-use code point) and one with a typo.
+    let table = dir.path().join("my.ids");
+    std::fs::write(&table, "# mine\nU+E000\t\u{E000}\t^⿰女子$(G)\tU+E001\n").unwrap();
+    let o = run(&["plan", input.to_str().unwrap(), "--ids", table.to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success() && err.contains("my.ids:2"), "a malformed user table is an error naming file and line: {err}");
+    std::fs::write(&table, "U+E000\t\u{E000}\t^⿰女子$(G)\nU+E001\t\u{E001}\t^⿱女子$(J)\n").unwrap();
+    let o = run(&["plan", input.to_str().unwrap(), "--ids", table.to_str().unwrap(), "--json"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    // Both rows are used: a J-only row is the only candidate of U+E001, so any region takes it.
+    assert_eq!(v["summary"]["new_chars"], 2);
+    assert_eq!(v["summary"]["per_layout"]["NL01"], 1);
+    assert_eq!(v["summary"]["per_layout"]["NL02"], 1);
+    // Unknown region is a usage error.
+    let o = run(&["plan", input.to_str().unwrap(), "--region", "Q"]);
+    assert_eq!(o.status.code(), Some(2));
+}
