@@ -255,6 +255,37 @@ impl Placer for GeometricPlacer {
     }
 }
 
+/// Where to cut `n` items sorted along a layout axis into `parts` (2 or 3) consecutive groups:
+/// after the item with the widest gap to the rest (for three parts, the pair of cuts whose smaller
+/// gap is widest). `gap(k)` is the gap between items `..=k` and `k+1..` (negative: overlap). `None`
+/// when a cut would go through groups overlapping by more than a tenth of `extent` (not a clean
+/// split). Shared by the geometric statistics and the harvest of positional forms.
+pub fn best_cuts(n: usize, parts: usize, gap: impl Fn(usize) -> f64, extent: f64) -> Option<Vec<usize>> {
+    if n < parts || parts < 2 {
+        return None;
+    }
+    let cuts: Vec<usize> = if parts == 2 {
+        vec![(0..n - 1).max_by(|&a, &b| gap(a).total_cmp(&gap(b)))?]
+    } else {
+        let mut best = None;
+        let mut best_score = f64::MIN;
+        for a in 0..n - 2 {
+            for b in a + 1..n - 1 {
+                let s = gap(a).min(gap(b));
+                if s > best_score {
+                    best_score = s;
+                    best = Some(vec![a, b]);
+                }
+            }
+        }
+        best?
+    };
+    if cuts.iter().any(|&k| gap(k) < -0.1 * extent) {
+        return None;
+    }
+    Some(cuts)
+}
+
 /// Splits a path into closed contours.
 pub fn contours(path: &BezPath) -> Vec<BezPath> {
     let mut out = Vec::new();
@@ -309,27 +340,8 @@ pub fn split_contours(outline: &BezPath, layout: Layout) -> Option<Vec<Rect>> {
             if n < parts {
                 return None;
             }
-            let cuts: Vec<usize> = if parts == 2 {
-                vec![(0..n - 1).max_by(|&a, &b| gap(a).total_cmp(&gap(b)))?]
-            } else {
-                let mut best = None;
-                let mut best_score = f64::MIN;
-                for a in 0..n - 2 {
-                    for b in a + 1..n - 1 {
-                        let s = gap(a).min(gap(b));
-                        if s > best_score {
-                            best_score = s;
-                            best = Some(vec![a, b]);
-                        }
-                    }
-                }
-                best?
-            };
-            // A cut through heavily overlapping groups is not a clean split.
             let extent = if horizontal { all.width() } else { all.height() };
-            if cuts.iter().any(|&k| gap(k) < -0.1 * extent) {
-                return None;
-            }
+            let cuts = best_cuts(n, parts, gap, extent)?;
             let mut out = Vec::new();
             let mut start = 0;
             for &k in cuts.iter().chain(std::iter::once(&(n - 1))) {

@@ -129,26 +129,8 @@ pub fn split_contour_groups(outline: &BezPath, layout: Layout) -> Option<Vec<Bez
                 suffix_lo[i] = lo(&ub[order[i]]).min(suffix_lo[i + 1]);
             }
             let gap = |k: usize| suffix_lo[k + 1] - prefix_hi[k];
-            let cuts: Vec<usize> = if arity == 2 {
-                vec![(0..n - 1).max_by(|&a, &b| gap(a).total_cmp(&gap(b)))?]
-            } else {
-                let mut best = None;
-                let mut best_score = f64::MIN;
-                for a in 0..n - 2 {
-                    for b in a + 1..n - 1 {
-                        let s = gap(a).min(gap(b));
-                        if s > best_score {
-                            best_score = s;
-                            best = Some(vec![a, b]);
-                        }
-                    }
-                }
-                best?
-            };
             let extent = if horizontal { all.width() } else { all.height() };
-            if cuts.iter().any(|&k| gap(k) < -0.1 * extent) {
-                return None;
-            }
+            let cuts = super::geometric::best_cuts(n, arity, gap, extent)?;
             for (pos, &u) in order.iter().enumerate() {
                 slot_of[u] = cuts.iter().filter(|&&k| pos > k).count();
             }
