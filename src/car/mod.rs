@@ -34,7 +34,10 @@ use model::{Car, ModelFile};
 
 /// The shipped models (trained on Noto Sans CJK SC Regular; see models/README.md), by layout class.
 static BUILTIN: &[(&str, &str, &[u8])] =
-    &[("NL01", "car-nl01.safetensors", include_bytes!("../../models/car-nl01.safetensors"))];
+    &[
+        ("NL01", "car-nl01.safetensors", include_bytes!("../../models/car-nl01.safetensors")),
+        ("NL02", "car-nl02.safetensors", include_bytes!("../../models/car-nl02.safetensors")),
+    ];
 
 /// The embedded model file of a layout class: (file name, bytes).
 pub fn builtin_file(layout: &str) -> Option<(&'static str, &'static [u8])> {
