@@ -37,6 +37,7 @@ static BUILTIN: &[(&str, &str, &[u8])] =
     &[
         ("NL01", "car-nl01.safetensors", include_bytes!("../../models/car-nl01.safetensors")),
         ("NL02", "car-nl02.safetensors", include_bytes!("../../models/car-nl02.safetensors")),
+        ("NL03", "car-nl03.safetensors", include_bytes!("../../models/car-nl03.safetensors")),
     ];
 
 /// The embedded model file of a layout class: (file name, bytes).
