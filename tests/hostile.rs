@@ -339,3 +339,49 @@ fn mutated_fixtures_never_panic() {
     assert!(failures.is_empty(), "{}", failures.join("\n"));
     assert!(completed > 0 && rejected > 0, "the mutations should hit both outcomes ({completed} completed, {rejected} rejected)");
 }
+
+/// Regression for the one-pass post name read in `write::extend_post` (it used
+/// `Post::glyph_name` per glyph, quadratic): every original glyph keeps its name.
+#[test]
+fn post_names_of_original_glyphs_are_kept() {
+    use read_fonts::{FontRef, TableProvider, types::GlyphId16};
+    for name in ["LXGWWenKai-subset.ttf", "SmileySans-subset.ttf"] {
+        let data = std::fs::read(fixture(name)).unwrap();
+        let font = SourceFont::from_bytes(fixture(name), data.clone(), 0).unwrap();
+        let p = plan::plan(&font, IdsTable::builtin(), &PlanOptions { max_new: Some(20), ..PlanOptions::default() }).unwrap();
+        let glyphs = compose::compose(&font, &p, &NaivePlacer as &dyn Placer, font.em_box(), &|_, _| {}).unwrap();
+        let (bytes, _) = write::build_font(&font, &p, &glyphs, &WriteOptions::default()).unwrap();
+        let (before, after) = (FontRef::new(&data).unwrap().post().unwrap(), FontRef::new(&bytes).unwrap().post().unwrap());
+        for g in 0..font.num_glyphs {
+            let g = GlyphId16::new(g);
+            assert_eq!(before.glyph_name(g), after.glyph_name(g), "{name}: glyph {g}");
+            assert!(before.glyph_name(g).is_some(), "{name}: glyph {g} has a name");
+        }
+    }
+}
+
+/// Reference point for the write stage in docs/bench.md: a plain copy of every table of a font
+/// through write-fonts' FontBuilder (what any writer costs at least). Not a check:
+/// `BENCH_FONT=out.ttf cargo test --test hostile plain_table_copy -- --ignored --nocapture`.
+#[test]
+#[ignore]
+fn plain_table_copy() {
+    use read_fonts::FontRef;
+    let path = std::env::var("BENCH_FONT").unwrap_or_else(|_| fixture("LXGWWenKai-subset.ttf").to_string_lossy().into());
+    let data = std::fs::read(&path).unwrap();
+    let mut times = Vec::new();
+    for _ in 0..5 {
+        let t0 = Instant::now();
+        let f = FontRef::new(&data).unwrap();
+        let mut b = write_fonts::FontBuilder::new();
+        for rec in f.table_directory().table_records() {
+            b.add_raw(rec.tag(), f.table_data(rec.tag()).unwrap().as_bytes().to_vec());
+        }
+        let out = b.build();
+        let dir = tempfile::tempdir().unwrap();
+        std::fs::write(dir.path().join("copy.ttf"), &out).unwrap();
+        times.push(t0.elapsed());
+    }
+    times.sort();
+    eprintln!("{path}: {} bytes, plain table copy (FontBuilder + write) median {:?}", data.len(), times[2]);
+}

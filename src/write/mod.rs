@@ -462,8 +462,17 @@ fn extend_post(f: &FontRef<'_>, raw: &[u8], plan: &Plan, glyphs: &[&ComposedGlyp
         return Ok((raw.to_vec(), None));
     }
     let n_old = keep as u16;
+    // `Post::glyph_name` scans the string data from its start on every call (quadratic: 20% of a
+    // whole LXGW WenKai completion): read the strings once.
+    let strings: Vec<&str> = post.string_data().map(|d| d.iter().map_while(|s| s.ok()).map(|s| s.as_str()).collect()).unwrap_or_default();
+    let index = post.glyph_name_index();
+    let old_name = |g: u16| -> Option<&str> {
+        let idx = index?.get(g as usize)?.get() as usize;
+        let std = read_fonts::tables::post::DEFAULT_GLYPH_NAMES;
+        if idx < std.len() { std.get(idx).copied() } else { strings.get(idx - std.len()).copied() }
+    };
     let mut names: Vec<String> = (0..n_old)
-        .map(|g| match post.glyph_name(read_fonts::types::GlyphId16::new(g)) {
+        .map(|g| match old_name(g) {
             Some(n) if has_names => n.to_string(),
             _ if g == 0 => ".notdef".to_string(),
             _ => format!("glyph{g:05}"),
