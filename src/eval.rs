@@ -729,8 +729,8 @@ pub fn main(a: &EvalArgs) -> Result<u8> {
     let explicit = a.placer.clone();
     let names: Vec<String> = explicit.clone().unwrap_or_else(|| vec!["car".into(), "geometric".into(), "naive".into()]);
     for n in &names {
-        if !matches!(n.as_str(), "car" | "geometric" | "naive" | "harvest") {
-            return Err(Error::Usage(format!("--placer: unknown placer '{n}' (car, geometric, naive, harvest)")));
+        if !matches!(n.as_str(), "car" | "geometric" | "naive" | "harvest" | "auto") {
+            return Err(Error::Usage(format!("--placer: unknown placer '{n}' (auto, car, geometric, naive, harvest)")));
         }
     }
     let car = if names.iter().any(|n| n == "car") { load_car(&a.model)? } else { None };
@@ -743,17 +743,29 @@ pub fn main(a: &EvalArgs) -> Result<u8> {
     let car_sources: Vec<String> = car.as_ref().map(|c| c.sources().to_vec()).unwrap_or_default();
     let car_cell = std::sync::Mutex::new(car);
     let em = font.em_box();
+    // The affine-free placers, fitted on the training split only.
+    let fit = |name: &str, train: &[Composition]| -> Box<dyn Placer> {
+        match name {
+            "naive" => Box::new(NaivePlacer),
+            // Harvested from the training split only; geometric (also fitted on it) falls back.
+            "harvest" => Box::new(crate::place::HarvestPlacer::from_compositions(&font, train, em, Box::new(GeometricPlacer::from_compositions(&font, train, em)))),
+            _ => Box::new(GeometricPlacer::from_compositions(&font, train, em)),
+        }
+    };
     let make = |train: &[Composition]| -> Result<Vec<EvalPlacer>> {
         let mut v = Vec::new();
         for n in &names {
             match n.as_str() {
-                "geometric" => v.push(EvalPlacer { name: n.clone(), placer: Box::new(GeometricPlacer::from_compositions(&font, train, em)), covers: None }),
-                "naive" => v.push(EvalPlacer { name: n.clone(), placer: Box::new(NaivePlacer), covers: None }),
-                // Harvested from the training split only; geometric (also fitted on it) falls back.
-                "harvest" => {
-                    let fallback = Box::new(GeometricPlacer::from_compositions(&font, train, em));
-                    v.push(EvalPlacer { name: n.clone(), placer: Box::new(crate::place::HarvestPlacer::from_compositions(&font, train, em, fallback)), covers: None })
+                // The default placer: per layout, the choice of `place::auto_choice`.
+                "auto" => {
+                    let mut choices: Vec<&'static str> = Layout::all().into_iter().map(crate::place::auto_choice).collect();
+                    choices.sort_unstable();
+                    choices.dedup();
+                    let placers: Vec<Box<dyn Placer>> = choices.iter().map(|c| fit(c, train)).collect();
+                    let pick = move |l: Layout| choices.iter().position(|c| *c == crate::place::auto_choice(l)).unwrap_or(0);
+                    v.push(EvalPlacer { name: n.clone(), placer: Box::new(crate::place::PerLayout::new("auto", placers, pick)), covers: None })
                 }
+                "geometric" | "naive" | "harvest" => v.push(EvalPlacer { name: n.clone(), placer: fit(n, train), covers: None }),
                 _ => {
                     if let Some(car) = car_cell.lock().unwrap().take() {
                         let covers: HashSet<Layout> = Layout::all().into_iter().filter(|&l| car.has_layout(l)).collect();

@@ -229,13 +229,20 @@ fn cli_eval_with_a_car_model_measures_only_its_layouts() {
     let m = dir.path().join("nl01.safetensors");
     model::save_model(&m, &cfg, &vm, None).unwrap();
     let f = fixture("LXGWWenKai-subset.ttf");
-    let out = run(&["eval", f.to_str().unwrap(), "--model", m.to_str().unwrap(), "--layouts", "NL01,NL02,NL04", "--max-per-layout", "3", "--json"]);
+    let out = run(&["eval", f.to_str().unwrap(), "--model", m.to_str().unwrap(), "--layouts", "NL01,NL02,NL04,NL03-UpperLeft", "--max-per-layout", "3", "--json"]);
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(v["placers"], serde_json::json!(["car", "geometric", "naive"]));
     let row = |l: &str| v["rows"].as_array().unwrap().iter().find(|r| r["layout"] == l).unwrap().clone();
     assert_eq!(row("NL01")["placers"]["car"]["n"], 3);
     assert_eq!(row("NL04")["placers"]["car"]["n"], row("NL04")["count"], "NL04 = NL01 model, iterated");
-    assert_eq!(row("NL02")["placers"]["car"]["n"], 0, "no NL02 model: not measured");
-    assert_eq!(row("NL02")["placers"]["geometric"]["n"], 3);
+    // The given model replaces the built-in NL01 one; other classes use the built-in models where
+    // there are some, and layouts without a model are not measured for car.
+    let placer = fontcomplete::car::CarPlacer::from_files(&[m.clone()]).unwrap();
+    for l in ["NL02", "NL03-UpperLeft"] {
+        let layout = fontcomplete::layout::Layout::from_code(l).unwrap();
+        let want = if placer.has_layout(layout) { row(l)["count"].clone() } else { serde_json::json!(0) };
+        assert_eq!(row(l)["placers"]["car"]["n"], want, "{l}");
+        assert_eq!(row(l)["placers"]["geometric"]["n"], row(l)["count"]);
+    }
 }
