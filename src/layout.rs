@@ -133,6 +133,21 @@ impl Enclosure {
     pub fn index(self) -> usize {
         Enclosure::ALL.iter().position(|&e| e == self).unwrap_or(0)
     }
+
+    /// The sides the outer part covers: (left, right, top, bottom).
+    pub fn sides(self) -> (bool, bool, bool, bool) {
+        match self {
+            Enclosure::Full => (true, true, true, true),
+            Enclosure::Above => (true, true, true, false),
+            Enclosure::Below => (true, true, false, true),
+            Enclosure::Left => (true, false, true, true),
+            Enclosure::Right => (false, true, true, true),
+            Enclosure::UpperLeft => (true, false, true, false),
+            Enclosure::UpperRight => (false, true, true, false),
+            Enclosure::LowerLeft => (true, false, false, true),
+            Enclosure::LowerRight => (false, true, false, true),
+        }
+    }
 }
 
 /// The paper's six layout classes. Parts are always listed in IDS order (left→right, top→bottom,

@@ -255,6 +255,29 @@ impl Placer for GeometricPlacer {
     }
 }
 
+/// Position of a box along a side-by-side layout's reading direction: left→right, or top→bottom
+/// (descending y).
+pub fn axis_key(b: &Rect, horizontal: bool) -> f64 {
+    if horizontal { b.center().x } else { -b.center().y }
+}
+
+/// `best_cuts` for boxes sorted by `axis_key`: the gap after position k is the start of the rest
+/// minus the end of the prefix, along the reading direction.
+pub fn axis_cuts(sorted: &[Rect], horizontal: bool, parts: usize, extent: f64) -> Option<Vec<usize>> {
+    let lo = |b: &Rect| if horizontal { b.x0 } else { -b.y1 };
+    let hi = |b: &Rect| if horizontal { b.x1 } else { -b.y0 };
+    let n = sorted.len();
+    let mut prefix_hi = vec![f64::MIN; n];
+    let mut suffix_lo = vec![f64::MAX; n + 1];
+    for i in 0..n {
+        prefix_hi[i] = hi(&sorted[i]).max(if i > 0 { prefix_hi[i - 1] } else { f64::MIN });
+    }
+    for i in (0..n).rev() {
+        suffix_lo[i] = lo(&sorted[i]).min(suffix_lo[i + 1]);
+    }
+    best_cuts(n, parts, |k| suffix_lo[k + 1] - prefix_hi[k], extent)
+}
+
 /// Where to cut `n` items sorted along a layout axis into `parts` (2 or 3) consecutive groups:
 /// after the item with the widest gap to the rest (for three parts, the pair of cuts whose smaller
 /// gap is widest). `gap(k)` is the gap between items `..=k` and `k+1..` (negative: overlap). `None`
@@ -320,28 +343,11 @@ pub fn split_contours(outline: &BezPath, layout: Layout) -> Option<Vec<Rect>> {
         Layout::LeftRight | Layout::TopBottom | Layout::LeftMiddleRight | Layout::TopMiddleBottom => {
             let horizontal = matches!(layout, Layout::LeftRight | Layout::LeftMiddleRight);
             // Along the reading direction: left→right, or top→bottom (descending y).
-            let key = |b: &Rect| if horizontal { b.center().x } else { -b.center().y };
-            let lo = |b: &Rect| if horizontal { b.x0 } else { -b.y1 };
-            let hi = |b: &Rect| if horizontal { b.x1 } else { -b.y0 };
             let mut v: Vec<Rect> = cs.iter().map(|c| c.0).collect();
-            v.sort_by(|a, b| key(a).total_cmp(&key(b)));
-            // gap after position k: start of the rest minus the end of the prefix
+            v.sort_by(|a, b| axis_key(a, horizontal).total_cmp(&axis_key(b, horizontal)));
             let n = v.len();
-            let mut prefix_hi = vec![f64::MIN; n];
-            let mut suffix_lo = vec![f64::MAX; n + 1];
-            for i in 0..n {
-                prefix_hi[i] = hi(&v[i]).max(if i > 0 { prefix_hi[i - 1] } else { f64::MIN });
-            }
-            for i in (0..n).rev() {
-                suffix_lo[i] = lo(&v[i]).min(suffix_lo[i + 1]);
-            }
-            let gap = |k: usize| suffix_lo[k + 1] - prefix_hi[k]; // cut between k and k+1
-            let parts = layout.arity();
-            if n < parts {
-                return None;
-            }
             let extent = if horizontal { all.width() } else { all.height() };
-            let cuts = best_cuts(n, parts, gap, extent)?;
+            let cuts = axis_cuts(&v, horizontal, layout.arity(), extent)?;
             let mut out = Vec::new();
             let mut start = 0;
             for &k in cuts.iter().chain(std::iter::once(&(n - 1))) {
@@ -352,17 +358,7 @@ pub fn split_contours(outline: &BezPath, layout: Layout) -> Option<Vec<Rect>> {
         }
         Layout::Enclosed(e) => {
             let tol = 0.06 * all.width().max(all.height());
-            let (l, r, t, b) = match e {
-                Enclosure::Full => (true, true, true, true),
-                Enclosure::Above => (true, true, true, false),
-                Enclosure::Below => (true, true, false, true),
-                Enclosure::Left => (true, false, true, true),
-                Enclosure::Right => (false, true, true, true),
-                Enclosure::UpperLeft => (true, false, true, false),
-                Enclosure::UpperRight => (false, true, true, false),
-                Enclosure::LowerLeft => (true, false, false, true),
-                Enclosure::LowerRight => (false, true, false, true),
-            };
+            let (l, r, t, b) = e.sides();
             let touches = |bb: &Rect| {
                 (l && bb.x0 - all.x0 < tol) || (r && all.x1 - bb.x1 < tol) || (t && all.y1 - bb.y1 < tol) || (b && bb.y0 - all.y0 < tol)
             };

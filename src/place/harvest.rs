@@ -44,12 +44,12 @@ use std::sync::Arc;
 use kurbo::{Affine, BezPath, PathEl, Rect, Shape};
 use rayon::prelude::*;
 
-use super::geometric::{MAX_ENLARGE, contours};
+use super::geometric::{MAX_ENLARGE, axis_cuts, axis_key, contours};
 use super::{PlaceRequest, Placed, Placer, box_to_box};
 use crate::error::{Error, Result};
 use crate::font::SourceFont;
 use crate::ids::{IdsTable, Region};
-use crate::layout::{Enclosure, Layout};
+use crate::layout::Layout;
 use crate::plan::{Composition, compositions_in, inked_chars};
 use crate::raster;
 
@@ -115,39 +115,18 @@ pub fn split_contour_groups(outline: &BezPath, layout: Layout) -> Option<Vec<Bez
     match layout {
         Layout::LeftRight | Layout::TopBottom | Layout::LeftMiddleRight | Layout::TopMiddleBottom => {
             let horizontal = matches!(layout, Layout::LeftRight | Layout::LeftMiddleRight);
-            let key = |b: &Rect| if horizontal { b.center().x } else { -b.center().y };
-            let lo = |b: &Rect| if horizontal { b.x0 } else { -b.y1 };
-            let hi = |b: &Rect| if horizontal { b.x1 } else { -b.y0 };
             let mut order: Vec<usize> = (0..n).collect();
-            order.sort_by(|&a, &b| key(&ub[a]).total_cmp(&key(&ub[b])));
-            let mut prefix_hi = vec![f64::MIN; n];
-            let mut suffix_lo = vec![f64::MAX; n + 1];
-            for i in 0..n {
-                prefix_hi[i] = hi(&ub[order[i]]).max(if i > 0 { prefix_hi[i - 1] } else { f64::MIN });
-            }
-            for i in (0..n).rev() {
-                suffix_lo[i] = lo(&ub[order[i]]).min(suffix_lo[i + 1]);
-            }
-            let gap = |k: usize| suffix_lo[k + 1] - prefix_hi[k];
+            order.sort_by(|&a, &b| axis_key(&ub[a], horizontal).total_cmp(&axis_key(&ub[b], horizontal)));
+            let sorted: Vec<Rect> = order.iter().map(|&u| ub[u]).collect();
             let extent = if horizontal { all.width() } else { all.height() };
-            let cuts = super::geometric::best_cuts(n, arity, gap, extent)?;
+            let cuts = axis_cuts(&sorted, horizontal, arity, extent)?;
             for (pos, &u) in order.iter().enumerate() {
                 slot_of[u] = cuts.iter().filter(|&&k| pos > k).count();
             }
         }
         Layout::Enclosed(e) => {
             let tol = 0.06 * all.width().max(all.height());
-            let (l, r, t, b) = match e {
-                Enclosure::Full => (true, true, true, true),
-                Enclosure::Above => (true, true, true, false),
-                Enclosure::Below => (true, true, false, true),
-                Enclosure::Left => (true, false, true, true),
-                Enclosure::Right => (false, true, true, true),
-                Enclosure::UpperLeft => (true, false, true, false),
-                Enclosure::UpperRight => (false, true, true, false),
-                Enclosure::LowerLeft => (true, false, false, true),
-                Enclosure::LowerRight => (false, true, false, true),
-            };
+            let (l, r, t, b) = e.sides();
             for (u, bb) in ub.iter().enumerate() {
                 let touches = (l && bb.x0 - all.x0 < tol) || (r && all.x1 - bb.x1 < tol) || (t && all.y1 - bb.y1 < tol) || (b && bb.y0 - all.y0 < tol);
                 slot_of[u] = if touches { 0 } else { 1 };
@@ -640,7 +619,7 @@ mod tests {
         let mut f = rect(0.0, 0.0, 1000.0, 1000.0, true);
         f.extend(rect(100.0, 100.0, 900.0, 900.0, false));
         f.extend(rect(300.0, 300.0, 700.0, 700.0, true));
-        let g = split_contour_groups(&f, Layout::Enclosed(Enclosure::Full)).unwrap();
+        let g = split_contour_groups(&f, Layout::Enclosed(crate::layout::Enclosure::Full)).unwrap();
         assert_eq!(contours(&g[0]).len(), 2);
         assert_eq!(g[1].bounding_box(), Rect::new(300.0, 300.0, 700.0, 700.0));
         assert!(split_contour_groups(&rect(0.0, 0.0, 1.0, 1.0, true), Layout::LeftRight).is_none());
