@@ -108,3 +108,32 @@ fn placer_identity_model_centres_parts_and_iterates_for_three_parts() {
     let again = placer.place(em, &reqs).unwrap();
     assert_eq!(out, again);
 }
+
+/// The shipped models place left parts left of right parts (and narrower than drawn), top parts
+/// above bottom parts, on characters of a font they were not trained on (LXGW WenKai subset).
+#[test]
+fn builtin_models_put_parts_on_the_right_sides() {
+    let placer = CarPlacer::builtin().unwrap();
+    assert_eq!(placer.sources().len(), 3, "{:?}", placer.sources());
+    let font = SourceFont::open(fixture("LXGWWenKai-subset.ttf"), 0).unwrap();
+    let em = font.em_box();
+    let comps = fontcomplete::plan::font_compositions(&font, fontcomplete::ids::IdsTable::builtin(), Default::default());
+    let mut checked = [0usize; 2];
+    let mut ok = [0usize; 2];
+    for c in comps.iter().filter(|c| matches!(c.layout, Layout::LeftRight | Layout::TopBottom)).take(40) {
+        let paths: Vec<BezPath> = c.parts.iter().map(|p| font.outline(p.1).unwrap()).collect();
+        if paths.iter().any(|p| p.elements().len() < 2) {
+            continue;
+        }
+        let parts: Vec<Part> = paths.iter().map(|p| Part { outline: p, bbox: p.bounding_box(), ch: None }).collect();
+        let a = &placer.place(em, &[PlaceRequest { layout: c.layout, parts: parts.clone() }]).unwrap()[0];
+        let c0 = a[0] * parts[0].bbox.center();
+        let c1 = a[1] * parts[1].bbox.center();
+        let k = (c.layout == Layout::TopBottom) as usize;
+        checked[k] += 1;
+        let right_side = if k == 0 { c0.x < c1.x && a[0].as_coeffs()[0] < 1.0 } else { c0.y > c1.y && a[0].as_coeffs()[3] < 1.0 };
+        ok[k] += right_side as usize;
+    }
+    assert!(checked[0] >= 5 && checked[1] >= 3, "too few fixture compositions: {checked:?}");
+    assert!(ok[0] * 10 >= checked[0] * 9 && ok[1] * 10 >= checked[1] * 9, "placed on the right side: {ok:?} of {checked:?}");
+}
