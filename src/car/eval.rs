@@ -9,7 +9,7 @@ use std::collections::BTreeMap;
 use kurbo::{BezPath, Rect, Shape};
 use rayon::prelude::*;
 
-use super::train::Metrics;
+use super::train::{Metrics, MetricsAcc};
 use crate::error::Result;
 use crate::font::SourceFont;
 use crate::place::{Part, PlaceRequest, Placer};
@@ -18,7 +18,7 @@ use crate::raster;
 
 /// MAE, RMSE and ink IoU per layout code (and "all") of `placer` on `comps`, at `size` pixels.
 pub fn evaluate_placer(placer: &dyn Placer, font: &SourceFont, em: Rect, comps: &[Composition], size: usize) -> Result<BTreeMap<String, Metrics>> {
-    let mut acc: BTreeMap<String, (usize, f64, f64, f64)> = BTreeMap::new();
+    let mut acc = MetricsAcc::default();
     for chunk in comps.chunks(256) {
         let loaded: Vec<(&Composition, BezPath, Vec<BezPath>)> = chunk
             .par_iter()
@@ -37,7 +37,7 @@ pub fn evaluate_placer(placer: &dyn Placer, font: &SourceFont, em: Rect, comps: 
             })
             .collect();
         let placed = placer.place_forms(em, &reqs)?;
-        let scores: Vec<(String, f64, f64, f64)> = loaded
+        let scores: Vec<(String, Vec<f32>, Vec<f32>)> = loaded
             .par_iter()
             .zip(placed.par_iter())
             .map(|((c, target, parts), pl)| {
@@ -47,29 +47,12 @@ pub fn evaluate_placer(placer: &dyn Placer, font: &SourceFont, em: Rect, comps: 
                     q.apply_affine(placed.transform);
                     composed.extend(q);
                 }
-                let a = raster::rasterize_em(&composed, em, size);
-                let b = raster::rasterize_em(target, em, size);
-                let n = (size * size) as f64;
-                let mae = a.iter().zip(&b).map(|(x, y)| (x - y).abs() as f64).sum::<f64>() / n;
-                let mse = a.iter().zip(&b).map(|(x, y)| ((x - y) * (x - y)) as f64).sum::<f64>() / n;
-                (c.layout.code(), mae, mse, raster::ink_iou(&a, &b))
+                (c.layout.code(), raster::rasterize_em(&composed, em, size), raster::rasterize_em(target, em, size))
             })
             .collect();
-        for (code, mae, mse, iou) in scores {
-            for key in [code, "all".to_string()] {
-                let e = acc.entry(key).or_default();
-                e.0 += 1;
-                e.1 += mae;
-                e.2 += mse;
-                e.3 += iou;
-            }
+        for (code, a, b) in scores {
+            acc.add(code, &a, &b);
         }
     }
-    Ok(acc
-        .into_iter()
-        .map(|(k, (n, mae, mse, iou))| {
-            let nf = n.max(1) as f64;
-            (k, Metrics { n, mae: mae / nf, rmse: (mse / nf).sqrt(), iou: iou / nf })
-        })
-        .collect())
+    Ok(acc.finish())
 }

@@ -127,6 +127,38 @@ pub struct Metrics {
     pub iou: f64,
 }
 
+/// Per-layout (and "all") means of MAE, RMSE and ink IoU over generated/target image pairs; shared
+/// by the training-time validation and the font-unit evaluation.
+#[derive(Debug, Default)]
+pub struct MetricsAcc(BTreeMap<String, (usize, f64, f64, f64)>);
+
+impl MetricsAcc {
+    /// Adds one pair of same-sized images of a character of layout `code`.
+    pub fn add(&mut self, code: String, generated: &[f32], target: &[f32]) {
+        let n = generated.len().max(1) as f64;
+        let mae = generated.iter().zip(target).map(|(x, y)| (x - y).abs() as f64).sum::<f64>() / n;
+        let mse = generated.iter().zip(target).map(|(x, y)| ((x - y) * (x - y)) as f64).sum::<f64>() / n;
+        let iou = crate::raster::ink_iou(generated, target);
+        for key in [code, "all".to_string()] {
+            let e = self.0.entry(key).or_default();
+            e.0 += 1;
+            e.1 += mae;
+            e.2 += mse;
+            e.3 += iou;
+        }
+    }
+
+    pub fn finish(self) -> BTreeMap<String, Metrics> {
+        self.0
+            .into_iter()
+            .map(|(k, (n, mae, mse, iou))| {
+                let nf = n.max(1) as f64;
+                (k, Metrics { n, mae: mae / nf, rmse: (mse / nf).sqrt(), iou: iou / nf })
+            })
+            .collect()
+    }
+}
+
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct EpochRecord {
     pub epoch: usize,
@@ -246,8 +278,7 @@ pub fn synthesise(car: &Car, parts: &Tensor, variants: Option<&Tensor>, train: b
 
 /// Validation metrics (on `min(S, 1)`) per layout code and overall.
 pub fn evaluate(car: &Car, ds: &Dataset, idx: &[usize]) -> candle_core::Result<BTreeMap<String, Metrics>> {
-    let mut acc: BTreeMap<String, (usize, f64, f64, f64)> = BTreeMap::new();
-    let s2 = (ds.size * ds.size) as f64;
+    let mut acc = MetricsAcc::default();
     for chunk in idx.chunks(64) {
         let (parts, targets, variants) = batch_tensors(ds, chunk, &car.config, None)?;
         let out = synthesise(car, &parts, variants.as_ref(), false)?.clamp(0.0, 1.0)?;
@@ -261,26 +292,10 @@ pub fn evaluate(car: &Car, ds: &Dataset, idx: &[usize]) -> candle_core::Result<B
             }
         }
         for (k, &i) in chunk.iter().enumerate() {
-            let (a, b) = (&o[k * n..(k + 1) * n], &t[k * n..(k + 1) * n]);
-            let mae: f64 = a.iter().zip(b).map(|(x, y)| (x - y).abs() as f64).sum::<f64>() / s2;
-            let mse: f64 = a.iter().zip(b).map(|(x, y)| ((x - y) * (x - y)) as f64).sum::<f64>() / s2;
-            let iou = crate::raster::ink_iou(a, b);
-            for key in [ds.samples[i].layout.code(), "all".to_string()] {
-                let e = acc.entry(key).or_default();
-                e.0 += 1;
-                e.1 += mae;
-                e.2 += mse;
-                e.3 += iou;
-            }
+            acc.add(ds.samples[i].layout.code(), &o[k * n..(k + 1) * n], &t[k * n..(k + 1) * n]);
         }
     }
-    Ok(acc
-        .into_iter()
-        .map(|(k, (n, mae, mse, iou))| {
-            let nf = n.max(1) as f64;
-            (k, Metrics { n, mae: mae / nf, rmse: (mse / nf).sqrt(), iou: iou / nf })
-        })
-        .collect())
+    Ok(acc.finish())
 }
 
 /// Debugging aid: `FONTCOMPLETE_CAR_DUMP=dir` writes the first validation batch as PNG strips
