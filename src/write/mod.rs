@@ -47,7 +47,7 @@ const COMPANION_COPIED: &[&[u8; 4]] = &[b"gasp", b"BASE", b"prep", b"fpgm", b"cv
 
 /// The source's name table with " Ext" appended to the family names (IDs 1, 4, 16, 18, 21) and
 /// "-Ext" to the PostScript name (ID 6) and unique ID (3), so the companion installs beside it.
-fn companion_name(f: &FontRef<'_>, _raw: &[u8]) -> std::result::Result<Vec<u8>, String> {
+fn companion_name(f: &FontRef<'_>) -> std::result::Result<Vec<u8>, String> {
     use write_fonts::from_obj::ToOwnedTable;
     let name = f.name().map_err(|e| format!("bad 'name' table: {e}"))?;
     let mut owned: write_fonts::tables::name::Name = name.to_owned_table();
@@ -252,8 +252,8 @@ pub fn build_font(font: &SourceFont, plan: &Plan, glyphs: &[ComposedGlyph], opts
     }
 
     if opts.companion {
-        if let Some(name) = font.table(b"name") {
-            builder.add_raw(Tag::new(b"name"), companion_name(&f, name).map_err(werr)?);
+        if font.table(b"name").is_some() {
+            builder.add_raw(Tag::new(b"name"), companion_name(&f).map_err(werr)?);
             replaced.insert(Tag::new(b"name"));
         }
     }
