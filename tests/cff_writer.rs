@@ -163,18 +163,16 @@ fn outlines(font: &[u8], index: u32) -> Vec<BezPath> {
 }
 
 fn tool(name: &str) -> bool {
+    // The validators are part of the test environment (.ci/run installs them): a missing one is a
+    // failure, not a skipped check.
     let ok = Command::new(name).arg("--help").output().is_ok();
-    if !ok {
-        eprintln!("{name} not installed: check skipped");
-    }
+    assert!(ok, "{name} is not installed (apt-get install opentype-sanitizer)");
     ok
 }
 
 fn python_fonttools() -> bool {
     let ok = Command::new("python3").args(["-c", "import fontTools"]).status().is_ok_and(|s| s.success());
-    if !ok {
-        eprintln!("python3 with fontTools not installed: check skipped");
-    }
+    assert!(ok, "python3 with fontTools is not installed (pip install fonttools)");
     ok
 }
 
@@ -184,7 +182,7 @@ fn temp_path(name: &str) -> PathBuf {
     dir.join(name)
 }
 
-/// Runs ots-sanitize on `font` (skipped if not installed).
+/// Runs ots-sanitize on `font`.
 fn assert_ots(font: &[u8], name: &str) {
     if !tool("ots-sanitize") {
         return;
