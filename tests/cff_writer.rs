@@ -1,6 +1,5 @@
 //! The CFF writer on real fonts: round trip, appended glyphs, large tables. Checked with skrifa,
-//! `ots-sanitize` and fontTools when those are installed (the checks needing them are skipped,
-//! with a message, when they are not).
+//! `ots-sanitize` and fontTools (both required; `.ci/run` installs them).
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -461,9 +460,6 @@ fn large_table() {
 #[ignore]
 fn round_trip_full_noto_sans_cjk() {
     let path = "/usr/share/fonts/opentype/noto/NotoSansCJK-Regular.ttc";
-    let Ok(data) = std::fs::read(path) else {
-        eprintln!("{path} not installed: skipped");
-        return;
-    };
+    let data = std::fs::read(path).unwrap_or_else(|e| panic!("{path}: {e} (apt-get install fonts-noto-cjk)"));
     assert_round_trip(&data, 2, "noto-full");
 }
