@@ -407,7 +407,9 @@ fn run_pass(
         return Ok((status, plan));
     };
     let em = font.em_box();
-    let placer: Box<dyn Placer> = fontcomplete::place::build_placer(&a.placer, font, l.table(), l.opts.region)?;
+    // The font's compositions: what the placers are fitted on and the proof's context rows.
+    let comps = plan::compositions_in(have, l.table(), l.opts.region);
+    let placer: Box<dyn Placer> = fontcomplete::place::build_placer(&a.placer, font, &comps)?;
     stages.lap("placer");
     let bar = progress_bar(plan.items.len() as u64);
     let progress = |done: usize, _total: usize| {
@@ -431,7 +433,6 @@ fn run_pass(
     // Proof sheets and the report describe the main output (the companion's when it is the only one).
     if let Some(dir) = a.proof.as_ref().filter(|_| !companion || a.output.is_none()) {
         let written = SourceFont::from_bytes(out.clone(), bytes, 0)?;
-        let comps = plan::compositions_in(have, l.table(), l.opts.region);
         proof::write_proof(dir, &written, &plan, &glyphs, &comps, placer.name())?;
         stages.lap("proof");
         log.info(format!("proof: {}", dir.join("index.html").display()));

@@ -99,19 +99,21 @@ pub fn auto_choice(_layout: Layout) -> &'static str {
     "harvest"
 }
 
-/// Builds a placer by name for `font` (fitted on all of its compositions).
-pub fn build_placer(name: &str, font: &crate::font::SourceFont, table: &crate::ids::IdsTable, region: crate::ids::Region) -> Result<Box<dyn Placer>> {
-    let geometric = || GeometricPlacer::from_font(font, table, region);
+/// Builds a placer by name for `font`, fitted on `comps` (its compositions, computed once by the
+/// caller: finding them draws every glyph of the font, which no placer should repeat).
+pub fn build_placer(name: &str, font: &crate::font::SourceFont, comps: &[crate::plan::Composition]) -> Result<Box<dyn Placer>> {
+    let em = font.em_box();
+    let geometric = || GeometricPlacer::from_compositions(font, comps, em);
     Ok(match name {
         "naive" => Box::new(NaivePlacer),
-        "geometric" => Box::new(geometric()?),
-        "harvest" => Box::new(harvest::HarvestPlacer::from_font(font, table, region, Box::new(geometric()?))?),
+        "geometric" => Box::new(geometric()),
+        "harvest" => Box::new(harvest::HarvestPlacer::from_compositions(font, comps, em, Box::new(geometric()))),
         "auto" => {
             // One placer per distinct choice, each layout sent to its own.
             let mut names: Vec<&'static str> = Layout::all().into_iter().map(auto_choice).collect();
             names.sort_unstable();
             names.dedup();
-            let placers = names.iter().map(|n| build_placer(n, font, table, region)).collect::<Result<Vec<_>>>()?;
+            let placers = names.iter().map(|n| build_placer(n, font, comps)).collect::<Result<Vec<_>>>()?;
             let label = format!("auto ({})", names.join(", "));
             Box::new(PerLayout::new(label, placers, move |l| names.iter().position(|n| *n == auto_choice(l)).unwrap_or(0)))
         }
@@ -119,7 +121,7 @@ pub fn build_placer(name: &str, font: &crate::font::SourceFont, table: &crate::i
             // CAR where a model exists for the layout class, geometric elsewhere.
             let car = crate::car::CarPlacer::builtin()?;
             let covered: Vec<Layout> = Layout::all().into_iter().filter(|l| car.has_layout(*l)).collect();
-            Box::new(PerLayout::new("car (geometric where no model)", vec![Box::new(car), Box::new(geometric()?)], move |l| if covered.contains(&l) { 0 } else { 1 }))
+            Box::new(PerLayout::new("car (geometric where no model)", vec![Box::new(car), Box::new(geometric())], move |l| if covered.contains(&l) { 0 } else { 1 }))
         }
         other => return Err(crate::Error::Usage(format!("unknown placer '{other}' (expected one of {})", PLACERS.join(", ")))),
     })
