@@ -767,7 +767,10 @@ pub fn main(a: &EvalArgs) -> Result<u8> {
                 }
                 "geometric" | "naive" | "harvest" => v.push(EvalPlacer { name: n.clone(), placer: fit(n, train), covers: None }),
                 _ => {
-                    if let Some(car) = car_cell.lock().unwrap().take() {
+                    if let Some(mut car) = car_cell.lock().unwrap().take() {
+                        if car.needs_prior() {
+                            car = car.with_prior(GeometricPlacer::from_compositions(&font, train, em));
+                        }
                         let covers: HashSet<Layout> = Layout::all().into_iter().filter(|&l| car.has_layout(l)).collect();
                         let fallback = GeometricPlacer::from_compositions(&font, train, em);
                         v.push(EvalPlacer { name: n.clone(), placer: Box::new(CarWithFallback { car, fallback }), covers: Some(covers) });

@@ -5,7 +5,9 @@ use std::path::Path;
 use candle_core::{DType, Device, Tensor};
 use candle_nn::{VarBuilder, VarMap};
 use fontcomplete::car::model::{self, Car, CarConfig};
-use fontcomplete::car::{CarPlacer, sampler, theta_to_font_affine};
+use fontcomplete::car::model::{Frame, Fusion};
+use fontcomplete::car::{CarPlacer, sampler, theta_to_font_affine, theta_to_font_residual};
+use fontcomplete::place::GeometricPlacer;
 use fontcomplete::font::SourceFont;
 use fontcomplete::layout::{Enclosure, Layout};
 use fontcomplete::place::{Part, PlaceRequest, Placer};
@@ -57,16 +59,93 @@ fn font_affine_matches_sampler_warp() {
 }
 
 fn fresh_model_file(dir: &Path, layout: &str) -> std::path::PathBuf {
+    fresh_model_file_with(dir, layout, Frame::Centred, Fusion::Stack)
+}
+
+fn fresh_model_file_with(dir: &Path, layout: &str, frame: Frame, fusion: Fusion) -> std::path::PathBuf {
     let vm = VarMap::new();
     let vb = VarBuilder::from_varmap(&vm, DType::F32, &Device::Cpu);
     let mut cfg = CarConfig::default_for(layout);
     cfg.image_size = 32;
     cfg.channels = vec![4, 8];
     cfg.hidden = vec![16];
+    cfg.frame = frame;
+    cfg.fusion = fusion;
     let _car = Car::new(cfg.clone(), vb).unwrap();
-    let p = dir.join(format!("{layout}.safetensors"));
+    let p = dir.join(format!("{layout}-{frame:?}-{fusion:?}.safetensors"));
     model::save_model(&p, &cfg, &vm, None).unwrap();
     p
+}
+
+/// Prior frame: the part is drawn where the prior puts it (em box), the sampler warps that image;
+/// rasterising the outline moved by prior then the converted correction matches the warp.
+#[test]
+fn prior_frame_correction_matches_sampler_warp() {
+    let font = SourceFont::open(fixture("NotoSansSC-subset.otf"), 0).unwrap();
+    let em = font.em_box();
+    let size = 96;
+    let gid = *font.cmap().values().find(|g| font.outline(**g).is_ok_and(|p| p.elements().len() > 8)).unwrap();
+    let path = font.outline(gid).unwrap();
+    // A prior like a left slot: narrowed and shifted left.
+    let prior = Affine::new([0.48, 0.0, 0.0, 0.95, em.x0 + 0.02 * em.width(), em.y0 + 0.03 * em.height()]);
+    let mut placed = path.clone();
+    placed.apply_affine(prior);
+    let img = Tensor::from_vec(raster::rasterize_em(&placed, em, size), (1, size, size), &Device::Cpu).unwrap();
+    for theta in [[1.0f32, 0.0, 0.0, 0.0, 1.0, 0.0], [1.1, 0.0, 0.08, 0.0, 0.95, -0.05], [0.9, 0.05, -0.1, -0.04, 1.05, 0.06]] {
+        let th = Tensor::from_vec(theta.to_vec(), (1, 2, 3), &Device::Cpu).unwrap();
+        let warped: Vec<f32> = sampler::warp(&img, &th).unwrap().flatten_all().unwrap().to_vec1().unwrap();
+        let mut moved = path.clone();
+        moved.apply_affine(theta_to_font_residual(&theta, em) * prior);
+        let iou = raster::ink_iou(&warped, &raster::rasterize_em(&moved, em, size));
+        assert!(iou > 0.95, "theta {theta:?}: IoU {iou}");
+    }
+}
+
+/// A fresh prior-framed model (zero weights, identity bias) places exactly as its geometric prior,
+/// for two-part layouts and for NL04/NL05 (prior for all three parts, one refining invocation);
+/// without a prior it is an error, not a guess. A fresh model without fusion, and a fresh
+/// three-part model (used directly for NL04), also start at the identity.
+#[test]
+fn fresh_prior_model_reproduces_the_geometric_prior() {
+    let dir = tempfile::tempdir().unwrap();
+    let font = SourceFont::open(fixture("NotoSansSC-subset.otf"), 0).unwrap();
+    let em = font.em_box();
+    let comps = fontcomplete::plan::font_compositions(&font, fontcomplete::ids::IdsTable::builtin(), Default::default());
+    let geo = GeometricPlacer::from_compositions(&font, &comps, em);
+    let files: Vec<_> = ["NL01", "NL02", "NL03"].iter().map(|l| fresh_model_file_with(dir.path(), l, Frame::Prior, Fusion::Stack)).collect();
+    let paths: Vec<BezPath> = font.cmap().values().take(40).filter_map(|g| font.outline(*g).ok()).filter(|p| p.elements().len() > 2).take(3).collect();
+    let parts: Vec<Part> = paths.iter().zip(['女', '口', '木']).map(|(p, c)| Part { outline: p, bbox: p.bounding_box(), ch: Some(c) }).collect();
+    let reqs = vec![
+        PlaceRequest { layout: Layout::LeftRight, parts: vec![parts[0], parts[1]] },
+        PlaceRequest { layout: Layout::TopBottom, parts: vec![parts[2], parts[0]] },
+        PlaceRequest { layout: Layout::Enclosed(Enclosure::Full), parts: vec![parts[1], parts[2]] },
+        PlaceRequest { layout: Layout::LeftMiddleRight, parts: vec![parts[0], parts[1], parts[2]] },
+        PlaceRequest { layout: Layout::TopMiddleBottom, parts: vec![parts[2], parts[1], parts[0]] },
+    ];
+    let bare = CarPlacer::only_files(&files).unwrap();
+    assert!(bare.needs_prior());
+    assert!(bare.place(em, &reqs).is_err(), "a prior-framed model without a prior must fail");
+    let placer = bare.with_prior(GeometricPlacer::from_compositions(&font, &comps, em));
+    let want = geo.place(em, &reqs).unwrap();
+    let got = placer.place(em, &reqs).unwrap();
+    for ((r, w), g) in reqs.iter().zip(&want).zip(&got) {
+        for (a, b) in w.iter().zip(g) {
+            let d = a.as_coeffs().iter().zip(b.as_coeffs()).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max);
+            assert!(d < 1e-6 * em.width(), "{:?}: {a:?} vs {b:?}", r.layout);
+        }
+    }
+    // No fusion, and a three-part model: identity at the start, like the stacked two-part ones.
+    let files = vec![fresh_model_file_with(dir.path(), "NL01", Frame::Centred, Fusion::None), fresh_model_file_with(dir.path(), "NL04", Frame::Centred, Fusion::Stack)];
+    let placer = CarPlacer::only_files(&files).unwrap();
+    let out = placer.place(em, &reqs[3..4]).unwrap();
+    let c = em.center();
+    for (p, a) in reqs[3].parts.iter().zip(&out[0]) {
+        assert!((*a * p.bbox.center() - c).hypot() < 1e-6 * em.width(), "three-part model: part not centred");
+    }
+    let out = placer.place(em, &reqs[..1]).unwrap();
+    for (p, a) in reqs[0].parts.iter().zip(&out[0]) {
+        assert!((*a * p.bbox.center() - c).hypot() < 1e-6 * em.width(), "no-fusion model: part not centred");
+    }
 }
 
 /// A fresh (identity) model puts every part's ink centre at the em-box centre at scale 1; NL04 runs
@@ -113,11 +192,11 @@ fn placer_identity_model_centres_parts_and_iterates_for_three_parts() {
 /// above bottom parts, on characters of a font they were not trained on (LXGW WenKai subset).
 #[test]
 fn builtin_models_put_parts_on_the_right_sides() {
-    let placer = CarPlacer::builtin().unwrap();
-    assert_eq!(placer.sources().len(), 3, "{:?}", placer.sources());
     let font = SourceFont::open(fixture("LXGWWenKai-subset.ttf"), 0).unwrap();
     let em = font.em_box();
     let comps = fontcomplete::plan::font_compositions(&font, fontcomplete::ids::IdsTable::builtin(), Default::default());
+    let placer = CarPlacer::builtin().unwrap().with_prior(GeometricPlacer::from_compositions(&font, &comps, em));
+    assert_eq!(placer.sources().len(), 3, "{:?}", placer.sources());
     let mut checked = [0usize; 2];
     let mut ok = [0usize; 2];
     for c in comps.iter().filter(|c| matches!(c.layout, Layout::LeftRight | Layout::TopBottom)).take(40) {

@@ -20,6 +20,8 @@ fn config(out: &Path, layout: &str) -> TrainConfig {
         out: Some(out.to_path_buf()),
         init: None,
         reset_head: false,
+        no_switcher: false,
+        frame: None,
         resume: false,
         epochs: 3,
         batch: 8,
@@ -34,7 +36,9 @@ fn config(out: &Path, layout: &str) -> TrainConfig {
         hidden: vec![32],
         fusion: Fusion::Stack,
         flip: 0.0,
-        overlap: 1.0,
+        overlap: None,
+        centroid: None,
+        inertia: None,
         variants: vec![],
         threads: 0,
         limit: Some(48),
@@ -89,4 +93,39 @@ fn tiny_training_run_learns_saves_resumes_and_switches() {
     assert_eq!(b2[0], b1[4]);
     assert_eq!(b2[2], b1[5]);
     assert_ne!(b1, b2, "switcher left a trained bias unchanged");
+}
+
+/// Prior frame: a fresh prior-framed model starts at the geometric prior and learns a correction;
+/// the file records the frame, and the placer refuses it without a prior.
+#[test]
+fn prior_frame_training_run() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("nl01-prior.safetensors");
+    let mut cfg = config(&out, "NL01");
+    cfg.frame = Some(fontcomplete::car::model::Frame::Prior);
+    cfg.epochs = 2;
+    let report = train(&cfg).unwrap();
+    assert!(report.epochs[1].train_loss.total.is_finite());
+    let mf = ModelFile::read(&out).unwrap();
+    assert_eq!(mf.config.frame, fontcomplete::car::model::Frame::Prior);
+    let placer = CarPlacer::only_files(std::slice::from_ref(&out)).unwrap();
+    assert!(placer.needs_prior());
+}
+
+/// Loss flags are in the paper's units and override its table per term.
+#[test]
+fn loss_weight_flags() {
+    let out = Path::new("unused.safetensors");
+    let mut cfg = config(out, "NL03");
+    let paper = fontcomplete::car::train::loss_weights(&cfg);
+    assert_eq!(paper, fontcomplete::car::loss::LossWeights::paper("NL03"));
+    cfg.overlap = Some(0.0);
+    cfg.centroid = Some(0.0);
+    cfg.inertia = Some(0.0);
+    let pixel_only = fontcomplete::car::train::loss_weights(&cfg);
+    assert_eq!((pixel_only.pixel, pixel_only.overlap, pixel_only.centroid, pixel_only.inertia), (1.0, 0.0, 0.0, 0.0));
+    let mut cfg = config(out, "NL01");
+    cfg.centroid = Some(5e-2);
+    let w = fontcomplete::car::train::loss_weights(&cfg);
+    assert_eq!((w.overlap, w.centroid, w.inertia), (1.0, 5e-2 * 256.0, 0.0));
 }

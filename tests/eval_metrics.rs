@@ -185,7 +185,7 @@ fn holdout_is_the_training_validation_split() {
     let (_, val) = eval::holdout_split(&comps, 30, 0.2);
     for layout in ["NL01", "NL02", "NL03"] {
         let w = W::parse_from(["x", path.to_str().unwrap(), "-o", "/nonexistent.safetensors", "--layout", layout]);
-        let (ds, _, vi) = car::train::layout_data(&w.c, &font).unwrap();
+        let (ds, _, vi) = car::train::layout_data(&w.c, &font, Default::default()).unwrap();
         let mut theirs: Vec<char> = vi.iter().map(|&i| ds.samples[i].ch).collect();
         let mut ours: Vec<char> = val.iter().filter(|c| c.layout.class() == layout).map(|c| c.ch).collect();
         theirs.sort();

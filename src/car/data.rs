@@ -72,7 +72,14 @@ pub fn split(mut comps: Vec<Composition>, seed: u64, val_fraction: f64) -> (Vec<
 }
 
 /// Renders compositions into a data set. Compositions with an empty target or part are skipped.
-pub fn build(font: &SourceFont, em: Rect, comps: &[Composition], size: usize) -> Dataset {
+///
+/// With `priors` (one font-unit affine per part of each composition: the prior-framed model's
+/// starting placement), each part is drawn in the em box where its prior puts it, one image per
+/// sample; otherwise parts are drawn centred and shared between samples.
+pub fn build(font: &SourceFont, em: Rect, comps: &[Composition], size: usize, priors: Option<&[Vec<kurbo::Affine>]>) -> Dataset {
+    if let Some(priors) = priors {
+        return build_prior(font, em, comps, size, priors);
+    }
     let mut gids: Vec<GlyphId> = comps.iter().flat_map(|c| c.parts.iter().map(|p| p.1)).collect();
     gids.sort();
     gids.dedup();
@@ -102,6 +109,38 @@ pub fn build(font: &SourceFont, em: Rect, comps: &[Composition], size: usize) ->
         timgs.push(t);
     }
     Dataset { size, samples, targets: timgs, parts }
+}
+
+fn build_prior(font: &SourceFont, em: Rect, comps: &[Composition], size: usize, priors: &[Vec<kurbo::Affine>]) -> Dataset {
+    let outline = |g: GlyphId| -> Option<BezPath> { font.outline(g).ok().filter(|p| p.elements().len() > 1) };
+    let rendered: Vec<Option<(Vec<u8>, Vec<Vec<u8>>)>> = comps
+        .par_iter()
+        .zip(priors)
+        .map(|(c, pr)| {
+            let t = outline(c.gid).filter(|p| p.bounding_box().area() > 0.0)?;
+            let parts = c
+                .parts
+                .iter()
+                .zip(pr)
+                .map(|(p, a)| {
+                    let mut o = outline(p.1)?;
+                    o.apply_affine(*a);
+                    Some(to_u8(&raster::rasterize_em(&o, em, size)))
+                })
+                .collect::<Option<Vec<_>>>()?;
+            Some((to_u8(&raster::rasterize_em(&t, em, size)), parts))
+        })
+        .collect();
+    let mut ds = Dataset { size, samples: Vec::new(), targets: Vec::new(), parts: Vec::new() };
+    for (c, r) in comps.iter().zip(rendered) {
+        let Some((t, parts)) = r else { continue };
+        let first = ds.parts.len();
+        let n = parts.len();
+        ds.parts.extend(parts);
+        ds.samples.push(Sample { ch: c.ch, layout: c.layout, target: ds.targets.len(), parts: (first..first + n).collect() });
+        ds.targets.push(t);
+    }
+    ds
 }
 
 /// Flips a row-major square image in place: `horizontal` mirrors left↔right, else top↔bottom.

@@ -30,7 +30,8 @@ use crate::error::{Error, Result};
 use crate::layout::Layout;
 use crate::place::{PlaceRequest, Placer};
 use crate::raster;
-use model::{Car, ModelFile};
+use crate::place::GeometricPlacer;
+use model::{Car, Frame, ModelFile};
 
 /// The shipped models (trained on Noto Sans CJK SC Regular; see models/README.md), by layout class.
 static BUILTIN: &[(&str, &str, &[u8])] =
@@ -72,9 +73,24 @@ pub fn theta_to_font_affine(theta: &[f32; 6], em: Rect, ink: Rect) -> Affine {
     em_to_normalised(em).inverse() * t_inv * centred_to_normalised(em, ink)
 }
 
-fn outline_key(model: &str, path: &BezPath, em: Rect) -> u64 {
+/// The font-unit correction a prior-framed model's theta makes: the part image was the part at its
+/// prior placement drawn in the em box, so `A = E⁻¹ · θ⁻¹ · E` (applied after the prior).
+pub fn theta_to_font_residual(theta: &[f32; 6], em: Rect) -> Affine {
+    let t = theta_affine(theta);
+    let det = t.determinant();
+    let t_inv = if det.abs() > 1e-9 { t.inverse() } else { Affine::IDENTITY };
+    let e = em_to_normalised(em);
+    e.inverse() * t_inv * e
+}
+
+fn outline_key(model: &str, path: &BezPath, em: Rect, prior: Option<Affine>) -> u64 {
     let mut h = std::collections::hash_map::DefaultHasher::new();
     model.hash(&mut h);
+    if let Some(a) = prior {
+        for v in a.as_coeffs() {
+            v.to_bits().hash(&mut h);
+        }
+    }
     for v in [em.width(), em.height()] {
         v.to_bits().hash(&mut h);
     }
@@ -117,10 +133,12 @@ fn outline_key(model: &str, path: &BezPath, em: Rect) -> u64 {
     h.finish()
 }
 
-/// One two-part model invocation.
+/// One model invocation (two parts, or three for a three-part model).
 struct Job<'a> {
     model: &'static str,
-    parts: [std::borrow::Cow<'a, BezPath>; 2],
+    parts: Vec<std::borrow::Cow<'a, BezPath>>,
+    /// Font-unit prior placement of each part (prior-framed models; identity otherwise).
+    prior: Vec<Affine>,
     /// Intermediate images are unique: not worth caching.
     cache: bool,
     variant: Option<usize>,
@@ -130,15 +148,17 @@ struct Job<'a> {
 pub struct CarPlacer {
     models: HashMap<String, Car>,
     sources: Vec<String>,
-    /// Feature maps (C, s, s) per (model, outline, em size).
+    /// Feature maps (C, s, s) per (model, outline, frame, em size).
     cache: Mutex<HashMap<u64, Tensor>>,
+    /// The font's own geometric placer: the prior of prior-framed models.
+    prior: Option<GeometricPlacer>,
     /// Requests per model call.
     pub batch: usize,
 }
 
 impl CarPlacer {
     fn empty() -> CarPlacer {
-        CarPlacer { models: HashMap::new(), sources: Vec::new(), cache: Mutex::new(HashMap::new()), batch: 64 }
+        CarPlacer { models: HashMap::new(), sources: Vec::new(), cache: Mutex::new(HashMap::new()), prior: None, batch: 64 }
     }
 
     /// The embedded default models.
@@ -174,6 +194,19 @@ impl CarPlacer {
         Ok(p)
     }
 
+    /// Sets the prior of prior-framed models: the geometric placer fitted on the font being
+    /// completed (or, in evaluation, on its training split).
+    pub fn with_prior(mut self, prior: GeometricPlacer) -> CarPlacer {
+        self.prior = Some(prior);
+        self.cache.lock().unwrap().clear();
+        self
+    }
+
+    /// Whether any model needs a prior ([`CarPlacer::with_prior`]).
+    pub fn needs_prior(&self) -> bool {
+        self.models.values().any(|m| m.config.frame == Frame::Prior)
+    }
+
     fn add(&mut self, mf: ModelFile, name: &str) -> Result<()> {
         let car = mf.build(Path::new(name))?;
         let layout = car.config.layout.clone();
@@ -192,8 +225,8 @@ impl CarPlacer {
     pub fn has_layout(&self, layout: Layout) -> bool {
         match layout {
             Layout::Single => true,
-            Layout::LeftMiddleRight => self.models.contains_key("NL01"),
-            Layout::TopMiddleBottom => self.models.contains_key("NL02"),
+            Layout::LeftMiddleRight => self.models.contains_key("NL01") || self.models.contains_key("NL04"),
+            Layout::TopMiddleBottom => self.models.contains_key("NL02") || self.models.contains_key("NL05"),
             l => self.models.contains_key(l.class()),
         }
     }
@@ -202,14 +235,20 @@ impl CarPlacer {
         self.models.get(class).ok_or_else(|| Error::model("car", format!("no CAR model for {class}")))
     }
 
-    /// Feature maps for a list of outlines under one model, from the cache or computed in one batch.
-    fn features(&self, class: &'static str, em: Rect, outlines: &[(&BezPath, bool)]) -> Result<Vec<Tensor>> {
+    fn prior_placer(&self) -> Result<&GeometricPlacer> {
+        self.prior.as_ref().ok_or_else(|| Error::model("car", "a prior-framed CAR model needs the font's geometric placer (CarPlacer::with_prior)"))
+    }
+
+    /// Feature maps for a list of (outline, prior, cacheable) under one model, from the cache or
+    /// computed in one batch.
+    fn features(&self, class: &'static str, em: Rect, outlines: &[(&BezPath, Affine, bool)]) -> Result<Vec<Tensor>> {
         let car = self.model(class)?;
         let size = car.config.image_size;
-        let keys: Vec<u64> = outlines.iter().map(|(p, _)| outline_key(class, p, em)).collect();
+        let frame = car.config.frame;
+        let keys: Vec<u64> = outlines.iter().map(|(p, a, _)| outline_key(class, p, em, (frame == Frame::Prior).then_some(*a))).collect();
         let mut out: Vec<Option<Tensor>> = {
             let cache = self.cache.lock().unwrap();
-            keys.iter().zip(outlines).map(|(k, (_, c))| if *c { cache.get(k).cloned() } else { None }).collect()
+            keys.iter().zip(outlines).map(|(k, (_, _, c))| if *c { cache.get(k).cloned() } else { None }).collect()
         };
         let mut missing: Vec<usize> = (0..outlines.len()).filter(|&i| out[i].is_none()).collect();
         // Outlines repeated within the batch are computed once.
@@ -218,14 +257,18 @@ impl CarPlacer {
         if !missing.is_empty() {
             let mut pix = Vec::with_capacity(missing.len() * size * size);
             for &i in &missing {
-                pix.extend(raster::rasterize_centred(outlines[i].0, em, size));
+                let (p, a, _) = outlines[i];
+                match frame {
+                    Frame::Centred => pix.extend(raster::rasterize_centred(p, em, size)),
+                    Frame::Prior => pix.extend(raster::rasterize_em(&transformed(a, p), em, size)),
+                }
             }
             let imgs = Tensor::from_vec(pix, (missing.len(), 1, size, size), &Device::Cpu).map_err(merr)?;
             let f = car.features(&imgs, false).map_err(merr)?;
             let mut cache = self.cache.lock().unwrap();
             for (k, &i) in missing.iter().enumerate() {
                 let t = f.get(k).map_err(merr)?;
-                if outlines[i].1 {
+                if outlines[i].2 {
                     cache.insert(keys[i], t.clone());
                 }
                 out[i] = Some(t);
@@ -240,13 +283,18 @@ impl CarPlacer {
         Ok(keys.iter().map(|k| by_key[k].clone()).collect())
     }
 
-    /// Runs jobs of one model in one batch → font-unit affines of both parts.
-    fn run(&self, em: Rect, class: &'static str, jobs: &[&Job<'_>]) -> Result<Vec<[Affine; 2]>> {
+    /// Runs jobs of one model in one batch → font-unit affines of the parts.
+    fn run(&self, em: Rect, class: &'static str, jobs: &[&Job<'_>]) -> Result<Vec<Vec<Affine>>> {
         let car = self.model(class)?;
-        let outlines: Vec<(&BezPath, bool)> = jobs.iter().flat_map(|j| j.parts.iter().map(move |p| (p.as_ref(), j.cache))).collect();
+        let np = car.config.parts;
+        if let Some(j) = jobs.iter().find(|j| j.parts.len() != np) {
+            return Err(Error::model("car", format!("{class} model takes {np} parts, job has {}", j.parts.len())));
+        }
+        let outlines: Vec<(&BezPath, Affine, bool)> =
+            jobs.iter().flat_map(|j| j.parts.iter().zip(&j.prior).map(move |(p, a)| (p.as_ref(), *a, j.cache))).collect();
         let feats = self.features(class, em, &outlines)?;
-        let f0 = Tensor::stack(&feats.iter().step_by(2).collect::<Vec<_>>(), 0).map_err(merr)?;
-        let f1 = Tensor::stack(&feats.iter().skip(1).step_by(2).collect::<Vec<_>>(), 0).map_err(merr)?;
+        let per_slot: Vec<Tensor> =
+            (0..np).map(|s| Tensor::stack(&feats.iter().skip(s).step_by(np).collect::<Vec<_>>(), 0)).collect::<candle_core::Result<_>>().map_err(merr)?;
         let variant = if car.config.variants > 0 {
             let mut v = vec![0f32; jobs.len() * car.config.variants];
             for (k, j) in jobs.iter().enumerate() {
@@ -258,34 +306,41 @@ impl CarPlacer {
         } else {
             None
         };
-        let theta: Vec<f32> = car.head(&[f0, f1], variant.as_ref()).and_then(|t| t.to_dtype(DType::F32)?.flatten_all()?.to_vec1()).map_err(merr)?;
+        let theta: Vec<f32> = car.head(&per_slot, variant.as_ref()).and_then(|t| t.to_dtype(DType::F32)?.flatten_all()?.to_vec1()).map_err(merr)?;
+        let frame = car.config.frame;
         Ok(jobs
             .iter()
             .enumerate()
             .map(|(k, j)| {
-                let th = |p: usize| -> [f32; 6] { theta[(k * 2 + p) * 6..(k * 2 + p) * 6 + 6].try_into().unwrap() };
-                [
-                    theta_to_font_affine(&th(0), em, j.parts[0].bounding_box()),
-                    theta_to_font_affine(&th(1), em, j.parts[1].bounding_box()),
-                ]
+                (0..np)
+                    .map(|p| {
+                        let th: [f32; 6] = theta[(k * np + p) * 6..(k * np + p) * 6 + 6].try_into().unwrap();
+                        match frame {
+                            Frame::Centred => theta_to_font_affine(&th, em, j.parts[p].bounding_box()),
+                            Frame::Prior => theta_to_font_residual(&th, em) * j.prior[p],
+                        }
+                    })
+                    .collect()
             })
             .collect())
     }
 
     /// Runs jobs grouped by model, in batches of `self.batch`, batches in parallel.
-    fn run_all(&self, em: Rect, jobs: &[Job<'_>]) -> Result<Vec<[Affine; 2]>> {
-        let mut out = vec![[Affine::IDENTITY; 2]; jobs.len()];
+    fn run_all(&self, em: Rect, jobs: &[Job<'_>]) -> Result<Vec<Vec<Affine>>> {
+        let mut out = vec![Vec::new(); jobs.len()];
         let mut groups: HashMap<&'static str, Vec<usize>> = HashMap::new();
         for (i, j) in jobs.iter().enumerate() {
             groups.entry(j.model).or_default().push(i);
         }
         let mut chunks: Vec<(&'static str, Vec<usize>)> = Vec::new();
-        for (m, idx) in groups {
-            for c in idx.chunks(self.batch.max(1)) {
+        let mut models: Vec<&'static str> = groups.keys().copied().collect();
+        models.sort_unstable();
+        for m in models {
+            for c in groups[m].chunks(self.batch.max(1)) {
                 chunks.push((m, c.to_vec()));
             }
         }
-        let results: Vec<Result<(Vec<usize>, Vec<[Affine; 2]>)>> = chunks
+        let results: Vec<Result<(Vec<usize>, Vec<Vec<Affine>>)>> = chunks
             .into_par_iter()
             .map(|(m, idx)| {
                 let js: Vec<&Job> = idx.iter().map(|&i| &jobs[i]).collect();
@@ -299,6 +354,14 @@ impl CarPlacer {
             }
         }
         Ok(out)
+    }
+
+    /// The prior placement of every request (identity for centred models).
+    fn priors(&self, em: Rect, requests: &[PlaceRequest<'_>]) -> Result<Vec<Vec<Affine>>> {
+        if !self.needs_prior() {
+            return Ok(requests.iter().map(|r| vec![Affine::IDENTITY; r.parts.len()]).collect());
+        }
+        self.prior_placer()?.place(em, requests)
     }
 }
 
@@ -319,25 +382,42 @@ impl Placer for CarPlacer {
 
     fn place(&self, em: Rect, requests: &[PlaceRequest<'_>]) -> Result<Vec<Vec<Affine>>> {
         let mut out: Vec<Vec<Affine>> = requests.iter().map(|r| vec![Affine::IDENTITY; r.parts.len()]).collect();
-        // Stage 1: every two-part layout, and the first two parts of NL04/NL05.
-        let mut jobs = Vec::new();
-        let mut owner = Vec::new();
-        for (i, r) in requests.iter().enumerate() {
+        for r in requests {
             if r.parts.len() != r.layout.arity() {
                 return Err(Error::Usage(format!("{} request with {} parts", r.layout.code(), r.parts.len())));
             }
-            let (model, variant) = match r.layout {
+        }
+        let priors = self.priors(em, requests)?;
+        let prior_of = |class: &str| self.models.get(class).is_some_and(|m| m.config.frame == Frame::Prior);
+        // Stage 1: every two-part layout; three-part layouts with a three-part model; the first
+        // two parts of NL04/NL05 for centred iterative invocation.
+        let mut jobs = Vec::new();
+        let mut owner = Vec::new();
+        // Three-part requests placed by a prior-framed two-part model: the prior places all
+        // three, then one invocation refines (first two parts as one, third part).
+        let mut prior_iter = Vec::new();
+        for (i, r) in requests.iter().enumerate() {
+            let borrowed = |n: usize| -> Vec<std::borrow::Cow<'_, BezPath>> { r.parts[..n].iter().map(|p| std::borrow::Cow::Borrowed(p.outline)).collect() };
+            let (model, variant): (&'static str, _) = match r.layout {
                 Layout::Single => continue,
-                Layout::LeftRight | Layout::LeftMiddleRight => ("NL01", None),
-                Layout::TopBottom | Layout::TopMiddleBottom => ("NL02", None),
+                Layout::LeftRight => ("NL01", None),
+                Layout::TopBottom => ("NL02", None),
+                Layout::LeftMiddleRight | Layout::TopMiddleBottom => {
+                    let (three, two) = if r.layout == Layout::LeftMiddleRight { ("NL04", "NL01") } else { ("NL05", "NL02") };
+                    if self.models.contains_key(three) {
+                        jobs.push(Job { model: three, parts: borrowed(3), prior: priors[i].clone(), cache: true, variant: None });
+                        owner.push(i);
+                        continue;
+                    }
+                    if prior_of(two) {
+                        prior_iter.push((i, two));
+                        continue;
+                    }
+                    (two, None)
+                }
                 Layout::Enclosed(e) => ("NL03", Some(e.index())),
             };
-            jobs.push(Job {
-                model,
-                parts: [std::borrow::Cow::Borrowed(r.parts[0].outline), std::borrow::Cow::Borrowed(r.parts[1].outline)],
-                cache: true,
-                variant,
-            });
+            jobs.push(Job { model, parts: borrowed(2), prior: priors[i][..2].to_vec(), cache: true, variant });
             owner.push(i);
         }
         let first = self.run_all(em, &jobs)?;
@@ -346,26 +426,40 @@ impl Placer for CarPlacer {
         let mut owner2 = Vec::new();
         for (k, &i) in owner.iter().enumerate() {
             let r = &requests[i];
-            out[i][0] = first[k][0];
-            out[i][1] = first[k][1];
-            if r.parts.len() == 3 {
+            out[i][..first[k].len()].copy_from_slice(&first[k]);
+            if r.parts.len() == 3 && first[k].len() == 2 {
                 let mut inter = transformed(first[k][0], r.parts[0].outline);
                 inter.extend(transformed(first[k][1], r.parts[1].outline));
                 jobs2.push(Job {
                     model: jobs[k].model,
-                    parts: [std::borrow::Cow::Owned(inter), std::borrow::Cow::Borrowed(r.parts[2].outline)],
+                    parts: vec![std::borrow::Cow::Owned(inter), std::borrow::Cow::Borrowed(r.parts[2].outline)],
+                    prior: vec![Affine::IDENTITY; 2],
                     cache: false,
                     variant: None,
                 });
                 owner2.push(i);
             }
         }
+        for &(i, two) in &prior_iter {
+            let r = &requests[i];
+            out[i].copy_from_slice(&priors[i]);
+            let mut inter = transformed(priors[i][0], r.parts[0].outline);
+            inter.extend(transformed(priors[i][1], r.parts[1].outline));
+            jobs2.push(Job {
+                model: if two == "NL01" { "NL01" } else { "NL02" },
+                parts: vec![std::borrow::Cow::Owned(inter), std::borrow::Cow::Owned(transformed(priors[i][2], r.parts[2].outline))],
+                prior: vec![Affine::IDENTITY; 2],
+                cache: false,
+                variant: None,
+            });
+            owner2.push(i);
+        }
         let second = self.run_all(em, &jobs2)?;
         for (k, &i) in owner2.iter().enumerate() {
-            let [ai, a2] = second[k];
+            let (ai, a2) = (second[k][0], second[k][1]);
             out[i][0] = ai * out[i][0];
             out[i][1] = ai * out[i][1];
-            out[i][2] = a2;
+            out[i][2] = a2 * out[i][2];
         }
         Ok(out)
     }

@@ -22,6 +22,23 @@ pub enum Fusion {
     Adain,
     /// Cross attention: each part's feature tokens attend to the other part's.
     Attention,
+    /// No fusion (ablation): each part's transform is regressed from its own features (and a
+    /// one-hot of its slot), blind to the other part.
+    None,
+}
+
+/// The frame each part image is drawn in before the CNN sees it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "lowercase")]
+pub enum Frame {
+    /// The paper's: each part centred on its ink box at the em scale; the model predicts the whole
+    /// placement.
+    #[default]
+    Centred,
+    /// Each part drawn in the em box where the font's own geometric placer puts it (a prior fitted
+    /// on the font being completed); the model predicts a correction of that placement, and its
+    /// zero-weight/identity-bias last layer starts exactly at the prior.
+    Prior,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -43,6 +60,9 @@ pub struct CarConfig {
     pub parts: usize,
     /// Length of the one-hot layout-variant input of the regressor (9 for NL03, else 0).
     pub variants: usize,
+    /// How part images are framed (absent in older model files: centred).
+    #[serde(default)]
+    pub frame: Frame,
 }
 
 fn one() -> usize {
@@ -58,8 +78,9 @@ impl CarConfig {
             channels: vec![16, 32, 64],
             hidden: vec![256],
             fusion: Fusion::Stack,
-            parts: 2,
+            parts: if matches!(layout, "NL04" | "NL05") { 3 } else { 2 },
             variants: if layout == "NL03" { crate::layout::Enclosure::ALL.len() } else { 0 },
+            frame: Frame::Centred,
         }
     }
     /// Side of the final feature map.
@@ -131,7 +152,7 @@ impl Car {
                 config.channels.len()
             );
         }
-        if config.fusion != Fusion::Stack && config.parts != 2 {
+        if matches!(config.fusion, Fusion::Adain | Fusion::Attention) && config.parts != 2 {
             candle_core::bail!("AdaIN/attention fusion is implemented for 2 parts");
         }
         let mut blocks = Vec::new();
@@ -152,15 +173,17 @@ impl Car {
             None
         };
         let mut layers = Vec::new();
-        let mut din = config.feature_len() * config.parts + config.variants;
+        // Without fusion one regressor, shared by the slots, sees one part (+ its slot one-hot).
+        let (per_part, regressed) = if config.fusion == Fusion::None { (config.parts, 1) } else { (0, config.parts) };
+        let mut din = config.feature_len() * regressed + per_part + config.variants;
         for (i, &h) in config.hidden.iter().enumerate() {
             layers.push(candle_nn::linear(din, h, vb.pp(format!("regressor.{i}")))?);
             din = h;
         }
-        let nout = 6 * config.parts;
+        let nout = 6 * regressed;
         let ov = vb.pp("regressor.out");
         let w = ov.get_with_hints((nout, din), "weight", candle_nn::Init::Const(0.0))?;
-        let bias: Vec<f32> = (0..config.parts).flat_map(|_| IDENTITY).collect();
+        let bias: Vec<f32> = (0..regressed).flat_map(|_| IDENTITY).collect();
         let b = ov.get_with_hints(nout, "bias", candle_nn::Init::Const(0.0))?;
         if b.is_variable() && b.abs()?.sum_all()?.to_scalar::<f32>()? == 0.0 {
             // A freshly created variable: set the identity bias in place.
@@ -186,8 +209,28 @@ impl Car {
     /// one-hot variant (B, V) → theta (B, parts, 2, 3).
     pub fn head(&self, feats: &[Tensor], variant: Option<&Tensor>) -> Result<Tensor> {
         let b = feats[0].dim(0)?;
+        if self.config.fusion == Fusion::None {
+            let p = self.config.parts;
+            let mut thetas = Vec::with_capacity(p);
+            for (slot, f) in feats.iter().enumerate() {
+                let mut onehot = vec![0f32; b * p];
+                for k in 0..b {
+                    onehot[k * p + slot] = 1.0;
+                }
+                let mut xs = vec![f.flatten_from(1)?, Tensor::from_vec(onehot, (b, p), f.device())?];
+                if self.config.variants > 0 {
+                    xs.push(match variant {
+                        Some(v) => v.clone(),
+                        None => Tensor::zeros((b, self.config.variants), DType::F32, f.device())?,
+                    });
+                }
+                thetas.push(self.regress(Tensor::cat(&xs, 1)?)?);
+            }
+            return Tensor::stack(&thetas, 1)?.reshape((b, p, 2, 3));
+        }
         let fused: Vec<Tensor> = match self.config.fusion {
             Fusion::Stack => feats.to_vec(),
+            Fusion::None => unreachable!(),
             Fusion::Adain => vec![adain(&feats[0], &feats[1])?, adain(&feats[1], &feats[0])?],
             Fusion::Attention => {
                 let (q, k, v) = self.attn.as_ref().expect("attention layers");
@@ -208,7 +251,11 @@ impl Car {
                 None => parts.push(Tensor::zeros((b, self.config.variants), DType::F32, feats[0].device())?),
             }
         }
-        let mut x = Tensor::cat(&parts, 1)?;
+        self.regress(Tensor::cat(&parts, 1)?)?.reshape((b, self.config.parts, 2, 3))
+    }
+
+    /// The MLP regressor: (B, din) → (B, 6·k).
+    fn regress(&self, mut x: Tensor) -> Result<Tensor> {
         for l in &self.layers {
             x = l.forward(&x)?.relu()?;
         }
@@ -217,7 +264,7 @@ impl Car {
         // made the first steps shrink every part out of the image (see models/README.md).
         let width = x.dim(1)? as f64;
         let x = (x / width.sqrt())?;
-        self.out.forward(&x)?.reshape((b, self.config.parts, 2, 3))
+        self.out.forward(&x)
     }
 
     /// Whole forward pass: part images (B·parts, 1, S, S), parts of a request consecutive.

@@ -21,7 +21,7 @@ use serde::{Deserialize, Serialize};
 
 use super::data::{self, Dataset, Rng};
 use super::loss::{LossTerms, LossWeights, car_loss};
-use super::model::{self, Car, CarConfig, Fusion, ModelFile};
+use super::model::{self, Car, CarConfig, Frame, Fusion, ModelFile};
 use super::sampler;
 use crate::error::{Error, Result};
 use crate::font::SourceFont;
@@ -35,7 +35,8 @@ pub struct TrainConfig {
     /// Face index in a collection (NotoSansCJK-Regular.ttc: 2 = SC).
     #[arg(long, default_value_t = 0)]
     pub index: u32,
-    /// Layout class to train: NL01, NL02 or NL03 (NL04/NL05 reuse NL01/NL02 iteratively).
+    /// Layout class to train: NL01, NL02 or NL03. NL04/NL05 train a three-part model (the
+    /// ablation of iterative invocation, which reuses NL01/NL02 and is what ships).
     #[arg(long, default_value = "NL01")]
     pub layout: String,
     /// Output model file (.safetensors). A checkpoint `<out>.ckpt` is written next to it.
@@ -49,6 +50,13 @@ pub struct TrainConfig {
     /// the extractor and hidden layers (e.g. NL03 from NL01).
     #[arg(long)]
     pub reset_head: bool,
+    /// NL02 from an NL01 --init without the switcher (ablation): the NL01 regressor is used as is.
+    #[arg(long)]
+    pub no_switcher: bool,
+    /// Part framing of a new model (or of one started from --init, with --reset-head): `centred`
+    /// (the paper's) or `prior` (a correction of the font's geometric placement).
+    #[arg(long, value_enum)]
+    pub frame: Option<Frame>,
     /// Continue from `<out>.ckpt` (weights, momentum, epoch).
     #[arg(long)]
     pub resume: bool,
@@ -85,9 +93,17 @@ pub struct TrainConfig {
     /// Probability of flipping a sample (see module docs).
     #[arg(long, default_value_t = 0.5)]
     pub flip: f64,
-    /// Overlap loss weight for NL01/NL02 (the paper: "0 or 1").
-    #[arg(long, default_value_t = 1.0)]
-    pub overlap: f64,
+    /// Overlap loss weight (default: the paper's table, 1 for every layout; it says "0 or 1" for
+    /// NL01/NL02). 0 disables the term (loss ablation).
+    #[arg(long)]
+    pub overlap: Option<f64>,
+    /// Centroid loss weight in the paper's units (256-px moments; default its table: 5e-2 for
+    /// NL03, 0 otherwise).
+    #[arg(long)]
+    pub centroid: Option<f64>,
+    /// Inertia loss weight in the paper's units (default its table: 1e-8 for NL03, 0 otherwise).
+    #[arg(long)]
+    pub inertia: Option<f64>,
     /// NL03 only: train on these enclosure variants (comma separated, e.g. Full,Above).
     #[arg(long, value_delimiter = ',')]
     pub variants: Vec<String>,
@@ -214,8 +230,8 @@ impl SgdMomentum {
 /// Which axis a sample of this layout may be flipped along (`Some(true)` = left↔right).
 fn flip_axis(layout: Layout) -> Option<bool> {
     match layout {
-        Layout::LeftRight => Some(false),
-        Layout::TopBottom => Some(true),
+        Layout::LeftRight | Layout::LeftMiddleRight => Some(false),
+        Layout::TopBottom | Layout::TopMiddleBottom => Some(true),
         _ => None,
     }
 }
@@ -318,8 +334,9 @@ fn dump_strips(dir: &std::path::Path, ds: &Dataset, chunk: &[usize], parts: &[f3
     }
 }
 
-/// Compositions of one layout class from the font, split (train, val) with the seed.
-pub fn layout_data(cfg: &TrainConfig, font: &SourceFont) -> Result<(Dataset, Vec<usize>, Vec<usize>)> {
+/// Compositions of one layout class from the font, split (train, val) with the seed. With
+/// `frame` = prior, each part is drawn at its geometric prior placement (see [`prior_affines`]).
+pub fn layout_data(cfg: &TrainConfig, font: &SourceFont, frame: Frame) -> Result<(Dataset, Vec<usize>, Vec<usize>)> {
     let region: crate::ids::Region = cfg.region.parse()?;
     let table = crate::ids::IdsTable::builtin();
     let wanted: Vec<Enclosure> = cfg
@@ -333,13 +350,15 @@ pub fn layout_data(cfg: &TrainConfig, font: &SourceFont) -> Result<(Dataset, Vec
                 .ok_or_else(|| Error::Usage(format!("unknown enclosure variant '{v}'")))
         })
         .collect::<Result<_>>()?;
-    let comps: Vec<_> = crate::plan::font_compositions(font, table, region)
-        .into_iter()
-        .filter(|c| c.layout.class() == cfg.layout && c.parts.len() == 2)
+    let all_comps = crate::plan::font_compositions(font, table, region);
+    let comps: Vec<_> = all_comps
+        .iter()
+        .filter(|c| c.layout.class() == cfg.layout && c.parts.len() == c.layout.arity())
         .filter(|c| match c.layout {
             Layout::Enclosed(e) => wanted.is_empty() || wanted.contains(&e),
             _ => true,
         })
+        .cloned()
         .collect();
     if comps.len() < 10 {
         return Err(Error::Usage(format!(
@@ -357,7 +376,8 @@ pub fn layout_data(cfg: &TrainConfig, font: &SourceFont) -> Result<(Dataset, Vec
     let n_train = train.len();
     let mut all = train;
     all.extend(val);
-    let ds = data::build(font, em, &all, cfg.image_size);
+    let priors = (frame == Frame::Prior).then(|| prior_affines(font, em, &all_comps, &all, n_train));
+    let ds = data::build(font, em, &all, cfg.image_size, priors.as_deref());
     // `build` may drop compositions with empty glyphs; split by the original position.
     let train_chars: std::collections::HashSet<char> = all[..n_train].iter().map(|c| c.ch).collect();
     let (mut ti, mut vi) = (Vec::new(), Vec::new());
@@ -367,9 +387,73 @@ pub fn layout_data(cfg: &TrainConfig, font: &SourceFont) -> Result<(Dataset, Vec
     Ok((ds, ti, vi))
 }
 
+/// The loss weights of a run: the paper's table for the layout class, overridden by the flags
+/// (given in the paper's units; see `loss` for the conversion).
+pub fn loss_weights(cfg: &TrainConfig) -> LossWeights {
+    let mut w = LossWeights::paper(&cfg.layout);
+    let paper = LossWeights::from_paper(1.0, cfg.overlap.unwrap_or(w.overlap), cfg.centroid.unwrap_or(0.0), cfg.inertia.unwrap_or(0.0));
+    w.overlap = paper.overlap;
+    if cfg.centroid.is_some() {
+        w.centroid = paper.centroid;
+    }
+    if cfg.inertia.is_some() {
+        w.inertia = paper.inertia;
+    }
+    w
+}
+
+/// Folds of the training split for the priors of prior-framed training.
+const PRIOR_FOLDS: usize = 4;
+
+/// Font-unit prior placements for `samples` (the first `n_train` train, the rest validate), from
+/// geometric placers that never saw the character placed: validation characters get the placer
+/// fitted on all compositions but the validation ones (as `fontcomplete eval` fits it on its
+/// training split); training characters, in `PRIOR_FOLDS` folds, the placer fitted without the
+/// validation characters and their own fold. A placer fitted on the character itself would copy
+/// its own boxes (a component seen twice in a slot has its median taken over two characters), and
+/// the model would learn to trust a prior better than it ever is on new characters.
+pub fn prior_affines(font: &SourceFont, em: kurbo::Rect, all_comps: &[crate::plan::Composition], samples: &[crate::plan::Composition], n_train: usize) -> Vec<Vec<kurbo::Affine>> {
+    use rayon::prelude::*;
+    let val: std::collections::HashSet<char> = samples[n_train..].iter().map(|c| c.ch).collect();
+    let fold_of = |k: usize| if k < n_train { k % PRIOR_FOLDS } else { PRIOR_FOLDS };
+    (0..=PRIOR_FOLDS)
+        .into_par_iter()
+        .map(|fold| {
+            let held: std::collections::HashSet<char> =
+                samples.iter().enumerate().filter(|(k, _)| fold_of(*k) == fold).map(|(_, c)| c.ch).collect();
+            let fit: Vec<_> = all_comps.iter().filter(|c| !val.contains(&c.ch) && !held.contains(&c.ch)).cloned().collect();
+            let placer = crate::place::GeometricPlacer::from_compositions(font, &fit, em);
+            samples
+                .iter()
+                .enumerate()
+                .filter(|(k, _)| fold_of(*k) == fold)
+                .map(|(k, c)| (k, composition_prior(font, em, &placer, c)))
+                .collect::<Vec<_>>()
+        })
+        .flatten()
+        .collect::<Vec<_>>()
+        .into_iter()
+        .fold(vec![Vec::new(); samples.len()], |mut acc, (k, a)| {
+            acc[k] = a;
+            acc
+        })
+}
+
+/// One composition placed by `placer` (identity for parts without an outline).
+fn composition_prior(font: &SourceFont, em: kurbo::Rect, placer: &crate::place::GeometricPlacer, c: &crate::plan::Composition) -> Vec<kurbo::Affine> {
+    use crate::place::Placer;
+    use kurbo::Shape;
+    let outlines: Vec<kurbo::BezPath> = c.parts.iter().map(|p| font.outline(p.1).unwrap_or_default()).collect();
+    let req = crate::place::PlaceRequest {
+        layout: c.layout,
+        parts: c.parts.iter().zip(&outlines).map(|(p, o)| crate::place::Part { outline: o, bbox: o.bounding_box(), ch: Some(p.0) }).collect(),
+    };
+    placer.place(em, &[req]).ok().and_then(|mut v| v.pop()).unwrap_or_else(|| vec![kurbo::Affine::IDENTITY; c.parts.len()])
+}
+
 /// Loads `init` (path or "builtin") as the starting tensors for a model of `layout`, with the
 /// switcher applied for NL01 → NL02, and a zero-padded variant input for NL01/NL02 → NL03.
-fn init_tensors(init: &str, layout: &str) -> Result<(CarConfig, HashMap<String, Tensor>)> {
+fn init_tensors(init: &str, layout: &str, no_switcher: bool) -> Result<(CarConfig, HashMap<String, Tensor>)> {
     let mf = if init == "builtin" {
         let src = if layout == "NL02" && super::builtin_file("NL02").is_none() { "NL01" } else { layout };
         let (name, bytes) = super::builtin_file(src).ok_or_else(|| Error::Usage(format!("no builtin model for {src}")))?;
@@ -379,7 +463,7 @@ fn init_tensors(init: &str, layout: &str) -> Result<(CarConfig, HashMap<String, 
     };
     let mut tensors = mf.tensors;
     let mut config = mf.config.clone();
-    if mf.config.layout == "NL01" && layout == "NL02" {
+    if mf.config.layout == "NL01" && layout == "NL02" && !no_switcher {
         model::apply_switcher(&mut tensors, config.parts).map_err(merr)?;
     }
     let want_variants = if layout == "NL03" { Enclosure::ALL.len() } else { 0 };
@@ -433,14 +517,21 @@ pub fn eval_only(cfg: &TrainConfig) -> Result<serde_json::Value> {
     let font = SourceFont::open(&cfg.font, cfg.index)?;
     let region: crate::ids::Region = cfg.region.parse()?;
     let table = crate::ids::IdsTable::builtin();
-    let comps: Vec<_> = crate::plan::font_compositions(&font, table, region)
-        .into_iter()
+    let all_comps = crate::plan::font_compositions(&font, table, region);
+    let comps: Vec<_> = all_comps
+        .iter()
+        .cloned()
         .filter(|c| c.layout.class() == cfg.layout && c.parts.len() == c.layout.arity())
         .collect();
     let n_all = comps.len();
     let comps = if matches!(cfg.layout.as_str(), "NL04" | "NL05") { comps } else { data::split(comps, cfg.seed, cfg.val_fraction).1 };
     let em = font.em_box();
-    let placer = super::CarPlacer::from_files(&cfg.models)?;
+    let mut placer = super::CarPlacer::from_files(&cfg.models)?;
+    if placer.needs_prior() {
+        let held: std::collections::HashSet<char> = comps.iter().map(|c| c.ch).collect();
+        let fit: Vec<_> = all_comps.iter().filter(|c| !held.contains(&c.ch)).cloned().collect();
+        placer = placer.with_prior(crate::place::GeometricPlacer::from_compositions(&font, &fit, em));
+    }
     let t = Instant::now();
     let car = super::eval::evaluate_placer(&placer, &font, em, &comps, cfg.image_size)?;
     let car_secs = t.elapsed().as_secs_f64();
@@ -481,25 +572,12 @@ pub fn train(cfg: &TrainConfig) -> Result<TrainReport> {
             init: None,
         });
     }
-    if !matches!(cfg.layout.as_str(), "NL01" | "NL02" | "NL03") {
-        return Err(Error::Usage(format!(
-            "--layout {}: CAR models are trained for NL01, NL02 and NL03 (NL04/NL05 use NL01/NL02 iteratively)",
-            cfg.layout
-        )));
+    if !matches!(cfg.layout.as_str(), "NL01" | "NL02" | "NL03" | "NL04" | "NL05") {
+        return Err(Error::Usage(format!("--layout {}: CAR models are trained for NL01 to NL05", cfg.layout)));
     }
     let out = cfg.out.clone().ok_or_else(|| Error::Usage("train: -o/--out is required".into()))?;
     let t0 = Instant::now();
     let font = SourceFont::open(&cfg.font, cfg.index)?;
-    let (ds, train_idx, val_idx) = layout_data(cfg, &font)?;
-    eprintln!(
-        "{} {}: {} training / {} validation samples, {} part images ({:.1}s)",
-        cfg.font.display(),
-        cfg.layout,
-        train_idx.len(),
-        val_idx.len(),
-        ds.parts.len(),
-        t0.elapsed().as_secs_f64()
-    );
 
     // Model: from the checkpoint (resume), from an init model, or fresh.
     let ckpt = ckpt_path(&out);
@@ -523,10 +601,16 @@ pub fn train(cfg: &TrainConfig) -> Result<TrainReport> {
         eprintln!("resuming from {} at epoch {}", ckpt.display(), start_epoch + 1);
         (mf.config, Some(t))
     } else if let Some(init) = &cfg.init {
-        let (c, mut t) = init_tensors(init, &cfg.layout)?;
+        let (mut c, mut t) = init_tensors(init, &cfg.layout, cfg.no_switcher)?;
         if cfg.reset_head {
             t.remove("regressor.out.weight");
             t.remove("regressor.out.bias");
+        }
+        if let Some(f) = cfg.frame {
+            if f != c.frame && !cfg.reset_head {
+                return Err(Error::Usage(format!("--frame {f:?} differs from the --init model's: add --reset-head")));
+            }
+            c.frame = f;
         }
         (c, Some(t))
     } else {
@@ -536,6 +620,7 @@ pub fn train(cfg: &TrainConfig) -> Result<TrainReport> {
         c.cnn_downsample = cfg.cnn_downsample;
         c.hidden = cfg.hidden.clone();
         c.fusion = cfg.fusion;
+        c.frame = cfg.frame.unwrap_or_default();
         (c, None)
     };
     if config.image_size != cfg.image_size {
@@ -544,6 +629,20 @@ pub fn train(cfg: &TrainConfig) -> Result<TrainReport> {
             config.image_size, config.image_size
         )));
     }
+    if config.parts != CarConfig::default_for(&cfg.layout).parts {
+        return Err(Error::Usage(format!("the starting model takes {} parts; {} needs {}", config.parts, cfg.layout, CarConfig::default_for(&cfg.layout).parts)));
+    }
+    let (ds, train_idx, val_idx) = layout_data(cfg, &font, config.frame)?;
+    eprintln!(
+        "{} {}: {} training / {} validation samples, {} part images, {:?} frame ({:.1}s)",
+        cfg.font.display(),
+        cfg.layout,
+        train_idx.len(),
+        val_idx.len(),
+        ds.parts.len(),
+        config.frame,
+        t0.elapsed().as_secs_f64()
+    );
     let vm = VarMap::new();
     let vb = VarBuilder::from_varmap(&vm, DType::F32, &Device::Cpu);
     let car = Car::new(config.clone(), vb).map_err(merr)?;
@@ -553,10 +652,7 @@ pub fn train(cfg: &TrainConfig) -> Result<TrainReport> {
     let mut opt = SgdMomentum::new(&vm, cfg.momentum);
     opt.bufs = momentum_bufs;
 
-    let mut weights = LossWeights::paper(&cfg.layout);
-    if cfg.layout != "NL03" {
-        weights.overlap = cfg.overlap;
-    }
+    let weights = loss_weights(cfg);
     let mut rng = Rng(cfg.seed ^ 0xC0FFEE);
     for _ in 0..start_epoch {
         rng.next_u64();

@@ -119,7 +119,7 @@ pub fn build_placer(name: &str, font: &crate::font::SourceFont, comps: &[crate::
         }
         "car" => {
             // CAR where a model exists for the layout class, geometric elsewhere.
-            let car = crate::car::CarPlacer::builtin()?;
+            let car = crate::car::CarPlacer::builtin()?.with_prior(geometric());
             let covered: Vec<Layout> = Layout::all().into_iter().filter(|l| car.has_layout(*l)).collect();
             Box::new(PerLayout::new("car (geometric where no model)", vec![Box::new(car), Box::new(geometric())], move |l| if covered.contains(&l) { 0 } else { 1 }))
         }
