@@ -756,14 +756,12 @@ pub fn main(a: &EvalArgs) -> Result<u8> {
         let mut v = Vec::new();
         for n in &names {
             match n.as_str() {
-                // The default placer: per layout, the choice of `place::auto_choice`.
+                // The default placer, built as `fontcomplete` builds it: harvested forms, CAR
+                // (prior fitted on the training split) for the parts without one.
                 "auto" => {
-                    let mut choices: Vec<&'static str> = Layout::all().into_iter().map(crate::place::auto_choice).collect();
-                    choices.sort_unstable();
-                    choices.dedup();
-                    let placers: Vec<Box<dyn Placer>> = choices.iter().map(|c| fit(c, train)).collect();
-                    let pick = move |l: Layout| choices.iter().position(|c| *c == crate::place::auto_choice(l)).unwrap_or(0);
-                    v.push(EvalPlacer { name: n.clone(), placer: Box::new(crate::place::PerLayout::new("auto", placers, pick)), covers: None })
+                    let fallback = crate::place::car_or_geometric(crate::place::car_placer(&font, train, &a.model)?, GeometricPlacer::from_compositions(&font, train, em));
+                    let h = crate::place::HarvestPlacer::from_compositions(&font, train, em, fallback);
+                    v.push(EvalPlacer { name: n.clone(), placer: Box::new(h), covers: None })
                 }
                 "geometric" | "naive" | "harvest" => v.push(EvalPlacer { name: n.clone(), placer: fit(n, train), covers: None }),
                 _ => {

@@ -88,10 +88,15 @@ struct CompleteArgs {
     /// Output font file.
     #[arg(short, long)]
     output: Option<PathBuf>,
-    /// Placement method: auto (default: harvested positional forms, geometric where none; chosen
-    /// per layout by the figures in docs/results.md), harvest, car, geometric, naive.
+    /// Placement method: auto (default: positional forms harvested from the font's own characters,
+    /// the shipped CAR models for the parts without one; chosen by the figures in
+    /// docs/results.md), harvest (geometric for the parts without a form), car, geometric, naive.
     #[arg(long, default_value = "auto", value_parser = clap::builder::PossibleValuesParser::new(fontcomplete::place::PLACERS))]
     placer: String,
+    /// CAR model file (e.g. fine-tuned on this font with `fontcomplete train --init builtin`); it
+    /// replaces the built-in model of its layout class. Repeat for several classes.
+    #[arg(long = "model")]
+    models: Vec<PathBuf>,
     /// Write every new glyph as a simple (flattened) glyph, never as a composite.
     #[arg(long)]
     flatten: bool,
@@ -409,7 +414,7 @@ fn run_pass(
     let em = font.em_box();
     // The font's compositions: what the placers are fitted on and the proof's context rows.
     let comps = plan::compositions_in(have, l.table(), l.opts.region);
-    let placer: Box<dyn Placer> = fontcomplete::place::build_placer(&a.placer, font, &comps)?;
+    let placer: Box<dyn Placer> = fontcomplete::place::build_placer_with(&a.placer, font, &comps, &a.models)?;
     stages.lap("placer");
     let bar = progress_bar(plan.items.len() as u64);
     let progress = |done: usize, _total: usize| {

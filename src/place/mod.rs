@@ -91,38 +91,42 @@ pub fn fit_box(from: Rect, to: Rect, max_scale: f64) -> Affine {
 /// The placers `fontcomplete --placer` offers.
 pub const PLACERS: &[&str] = &["auto", "harvest", "car", "geometric", "naive"];
 
-/// What `auto` (the default) uses per layout, chosen by the held-out figures of docs/results.md:
-/// positional forms harvested from the font's own characters beat every affine placer on NL01,
-/// NL02 and NL03 on all five fonts measured, and the geometric placer beats the shipped CAR model,
-/// so `auto` is harvest with the geometric placer for parts that have no positional form.
-pub fn auto_choice(_layout: Layout) -> &'static str {
-    "harvest"
+/// The CAR placer for `font`: the given model files replace the built-in model of their layout
+/// class; the prior of prior-framed models is the geometric placer fitted on `comps`.
+pub fn car_placer(font: &crate::font::SourceFont, comps: &[crate::plan::Composition], models: &[std::path::PathBuf]) -> Result<crate::car::CarPlacer> {
+    let car = if models.is_empty() { crate::car::CarPlacer::builtin()? } else { crate::car::CarPlacer::from_files(models)? };
+    Ok(car.with_prior(GeometricPlacer::from_compositions(font, comps, font.em_box())))
+}
+
+/// CAR where a model exists for the layout class, geometric elsewhere.
+pub fn car_or_geometric(car: crate::car::CarPlacer, geometric: GeometricPlacer) -> Box<dyn Placer> {
+    let covered: Vec<Layout> = Layout::all().into_iter().filter(|l| car.has_layout(*l)).collect();
+    Box::new(PerLayout::new("car (geometric where no model)", vec![Box::new(car), Box::new(geometric)], move |l| if covered.contains(&l) { 0 } else { 1 }))
 }
 
 /// Builds a placer by name for `font`, fitted on `comps` (its compositions, computed once by the
 /// caller: finding them draws every glyph of the font, which no placer should repeat).
 pub fn build_placer(name: &str, font: &crate::font::SourceFont, comps: &[crate::plan::Composition]) -> Result<Box<dyn Placer>> {
+    build_placer_with(name, font, comps, &[])
+}
+
+/// Like [`build_placer`], with CAR model files replacing built-in ones (`--model`).
+pub fn build_placer_with(name: &str, font: &crate::font::SourceFont, comps: &[crate::plan::Composition], models: &[std::path::PathBuf]) -> Result<Box<dyn Placer>> {
     let em = font.em_box();
     let geometric = || GeometricPlacer::from_compositions(font, comps, em);
     Ok(match name {
         "naive" => Box::new(NaivePlacer),
         "geometric" => Box::new(geometric()),
         "harvest" => Box::new(harvest::HarvestPlacer::from_compositions(font, comps, em, Box::new(geometric()))),
+        // The default: positional forms harvested from the font's own characters beat every affine
+        // placer on NL01, NL02 and NL03 on all fonts measured (docs/results.md), so `auto` is
+        // harvest; the parts it has no form for go to CAR, which beats the geometric placer.
         "auto" => {
-            // One placer per distinct choice, each layout sent to its own.
-            let mut names: Vec<&'static str> = Layout::all().into_iter().map(auto_choice).collect();
-            names.sort_unstable();
-            names.dedup();
-            let placers = names.iter().map(|n| build_placer(n, font, comps)).collect::<Result<Vec<_>>>()?;
-            let label = format!("auto ({})", names.join(", "));
-            Box::new(PerLayout::new(label, placers, move |l| names.iter().position(|n| *n == auto_choice(l)).unwrap_or(0)))
+            let fallback = car_or_geometric(car_placer(font, comps, models)?, geometric());
+            let h = harvest::HarvestPlacer::from_compositions(font, comps, em, fallback);
+            Box::new(PerLayout::new("auto (harvest, car fallback)".to_string(), vec![Box::new(h)], |_| 0))
         }
-        "car" => {
-            // CAR where a model exists for the layout class, geometric elsewhere.
-            let car = crate::car::CarPlacer::builtin()?.with_prior(geometric());
-            let covered: Vec<Layout> = Layout::all().into_iter().filter(|l| car.has_layout(*l)).collect();
-            Box::new(PerLayout::new("car (geometric where no model)", vec![Box::new(car), Box::new(geometric())], move |l| if covered.contains(&l) { 0 } else { 1 }))
-        }
+        "car" => car_or_geometric(car_placer(font, comps, models)?, geometric()),
         other => return Err(crate::Error::Usage(format!("unknown placer '{other}' (expected one of {})", PLACERS.join(", ")))),
     })
 }
