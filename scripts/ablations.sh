@@ -5,14 +5,14 @@
 # Each run trains into work-data/ablations/NAME.safetensors and is then measured by
 # `fontcomplete eval` (held-out 20 %, seed 30 = the training's validation split) into NAME.json.
 #
-#   scripts/ablations.sh [BIN] [THREADS] [GROUP...]     groups: losses fusion switcher three
+#   scripts/ablations.sh [BIN] [THREADS] [GROUP...]     groups: losses fusion switcher three fusion-prior
 set -euo pipefail
 BIN=${1:-target/debug/fontcomplete}
 THREADS=${2:-1}
 shift $(( $# > 2 ? 2 : $# )) || true
-GROUPS_=${*:-losses fusion switcher three}
+GROUPS_=${*:-losses fusion switcher three fusion-prior}
 FONT=/usr/share/fonts/opentype/noto/NotoSansCJK-Regular.ttc
-D=work-data/ablations
+D=${ABL_DIR:-work-data/ablations}
 mkdir -p "$D"
 run() { # name layout eval-layouts train-args...
   local name=$1 layout=$2 evl=$3; shift 3
@@ -33,6 +33,12 @@ for g in $GROUPS_; do
   fusion) # NL01 from scratch on 4,000 training characters.
     for f in stack adain attention none; do
       run fusion-$f NL01 NL01 --fusion $f --limit 4000 --epochs 4
+    done
+    ;;
+  fusion-prior) # NL01 in the shipped (prior) frame: the centred NL01 extractor, fusion and
+    # regressor fresh, 1 epoch on all training characters.
+    for f in stack adain attention none; do
+      run fusion-prior-$f NL01 NL01 --frame prior --init models/centred/car-nl01.safetensors --reset-regressor --fusion $f --epochs 1
     done
     ;;
   switcher) # NL02 from the centred NL01 model with and without the switcher, and from scratch.

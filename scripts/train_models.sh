@@ -18,6 +18,6 @@ train() { # layout epochs init
     --epochs "$2" --threads "$THREADS" -o "models/car-$(echo "$1" | tr A-Z a-z).safetensors" \
     2>&1 | tee "work-data/train/$1.log"
 }
-train NL01 6 models/centred/car-nl01.safetensors
+train NL01 10 models/centred/car-nl01.safetensors
 train NL02 10 models/centred/car-nl02.safetensors
 train NL03 15 models/centred/car-nl03.safetensors

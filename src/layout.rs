@@ -134,6 +134,15 @@ impl Enclosure {
         Enclosure::ALL.iter().position(|&e| e == self).unwrap_or(0)
     }
 
+    /// The variant of the mirrored character: mirroring left↔right (`horizontal`) swaps the left
+    /// and right sides the outer part covers (⿸ ↔ ⿹, ⿷ ↔ ⿼), top↔bottom swaps top and bottom
+    /// (⿵ ↔ ⿶, ⿸ ↔ ⿺). The nine variants have distinct side sets, so this is exact.
+    pub fn mirrored(self, horizontal: bool) -> Enclosure {
+        let (l, r, t, b) = self.sides();
+        let want = if horizontal { (r, l, t, b) } else { (l, r, b, t) };
+        Enclosure::ALL.into_iter().find(|e| e.sides() == want).unwrap_or(self)
+    }
+
     /// The sides the outer part covers: (left, right, top, bottom).
     pub fn sides(self) -> (bool, bool, bool, bool) {
         match self {
@@ -214,6 +223,17 @@ impl Layout {
 #[cfg(test)]
 mod tests {
     use super::*;
+    #[test]
+    fn mirrored_enclosures() {
+        use Enclosure::*;
+        for (e, h, v) in [(Full, Full, Full), (Above, Above, Below), (Left, Right, Left), (UpperLeft, UpperRight, LowerLeft), (LowerLeft, LowerRight, UpperLeft)] {
+            assert_eq!((e.mirrored(true), e.mirrored(false)), (h, v), "{e:?}");
+        }
+        for e in Enclosure::ALL {
+            assert_eq!(e.mirrored(true).mirrored(true), e);
+            assert_eq!(e.mirrored(false).mirrored(false), e);
+        }
+    }
     #[test]
     fn every_idc_round_trips_and_has_arity() {
         for cp in (0x2FF0..=0x2FFF).chain([0x31EF]) {

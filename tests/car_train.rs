@@ -21,6 +21,8 @@ fn config(out: &Path, layout: &str) -> TrainConfig {
         init: None,
         reset_head: false,
         no_switcher: false,
+        reset_regressor: false,
+        fixed_parts: None,
         frame: None,
         resume: false,
         epochs: 3,

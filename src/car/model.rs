@@ -63,6 +63,10 @@ pub struct CarConfig {
     /// How part images are framed (absent in older model files: centred).
     #[serde(default)]
     pub frame: Frame,
+    /// Slots whose transform is fixed to the identity (with the prior frame: left at the prior),
+    /// e.g. `[0]` for the outer part of an enclosure, which fonts draw at its final size.
+    #[serde(default)]
+    pub fixed: Vec<usize>,
 }
 
 fn one() -> usize {
@@ -81,6 +85,7 @@ impl CarConfig {
             parts: if matches!(layout, "NL04" | "NL05") { 3 } else { 2 },
             variants: if layout == "NL03" { crate::layout::Enclosure::ALL.len() } else { 0 },
             frame: Frame::Centred,
+            fixed: Vec::new(),
         }
     }
     /// Side of the final feature map.
@@ -226,7 +231,7 @@ impl Car {
                 }
                 thetas.push(self.regress(Tensor::cat(&xs, 1)?)?);
             }
-            return Tensor::stack(&thetas, 1)?.reshape((b, p, 2, 3));
+            return self.fix(Tensor::stack(&thetas, 1)?.reshape((b, p, 2, 3))?);
         }
         let fused: Vec<Tensor> = match self.config.fusion {
             Fusion::Stack => feats.to_vec(),
@@ -251,7 +256,26 @@ impl Car {
                 None => parts.push(Tensor::zeros((b, self.config.variants), DType::F32, feats[0].device())?),
             }
         }
-        self.regress(Tensor::cat(&parts, 1)?)?.reshape((b, self.config.parts, 2, 3))
+        self.fix(self.regress(Tensor::cat(&parts, 1)?)?.reshape((b, self.config.parts, 2, 3))?)
+    }
+
+    /// Replaces the transforms of the fixed slots by the identity (no gradient reaches them).
+    fn fix(&self, theta: Tensor) -> Result<Tensor> {
+        if self.config.fixed.is_empty() {
+            return Ok(theta);
+        }
+        let (b, p, _, _) = theta.dims4()?;
+        let mut keep = vec![1f32; p * 6];
+        let mut ident = vec![0f32; p * 6];
+        for &slot in self.config.fixed.iter().filter(|&&s| s < p) {
+            for k in 0..6 {
+                keep[slot * 6 + k] = 0.0;
+                ident[slot * 6 + k] = IDENTITY[k];
+            }
+        }
+        let keep = Tensor::from_vec(keep, (1, p, 2, 3), theta.device())?;
+        let ident = Tensor::from_vec(ident, (1, p, 2, 3), theta.device())?;
+        theta.broadcast_mul(&keep)?.broadcast_add(&ident)?.reshape((b, p, 2, 3))
     }
 
     /// The MLP regressor: (B, din) → (B, 6·k).

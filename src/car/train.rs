@@ -57,6 +57,14 @@ pub struct TrainConfig {
     /// (the paper's) or `prior` (a correction of the font's geometric placement).
     #[arg(long, value_enum)]
     pub frame: Option<Frame>,
+    /// With --init: keep only the feature extractor; fusion and the whole regressor start fresh
+    /// (so --fusion may differ from the init model's; the fusion ablation in the prior frame).
+    #[arg(long)]
+    pub reset_regressor: bool,
+    /// Slots whose transform stays the identity (the prior, in the prior frame): `0` = the outer
+    /// part of an enclosure.
+    #[arg(long, value_delimiter = ',')]
+    pub fixed_parts: Option<Vec<usize>>,
     /// Continue from `<out>.ckpt` (weights, momentum, epoch).
     #[arg(long)]
     pub resume: bool,
@@ -254,7 +262,15 @@ pub fn batch_tensors(
         let smp = &ds.samples[i];
         let axis = match flip.as_mut() {
             Some((rng, prob)) => {
-                if rng.unit() < *prob { flip_axis(smp.layout) } else { None }
+                if rng.unit() < *prob {
+                    match smp.layout {
+                        // Either axis: the variant input is mirrored with the image.
+                        Layout::Enclosed(_) => Some(rng.unit() < 0.5),
+                        l => flip_axis(l),
+                    }
+                } else {
+                    None
+                }
             }
             None => None,
         };
@@ -272,6 +288,7 @@ pub fn batch_tensors(
         }
         if cfg.variants > 0 {
             if let Layout::Enclosed(e) = smp.layout {
+                let e = axis.map_or(e, |h| e.mirrored(h));
                 variants[k * cfg.variants + e.index()] = 1.0;
             }
         }
@@ -493,7 +510,8 @@ fn set_vars(vm: &VarMap, tensors: &HashMap<String, Tensor>, what: &str) -> Resul
     let data = vm.data().lock().unwrap();
     for (name, var) in data.iter() {
         let Some(t) = tensors.get(name) else {
-            if name.starts_with("regressor.out.") {
+            // Absent from the start tensors = reset: keeps its fresh initialisation.
+            if name.starts_with("regressor.out.") || (!tensors.keys().any(|k| k.starts_with("regressor.")) && !name.starts_with("extractor.")) {
                 continue;
             }
             return Err(Error::Usage(format!("{what}: tensor '{name}' missing")));
@@ -606,8 +624,13 @@ pub fn train(cfg: &TrainConfig) -> Result<TrainReport> {
             t.remove("regressor.out.weight");
             t.remove("regressor.out.bias");
         }
+        if cfg.reset_regressor {
+            t.retain(|k, _| k.starts_with("extractor."));
+            c.fusion = cfg.fusion;
+            c.hidden = cfg.hidden.clone();
+        }
         if let Some(f) = cfg.frame {
-            if f != c.frame && !cfg.reset_head {
+            if f != c.frame && !cfg.reset_head && !cfg.reset_regressor {
                 return Err(Error::Usage(format!("--frame {f:?} differs from the --init model's: add --reset-head")));
             }
             c.frame = f;
@@ -628,6 +651,10 @@ pub fn train(cfg: &TrainConfig) -> Result<TrainReport> {
             "the starting model uses {}px images; pass --image-size {}",
             config.image_size, config.image_size
         )));
+    }
+    let mut config = config;
+    if let (Some(f), false) = (&cfg.fixed_parts, cfg.resume) {
+        config.fixed = f.clone();
     }
     if config.parts != CarConfig::default_for(&cfg.layout).parts {
         return Err(Error::Usage(format!("the starting model takes {} parts; {} needs {}", config.parts, cfg.layout, CarConfig::default_for(&cfg.layout).parts)));
