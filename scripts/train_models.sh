@@ -7,17 +7,22 @@
 #
 # BIN defaults to target/debug/fontcomplete (the dev profile builds dependencies at opt-level 3).
 # The NL01/NL02/NL03 runs are independent (each starts from the centred model of its own class,
-# with a fresh zero/identity last layer) and run one after the other.
+# with a fresh zero/identity last layer) and run one after the other. As run here NL01 went in two
+# steps (--epochs 6, then --resume with the same arguments and --epochs 12, stopped after epoch 10);
+# NL03 was trained with the same arguments into work-data/nl03x/noflip-nocm.safetensors and copied.
 set -euo pipefail
 BIN=${1:-target/debug/fontcomplete}
 THREADS=${2:-1}
 FONT=/usr/share/fonts/opentype/noto/NotoSansCJK-Regular.ttc
 mkdir -p work-data/train
-train() { # layout epochs init
-  "$BIN" train "$FONT" --index 2 --layout "$1" --frame prior --init "$3" --reset-head \
-    --epochs "$2" --threads "$THREADS" -o "models/car-$(echo "$1" | tr A-Z a-z).safetensors" \
-    2>&1 | tee "work-data/train/$1.log"
+train() { # layout epochs init [extra args]
+  local layout=$1 epochs=$2 init=$3; shift 3
+  "$BIN" train "$FONT" --index 2 --layout "$layout" --frame prior --init "$init" --reset-head \
+    --epochs "$epochs" --threads "$THREADS" -o "models/car-$(echo "$layout" | tr A-Z a-z).safetensors" "$@" \
+    2>&1 | tee "work-data/train/$layout.log"
 }
 train NL01 10 models/centred/car-nl01.safetensors
 train NL02 10 models/centred/car-nl02.safetensors
-train NL03 15 models/centred/car-nl03.safetensors
+# NL03: pixel + overlap losses only, no flips (chosen on the development font Noto Serif SC over
+# the paper's centroid/inertia weights and over flips; models/README.md, "NL03 selection").
+train NL03 15 models/centred/car-nl03.safetensors --centroid 0 --inertia 0 --flip 0

@@ -306,7 +306,14 @@ impl CarPlacer {
         } else {
             None
         };
-        let theta: Vec<f32> = car.head(&per_slot, variant.as_ref()).and_then(|t| t.to_dtype(DType::F32)?.flatten_all()?.to_vec1()).map_err(merr)?;
+        let mut theta: Vec<f32> = car.head(&per_slot, variant.as_ref()).and_then(|t| t.to_dtype(DType::F32)?.flatten_all()?.to_vec1()).map_err(merr)?;
+        let scale = car.config.correction_scale;
+        if scale != 1.0 {
+            for (k, t) in theta.iter_mut().enumerate() {
+                let i = model::IDENTITY[k % 6];
+                *t = i + scale * (*t - i);
+            }
+        }
         let frame = car.config.frame;
         Ok(jobs
             .iter()

@@ -67,6 +67,15 @@ pub struct CarConfig {
     /// e.g. `[0]` for the outer part of an enclosure, which fonts draw at its final size.
     #[serde(default)]
     pub fixed: Vec<usize>,
+    /// Inference only: the predicted correction is scaled by this about the identity,
+    /// `θ' = I + s·(θ − I)` (prior frame: 0 = the prior, 1 = the model as trained). Calibrated
+    /// on a development font, never on the evaluation fonts (`scripts/calibrate_scale.sh`).
+    #[serde(default = "unit_scale")]
+    pub correction_scale: f32,
+}
+
+fn unit_scale() -> f32 {
+    1.0
 }
 
 fn one() -> usize {
@@ -86,6 +95,7 @@ impl CarConfig {
             variants: if layout == "NL03" { crate::layout::Enclosure::ALL.len() } else { 0 },
             frame: Frame::Centred,
             fixed: Vec::new(),
+            correction_scale: 1.0,
         }
     }
     /// Side of the final feature map.
