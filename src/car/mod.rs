@@ -453,7 +453,7 @@ impl Placer for CarPlacer {
             let mut inter = transformed(priors[i][0], r.parts[0].outline);
             inter.extend(transformed(priors[i][1], r.parts[1].outline));
             jobs2.push(Job {
-                model: if two == "NL01" { "NL01" } else { "NL02" },
+                model: two,
                 parts: vec![std::borrow::Cow::Owned(inter), std::borrow::Cow::Owned(transformed(priors[i][2], r.parts[2].outline))],
                 prior: vec![Affine::IDENTITY; 2],
                 cache: false,
