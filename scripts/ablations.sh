@@ -24,7 +24,8 @@ run() { # name layout eval-layouts train-args...
 for g in $GROUPS_; do
   case $g in
   losses) # NL03 (as the paper), from the centred NL01 extractor like the shipped NL03 model.
-    common=(--init models/centred/car-nl01.safetensors --reset-head --epochs 8)
+    # --flip 0: NL03 was not flipped when these ran (flips with mirrored variants came later).
+    common=(--init models/centred/car-nl01.safetensors --reset-head --epochs 8 --flip 0)
     run loss-pixel NL03 NL03 "${common[@]}" --overlap 0 --centroid 0 --inertia 0
     run loss-centroid NL03 NL03 "${common[@]}" --overlap 0 --inertia 0
     run loss-inertia NL03 NL03 "${common[@]}" --overlap 0
