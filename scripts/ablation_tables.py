@@ -59,6 +59,21 @@ for title, layout, runs in GROUPS:
         print(f"| {label} | {fmt(m)} | {val:.3f} | {mins:.1f} |")
     print()
 
+# Reruns (scripts/ablations.sh with ABL_DIR=DIR-r2 ... losses): the same commands again.
+R2 = D.rstrip("/") + "-r2"
+if os.path.isdir(R2):
+    print("**Losses, rerun** (the same commands again into `" + R2 + "`: a reproducibility check)\n")
+    print("| variant | IoU run 1 | IoU run 2 | mean IoU | chamfer run 1 | chamfer run 2 | mean chamfer |")
+    print("|---|---|---|---|---|---|---|")
+    for name, label in GROUPS[0][2]:
+        a, b = os.path.join(D, name + ".json"), os.path.join(R2, name + ".json")
+        if not (os.path.exists(a) and os.path.exists(b)):
+            continue
+        m1, m2 = row(json.load(open(a)), "NL03"), row(json.load(open(b)), "NL03")
+        print(f"| {label} | {m1['iou']:.3f} | {m2['iou']:.3f} | {(m1['iou'] + m2['iou']) / 2:.3f} | "
+              f"{m1['chamfer']:.2f} | {m2['chamfer']:.2f} | {(m1['chamfer'] + m2['chamfer']) / 2:.2f} |")
+    print()
+
 print("**Iterative invocation vs three-part models (NL04, NL05)**\n")
 print("| layout | model | n | MAE | RMSE | IoU | chamfer px |")
 print("|---|---|---|---|---|---|---|")
