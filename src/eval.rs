@@ -46,7 +46,7 @@ use crate::error::{Error, Result};
 use crate::font::SourceFont;
 use crate::ids::{IdsTable, Region};
 use crate::layout::Layout;
-use crate::place::{GeometricPlacer, NaivePlacer, PlaceRequest, Placed, Placer};
+use crate::place::{GeometricPlacer, Placer};
 use crate::plan::{self, Composition, PlanOptions};
 use crate::raster;
 
@@ -680,36 +680,6 @@ impl EvalReport {
 // ---------------------------------------------------------------------------------------------
 // CLI
 
-/// A CAR placer that hands layouts it has no model for to a fallback (those are not measured).
-struct CarWithFallback {
-    car: CarPlacer,
-    fallback: GeometricPlacer,
-}
-
-impl Placer for CarWithFallback {
-    fn name(&self) -> &str {
-        "car"
-    }
-    fn place(&self, em: Rect, requests: &[PlaceRequest<'_>]) -> Result<Vec<Vec<kurbo::Affine>>> {
-        Ok(self.place_forms(em, requests)?.into_iter().map(|v| v.into_iter().map(|p| p.transform).collect()).collect())
-    }
-    fn place_forms(&self, em: Rect, requests: &[PlaceRequest<'_>]) -> Result<Vec<Vec<Placed>>> {
-        let (mut a, mut b) = (Vec::new(), Vec::new());
-        for (i, r) in requests.iter().enumerate() {
-            if self.car.has_layout(r.layout) { a.push(i) } else { b.push(i) }
-        }
-        let ra: Vec<PlaceRequest<'_>> = a.iter().map(|&i| requests[i].clone()).collect();
-        let rb: Vec<PlaceRequest<'_>> = b.iter().map(|&i| requests[i].clone()).collect();
-        let pa = if ra.is_empty() { Vec::new() } else { self.car.place_forms(em, &ra)? };
-        let pb = if rb.is_empty() { Vec::new() } else { self.fallback.place_forms(em, &rb)? };
-        let mut out: Vec<Vec<Placed>> = vec![Vec::new(); requests.len()];
-        for (i, p) in a.into_iter().zip(pa).chain(b.into_iter().zip(pb)) {
-            out[i] = p;
-        }
-        Ok(out)
-    }
-}
-
 fn load_car(models: &[PathBuf]) -> Result<Option<CarPlacer>> {
     let car = if models.is_empty() { CarPlacer::builtin()? } else { CarPlacer::from_files(models)? };
     let any = Layout::all().into_iter().any(|l| l != Layout::Single && car.has_layout(l));
@@ -743,37 +713,22 @@ pub fn main(a: &EvalArgs) -> Result<u8> {
     let car_sources: Vec<String> = car.as_ref().map(|c| c.sources().to_vec()).unwrap_or_default();
     let car_cell = std::sync::Mutex::new(car);
     let em = font.em_box();
-    // The affine-free placers, fitted on the training split only.
-    let fit = |name: &str, train: &[Composition]| -> Box<dyn Placer> {
-        match name {
-            "naive" => Box::new(NaivePlacer),
-            // Harvested from the training split only; geometric (also fitted on it) falls back.
-            "harvest" => Box::new(crate::place::HarvestPlacer::from_compositions(&font, train, em, Box::new(GeometricPlacer::from_compositions(&font, train, em)))),
-            _ => Box::new(GeometricPlacer::from_compositions(&font, train, em)),
-        }
-    };
+    // Every placer is built as `fontcomplete` builds it, fitted on the training split only; the
+    // geometric placer (fallback and CAR prior of the others) is fitted once.
     let make = |train: &[Composition]| -> Result<Vec<EvalPlacer>> {
+        let geometric = GeometricPlacer::from_compositions(&font, train, em);
         let mut v = Vec::new();
         for n in &names {
-            match n.as_str() {
-                // The default placer, built as `fontcomplete` builds it: harvested forms, CAR
-                // (prior fitted on the training split) for the parts without one.
-                "auto" => {
-                    let fallback = crate::place::car_or_geometric(crate::place::car_placer(&font, train, &a.model)?, GeometricPlacer::from_compositions(&font, train, em));
-                    let h = crate::place::HarvestPlacer::from_compositions(&font, train, em, fallback);
-                    v.push(EvalPlacer { name: n.clone(), placer: Box::new(h), covers: None })
+            if n == "car" {
+                // The model loaded above; layouts it has no model for go to geometric and are not
+                // measured for car.
+                if let Some(car) = car_cell.lock().unwrap().take() {
+                    let covers: HashSet<Layout> = Layout::all().into_iter().filter(|&l| car.has_layout(l)).collect();
+                    let placer = crate::place::car_or_geometric(car.with_prior(geometric.clone()), geometric.clone());
+                    v.push(EvalPlacer { name: n.clone(), placer, covers: Some(covers) });
                 }
-                "geometric" | "naive" | "harvest" => v.push(EvalPlacer { name: n.clone(), placer: fit(n, train), covers: None }),
-                _ => {
-                    if let Some(mut car) = car_cell.lock().unwrap().take() {
-                        if car.needs_prior() {
-                            car = car.with_prior(GeometricPlacer::from_compositions(&font, train, em));
-                        }
-                        let covers: HashSet<Layout> = Layout::all().into_iter().filter(|&l| car.has_layout(l)).collect();
-                        let fallback = GeometricPlacer::from_compositions(&font, train, em);
-                        v.push(EvalPlacer { name: n.clone(), placer: Box::new(CarWithFallback { car, fallback }), covers: Some(covers) });
-                    }
-                }
+            } else {
+                v.push(EvalPlacer { name: n.clone(), placer: crate::place::build_placer_fitted(n, &font, train, &geometric, &a.model)?, covers: None });
             }
         }
         Ok(v)

@@ -67,20 +67,21 @@ pub fn centred_to_normalised(em: Rect, ink: Rect) -> Affine {
 /// output to input, so points move by its inverse; the part image was centred on `ink`, and the
 /// output image is the em box. `A = E⁻¹ · θ⁻¹ · K`.
 pub fn theta_to_font_affine(theta: &[f32; 6], em: Rect, ink: Rect) -> Affine {
+    em_to_normalised(em).inverse() * theta_inverse(theta) * centred_to_normalised(em, ink)
+}
+
+/// How points move under theta (which maps output to input): its inverse; a degenerate theta
+/// leaves them in place.
+fn theta_inverse(theta: &[f32; 6]) -> Affine {
     let t = theta_affine(theta);
-    let det = t.determinant();
-    let t_inv = if det.abs() > 1e-9 { t.inverse() } else { Affine::IDENTITY };
-    em_to_normalised(em).inverse() * t_inv * centred_to_normalised(em, ink)
+    if t.determinant().abs() > 1e-9 { t.inverse() } else { Affine::IDENTITY }
 }
 
 /// The font-unit correction a prior-framed model's theta makes: the part image was the part at its
 /// prior placement drawn in the em box, so `A = E⁻¹ · θ⁻¹ · E` (applied after the prior).
 pub fn theta_to_font_residual(theta: &[f32; 6], em: Rect) -> Affine {
-    let t = theta_affine(theta);
-    let det = t.determinant();
-    let t_inv = if det.abs() > 1e-9 { t.inverse() } else { Affine::IDENTITY };
     let e = em_to_normalised(em);
-    e.inverse() * t_inv * e
+    e.inverse() * theta_inverse(theta) * e
 }
 
 fn outline_key(model: &str, path: &BezPath, em: Rect, prior: Option<Affine>) -> u64 {
@@ -376,6 +377,14 @@ fn merr(e: candle_core::Error) -> Error {
     Error::model("car", e.to_string())
 }
 
+/// The first two parts of a three-part request, placed by `a`, as one outline (the intermediate of
+/// iterative invocation).
+fn first_two(a: &[Affine], r: &PlaceRequest<'_>) -> BezPath {
+    let mut inter = transformed(a[0], r.parts[0].outline);
+    inter.extend(transformed(a[1], r.parts[1].outline));
+    inter
+}
+
 fn transformed(a: Affine, p: &BezPath) -> BezPath {
     let mut q = p.clone();
     q.apply_affine(a);
@@ -435,11 +444,9 @@ impl Placer for CarPlacer {
             let r = &requests[i];
             out[i][..first[k].len()].copy_from_slice(&first[k]);
             if r.parts.len() == 3 && first[k].len() == 2 {
-                let mut inter = transformed(first[k][0], r.parts[0].outline);
-                inter.extend(transformed(first[k][1], r.parts[1].outline));
                 jobs2.push(Job {
                     model: jobs[k].model,
-                    parts: vec![std::borrow::Cow::Owned(inter), std::borrow::Cow::Borrowed(r.parts[2].outline)],
+                    parts: vec![std::borrow::Cow::Owned(first_two(&first[k], r)), std::borrow::Cow::Borrowed(r.parts[2].outline)],
                     prior: vec![Affine::IDENTITY; 2],
                     cache: false,
                     variant: None,
@@ -450,11 +457,9 @@ impl Placer for CarPlacer {
         for &(i, two) in &prior_iter {
             let r = &requests[i];
             out[i].copy_from_slice(&priors[i]);
-            let mut inter = transformed(priors[i][0], r.parts[0].outline);
-            inter.extend(transformed(priors[i][1], r.parts[1].outline));
             jobs2.push(Job {
                 model: two,
-                parts: vec![std::borrow::Cow::Owned(inter), std::borrow::Cow::Owned(transformed(priors[i][2], r.parts[2].outline))],
+                parts: vec![std::borrow::Cow::Owned(first_two(&priors[i], r)), std::borrow::Cow::Owned(transformed(priors[i][2], r.parts[2].outline))],
                 prior: vec![Affine::IDENTITY; 2],
                 cache: false,
                 variant: None,

@@ -433,7 +433,7 @@ pub fn prior_affines(font: &SourceFont, em: kurbo::Rect, all_comps: &[crate::pla
     use rayon::prelude::*;
     let val: std::collections::HashSet<char> = samples[n_train..].iter().map(|c| c.ch).collect();
     let fold_of = |k: usize| if k < n_train { k % PRIOR_FOLDS } else { PRIOR_FOLDS };
-    (0..=PRIOR_FOLDS)
+    let placed: Vec<Vec<(usize, Vec<kurbo::Affine>)>> = (0..=PRIOR_FOLDS)
         .into_par_iter()
         .map(|fold| {
             let held: std::collections::HashSet<char> =
@@ -445,15 +445,14 @@ pub fn prior_affines(font: &SourceFont, em: kurbo::Rect, all_comps: &[crate::pla
                 .enumerate()
                 .filter(|(k, _)| fold_of(*k) == fold)
                 .map(|(k, c)| (k, composition_prior(font, em, &placer, c)))
-                .collect::<Vec<_>>()
+                .collect()
         })
-        .flatten()
-        .collect::<Vec<_>>()
-        .into_iter()
-        .fold(vec![Vec::new(); samples.len()], |mut acc, (k, a)| {
-            acc[k] = a;
-            acc
-        })
+        .collect();
+    let mut out = vec![Vec::new(); samples.len()];
+    for (k, a) in placed.into_iter().flatten() {
+        out[k] = a;
+    }
+    out
 }
 
 /// One composition placed by `placer` (identity for parts without an outline).
@@ -508,10 +507,12 @@ fn init_tensors(init: &str, layout: &str, no_switcher: bool) -> Result<(CarConfi
 /// keeps its fresh zero/identity initialisation).
 fn set_vars(vm: &VarMap, tensors: &HashMap<String, Tensor>, what: &str) -> Result<()> {
     let data = vm.data().lock().unwrap();
+    // --reset-regressor keeps only the extractor: fusion and regressor then start fresh.
+    let regressor_reset = !tensors.keys().any(|k| k.starts_with("regressor."));
     for (name, var) in data.iter() {
         let Some(t) = tensors.get(name) else {
             // Absent from the start tensors = reset: keeps its fresh initialisation.
-            if name.starts_with("regressor.out.") || (!tensors.keys().any(|k| k.starts_with("regressor.")) && !name.starts_with("extractor.")) {
+            if name.starts_with("regressor.out.") || (regressor_reset && !name.starts_with("extractor.")) {
                 continue;
             }
             return Err(Error::Usage(format!("{what}: tensor '{name}' missing")));
@@ -536,11 +537,7 @@ pub fn eval_only(cfg: &TrainConfig) -> Result<serde_json::Value> {
     let region: crate::ids::Region = cfg.region.parse()?;
     let table = crate::ids::IdsTable::builtin();
     let all_comps = crate::plan::font_compositions(&font, table, region);
-    let comps: Vec<_> = all_comps
-        .iter()
-        .cloned()
-        .filter(|c| c.layout.class() == cfg.layout && c.parts.len() == c.layout.arity())
-        .collect();
+    let comps: Vec<_> = all_comps.iter().filter(|c| c.layout.class() == cfg.layout && c.parts.len() == c.layout.arity()).cloned().collect();
     let n_all = comps.len();
     let comps = if matches!(cfg.layout.as_str(), "NL04" | "NL05") { comps } else { data::split(comps, cfg.seed, cfg.val_fraction).1 };
     let em = font.em_box();

@@ -90,6 +90,7 @@ impl Placer for NaivePlacer {
 /// * enclosures: the outer part's own box, and an inner box measured for that outer component (the
 ///   inner space of 广 is a property of 广);
 /// * three parts (⿲ ⿳): each part's own box in its slot, else the layout's.
+#[derive(Clone)]
 pub struct GeometricPlacer {
     /// layout → one median box per slot, with the number of characters measured.
     pub boxes: HashMap<Layout, (Vec<UnitBox>, usize)>,

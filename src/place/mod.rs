@@ -91,11 +91,11 @@ pub fn fit_box(from: Rect, to: Rect, max_scale: f64) -> Affine {
 /// The placers `fontcomplete --placer` offers.
 pub const PLACERS: &[&str] = &["auto", "harvest", "car", "geometric", "naive"];
 
-/// The CAR placer for `font`: the given model files replace the built-in model of their layout
-/// class; the prior of prior-framed models is the geometric placer fitted on `comps`.
-pub fn car_placer(font: &crate::font::SourceFont, comps: &[crate::plan::Composition], models: &[std::path::PathBuf]) -> Result<crate::car::CarPlacer> {
+/// The CAR placer: the given model files replace the built-in model of their layout class; `prior`
+/// (the geometric placer fitted on the font being completed) is the prior of prior-framed models.
+pub fn car_placer(models: &[std::path::PathBuf], prior: GeometricPlacer) -> Result<crate::car::CarPlacer> {
     let car = if models.is_empty() { crate::car::CarPlacer::builtin()? } else { crate::car::CarPlacer::from_files(models)? };
-    Ok(car.with_prior(GeometricPlacer::from_compositions(font, comps, font.em_box())))
+    Ok(car.with_prior(prior))
 }
 
 /// CAR where a model exists for the layout class, geometric elsewhere.
@@ -112,21 +112,43 @@ pub fn build_placer(name: &str, font: &crate::font::SourceFont, comps: &[crate::
 
 /// Like [`build_placer`], with CAR model files replacing built-in ones (`--model`).
 pub fn build_placer_with(name: &str, font: &crate::font::SourceFont, comps: &[crate::plan::Composition], models: &[std::path::PathBuf]) -> Result<Box<dyn Placer>> {
+    if name == "naive" {
+        return Ok(Box::new(NaivePlacer));
+    }
+    if !PLACERS.contains(&name) {
+        return Err(unknown_placer(name));
+    }
+    build_placer_fitted(name, font, comps, &GeometricPlacer::from_compositions(font, comps, font.em_box()), models)
+}
+
+fn unknown_placer(name: &str) -> crate::Error {
+    crate::Error::Usage(format!("unknown placer '{name}' (expected one of {})", PLACERS.join(", ")))
+}
+
+/// Like [`build_placer_with`], with the geometric placer already fitted on `comps` (it is every
+/// other placer's fallback or prior; fitting it draws every composition, so callers that build
+/// several placers fit it once).
+pub fn build_placer_fitted(
+    name: &str,
+    font: &crate::font::SourceFont,
+    comps: &[crate::plan::Composition],
+    geometric: &GeometricPlacer,
+    models: &[std::path::PathBuf],
+) -> Result<Box<dyn Placer>> {
     let em = font.em_box();
-    let geometric = || GeometricPlacer::from_compositions(font, comps, em);
     Ok(match name {
         "naive" => Box::new(NaivePlacer),
-        "geometric" => Box::new(geometric()),
-        "harvest" => Box::new(harvest::HarvestPlacer::from_compositions(font, comps, em, Box::new(geometric()))),
+        "geometric" => Box::new(geometric.clone()),
+        "harvest" => Box::new(harvest::HarvestPlacer::from_compositions(font, comps, em, Box::new(geometric.clone()))),
         // The default: positional forms harvested from the font's own characters beat every affine
         // placer on NL01, NL02 and NL03 on all fonts measured (docs/results.md), so `auto` is
         // harvest; the parts it has no form for go to CAR, which beats the geometric placer.
         "auto" => {
-            let fallback = car_or_geometric(car_placer(font, comps, models)?, geometric());
+            let fallback = car_or_geometric(car_placer(models, geometric.clone())?, geometric.clone());
             let h = harvest::HarvestPlacer::from_compositions(font, comps, em, fallback);
             Box::new(PerLayout::new("auto (harvest, car fallback)".to_string(), vec![Box::new(h)], |_| 0))
         }
-        "car" => car_or_geometric(car_placer(font, comps, models)?, geometric()),
-        other => return Err(crate::Error::Usage(format!("unknown placer '{other}' (expected one of {})", PLACERS.join(", ")))),
+        "car" => car_or_geometric(car_placer(models, geometric.clone())?, geometric.clone()),
+        other => return Err(unknown_placer(other)),
     })
 }
