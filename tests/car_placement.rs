@@ -216,3 +216,30 @@ fn builtin_models_put_parts_on_the_right_sides() {
     assert!(checked[0] >= 5 && checked[1] >= 3, "too few fixture compositions: {checked:?}");
     assert!(ok[0] * 10 >= checked[0] * 9 && ok[1] * 10 >= checked[1] * 9, "placed on the right side: {ok:?} of {checked:?}");
 }
+
+/// The shipped NL03 model's per-variant correction scale: a variant calibrated to 0 is placed
+/// exactly at the geometric prior, the others are corrected.
+#[test]
+fn builtin_nl03_variant_scale_zero_keeps_the_prior() {
+    let (name, bytes) = fontcomplete::car::builtin_file("NL03").unwrap();
+    let config = model::ModelFile::from_bytes(bytes, Path::new(name)).unwrap().config;
+    let font = SourceFont::open(fixture("NotoSansSC-subset.otf"), 0).unwrap();
+    let em = font.em_box();
+    let comps = fontcomplete::plan::font_compositions(&font, fontcomplete::ids::IdsTable::builtin(), Default::default());
+    let geo = GeometricPlacer::from_compositions(&font, &comps, em);
+    let placer = CarPlacer::builtin().unwrap().with_prior(GeometricPlacer::from_compositions(&font, &comps, em));
+    let (outer, inner) = (glyph(&font, '口'), glyph(&font, '女'));
+    let parts = [Part { outline: &outer, bbox: outer.bounding_box(), ch: Some('口') }, Part { outline: &inner, bbox: inner.bounding_box(), ch: Some('女') }];
+    let reqs: Vec<PlaceRequest> = Enclosure::ALL.iter().map(|&e| PlaceRequest { layout: Layout::Enclosed(e), parts: parts.to_vec() }).collect();
+    let (want, got) = (geo.place(em, &reqs).unwrap(), placer.place(em, &reqs).unwrap());
+    let mut corrected = 0;
+    for ((e, w), g) in Enclosure::ALL.iter().zip(&want).zip(&got) {
+        let d = w.iter().zip(g).flat_map(|(a, b)| a.as_coeffs().into_iter().zip(b.as_coeffs()).map(|(x, y)| (x - y).abs())).fold(0.0, f64::max);
+        if config.scale_for(Some(e.index())) == 0.0 {
+            assert!(d < 1e-6 * em.width(), "{e:?}: scale 0 but moved off the prior by {d}");
+        } else if d > 1e-3 * em.width() {
+            corrected += 1;
+        }
+    }
+    assert!(corrected >= 5, "only {corrected} variants corrected");
+}

@@ -38,6 +38,8 @@ fn config(out: &Path, layout: &str) -> TrainConfig {
         hidden: vec![32],
         fusion: Fusion::Stack,
         flip: 0.0,
+        stroke_aug: 0.0,
+        prior_jitter: 0.0,
         overlap: None,
         centroid: None,
         inertia: None,

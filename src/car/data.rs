@@ -158,6 +158,28 @@ pub fn flip(img: &mut [f32], size: usize, horizontal: bool) {
     }
 }
 
+/// Makes strokes heavier (`dilate`) or lighter in place: the image blended by `amount` (0..1) with
+/// its 3×3 max (or min) filter, so at most one pixel per side (the border counts as background).
+pub fn stroke_weight(img: &mut [f32], size: usize, dilate: bool, amount: f32) {
+    let src = img.to_vec();
+    let at = |x: isize, y: isize| -> f32 {
+        if x < 0 || y < 0 || x >= size as isize || y >= size as isize { 0.0 } else { src[y as usize * size + x as usize] }
+    };
+    for y in 0..size as isize {
+        for x in 0..size as isize {
+            let mut v = at(x, y);
+            for dy in -1..=1 {
+                for dx in -1..=1 {
+                    let n = at(x + dx, y + dy);
+                    v = if dilate { v.max(n) } else { v.min(n) };
+                }
+            }
+            let k = y as usize * size + x as usize;
+            img[k] = src[k] + amount * (v - src[k]);
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -179,6 +201,25 @@ mod tests {
         assert!(a.iter().all(|x| b.iter().all(|y| y.ch != x.ch)));
         // Shuffled, not the identity order.
         assert_ne!(a.iter().take(10).map(|c| c.ch as u32 - 0x4E00).collect::<Vec<_>>(), (0..10).collect::<Vec<_>>());
+    }
+
+    #[test]
+    fn stroke_weight_grows_and_shrinks_ink() {
+        // A 3-pixel-wide vertical bar in a 9×9 image.
+        let bar: Vec<f32> = (0..81).map(|k| if (3..6).contains(&(k % 9)) { 1.0 } else { 0.0 }).collect();
+        let ink = |v: &[f32]| v.iter().sum::<f32>();
+        let mut heavy = bar.clone();
+        stroke_weight(&mut heavy, 9, true, 1.0);
+        assert_eq!(ink(&heavy), 5.0 * 9.0);
+        let mut light = bar.clone();
+        stroke_weight(&mut light, 9, false, 1.0);
+        assert_eq!(ink(&light), 1.0 * 7.0, "eroded to the centre column, borders are background");
+        let mut half = bar.clone();
+        stroke_weight(&mut half, 9, true, 0.5);
+        assert_eq!(ink(&half), 4.0 * 9.0);
+        let mut none = bar.clone();
+        stroke_weight(&mut none, 9, false, 0.0);
+        assert_eq!(none, bar);
     }
 
     #[test]

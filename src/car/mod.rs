@@ -308,11 +308,13 @@ impl CarPlacer {
             None
         };
         let mut theta: Vec<f32> = car.head(&per_slot, variant.as_ref()).and_then(|t| t.to_dtype(DType::F32)?.flatten_all()?.to_vec1()).map_err(merr)?;
-        let scale = car.config.correction_scale;
-        if scale != 1.0 {
-            for (k, t) in theta.iter_mut().enumerate() {
-                let i = model::IDENTITY[k % 6];
-                *t = i + scale * (*t - i);
+        for (k, job) in jobs.iter().enumerate() {
+            let scale = car.config.scale_for(job.variant);
+            if scale != 1.0 {
+                for (m, t) in theta[k * np * 6..(k + 1) * np * 6].iter_mut().enumerate() {
+                    let i = model::IDENTITY[m % 6];
+                    *t = i + scale * (*t - i);
+                }
             }
         }
         let frame = car.config.frame;

@@ -69,9 +69,14 @@ pub struct CarConfig {
     pub fixed: Vec<usize>,
     /// Inference only: the predicted correction is scaled by this about the identity,
     /// `θ' = I + s·(θ − I)` (prior frame: 0 = the prior, 1 = the model as trained). Calibrated
-    /// on a development font, never on the evaluation fonts (`scripts/calibrate_scale.sh`).
+    /// on development fonts, never on the evaluation fonts (`scripts/calibrate_scale.py`).
     #[serde(default = "unit_scale")]
     pub correction_scale: f32,
+    /// Inference only, NL03: the correction scale per enclosure variant (`Enclosure::index`
+    /// order), overriding `correction_scale` where given; empty = `correction_scale` for all.
+    /// Calibrated like it, per variant (`scripts/calibrate_scale.py`).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub variant_scale: Vec<f32>,
 }
 
 fn unit_scale() -> f32 {
@@ -83,6 +88,11 @@ fn one() -> usize {
 }
 
 impl CarConfig {
+    /// The inference correction scale of a request of this enclosure variant (or none).
+    pub fn scale_for(&self, variant: Option<usize>) -> f32 {
+        variant.and_then(|v| self.variant_scale.get(v).copied()).unwrap_or(self.correction_scale)
+    }
+
     pub fn default_for(layout: &str) -> CarConfig {
         CarConfig {
             layout: layout.to_string(),
@@ -96,6 +106,7 @@ impl CarConfig {
             frame: Frame::Centred,
             fixed: Vec::new(),
             correction_scale: 1.0,
+            variant_scale: Vec::new(),
         }
     }
     /// Side of the final feature map.

@@ -10,6 +10,17 @@
 //! the layout: top↔bottom for NL01, left↔right for NL02 — the IDS order of the parts stays valid
 //! and the target stays exactly the composition of the flipped parts. NL03 is not flipped (a flip
 //! would change the enclosure variant).
+//!
+//! **Style augmentation** (off by default; `--stroke-aug`, `--prior-jitter`). The shipped models
+//! are applied zero-shot to fonts of other styles. `--stroke-aug p` makes a sample's strokes
+//! heavier or lighter with probability p: target and parts alike are blended with their 3×3 max
+//! (dilation) or min (erosion) filter, by a uniform random amount — up to one pixel per side at
+//! 64 px, about ±30 font units — so the placement it teaches is the same at another stroke weight
+//! (dilation commutes with the union of parts exactly; erosion only where parts do not touch).
+//! `--prior-jitter s` (prior frame only) warps each training part image by a random scale in
+//! [1 − s, 1 + s] per axis about its ink centre and a random shift in ±s of the em box: the prior a
+//! model meets on another font errs differently from the fold-wise Noto priors it trains on, and a
+//! model that sees only those can learn their average error instead of reading the images.
 
 use std::collections::{BTreeMap, HashMap};
 use std::path::PathBuf;
@@ -101,6 +112,13 @@ pub struct TrainConfig {
     /// Probability of flipping a sample (see module docs).
     #[arg(long, default_value_t = 0.5)]
     pub flip: f64,
+    /// Probability of changing a sample's stroke weight (see module docs, *Style augmentation*).
+    #[arg(long, default_value_t = 0.0)]
+    pub stroke_aug: f64,
+    /// Prior frame: move each training part off its prior by a random scale (up to ± this
+    /// fraction, about its ink centre) and shift (up to ± this fraction of the em), see module docs.
+    #[arg(long, default_value_t = 0.0)]
+    pub prior_jitter: f64,
     /// Overlap loss weight (default: the paper's table, 1 for every layout; it says "0 or 1" for
     /// NL01/NL02). 0 disables the term (loss ablation).
     #[arg(long)]
@@ -244,12 +262,21 @@ fn flip_axis(layout: Layout) -> Option<bool> {
     }
 }
 
+/// Random changes applied to training batches (see module docs).
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Augment {
+    /// Probability of flipping a sample.
+    pub flip: f64,
+    /// Probability of dilating or eroding a sample's strokes.
+    pub stroke: f64,
+}
+
 /// A batch as tensors: parts (B·P, 1, S, S), targets (B, S, S), variants (B, V) or None.
 pub fn batch_tensors(
     ds: &Dataset,
     idx: &[usize],
     cfg: &CarConfig,
-    flip: Option<(&mut Rng, f64)>,
+    augment: Option<(&mut Rng, Augment)>,
 ) -> candle_core::Result<(Tensor, Tensor, Option<Tensor>)> {
     let s = ds.size;
     let p = cfg.parts;
@@ -257,12 +284,12 @@ pub fn batch_tensors(
     let mut parts = Vec::with_capacity(b * p * s * s);
     let mut targets = Vec::with_capacity(b * s * s);
     let mut variants = vec![0f32; b * cfg.variants];
-    let mut flip = flip;
+    let mut augment = augment;
     for (k, &i) in idx.iter().enumerate() {
         let smp = &ds.samples[i];
-        let axis = match flip.as_mut() {
-            Some((rng, prob)) => {
-                if rng.unit() < *prob {
+        let axis = match augment.as_mut() {
+            Some((rng, aug)) => {
+                if rng.unit() < aug.flip {
                     match smp.layout {
                         // Either axis: the variant input is mirrored with the image.
                         Layout::Enclosed(_) => Some(rng.unit() < 0.5),
@@ -274,17 +301,23 @@ pub fn batch_tensors(
             }
             None => None,
         };
-        let mut t: Vec<f32> = ds.targets[smp.target].iter().map(|&x| x as f32 / 255.0).collect();
-        if let Some(h) = axis {
-            data::flip(&mut t, s, h);
-        }
-        targets.extend_from_slice(&t);
-        for &pi in &smp.parts {
-            let mut img: Vec<f32> = ds.parts[pi].iter().map(|&x| x as f32 / 255.0).collect();
+        // (dilate?, amount) for the whole sample.
+        let stroke = match augment.as_mut() {
+            Some((rng, aug)) if aug.stroke > 0.0 => (rng.unit() < aug.stroke).then(|| (rng.unit() < 0.5, rng.unit() as f32)),
+            _ => None,
+        };
+        let prepare = |mut img: Vec<f32>| {
             if let Some(h) = axis {
                 data::flip(&mut img, s, h);
             }
-            parts.extend_from_slice(&img);
+            if let Some((dilate, amount)) = stroke {
+                data::stroke_weight(&mut img, s, dilate, amount);
+            }
+            img
+        };
+        targets.extend_from_slice(&prepare(ds.targets[smp.target].iter().map(|&x| x as f32 / 255.0).collect()));
+        for &pi in &smp.parts {
+            parts.extend_from_slice(&prepare(ds.parts[pi].iter().map(|&x| x as f32 / 255.0).collect()));
         }
         if cfg.variants > 0 {
             if let Layout::Enclosed(e) = smp.layout {
@@ -298,6 +331,33 @@ pub fn batch_tensors(
     let targets = Tensor::from_vec(targets, (b, s, s), &dev)?;
     let variants = if cfg.variants > 0 { Some(Tensor::from_vec(variants, (b, cfg.variants), &dev)?) } else { None };
     Ok((parts, targets, variants))
+}
+
+/// `--prior-jitter`: each part image (N, 1, S, S) warped by a random scale in [1 − j, 1 + j] per
+/// axis about its ink centre and a random shift in ±j of the image (normalised units: the image
+/// spans 2, so a shift of j·2·S/2 pixels at most).
+pub fn jitter_parts(parts: &Tensor, rng: &mut Rng, j: f64) -> candle_core::Result<Tensor> {
+    let (n, _, s, _) = parts.dims4()?;
+    let v: Vec<f32> = parts.flatten_all()?.to_vec1()?;
+    let mut theta = Vec::with_capacity(n * 6);
+    for img in v.chunks_exact(s * s) {
+        // Ink centre in normalised coordinates (x right, y down, [-1, 1]).
+        let (mut m, mut mx, mut my) = (0f64, 0f64, 0f64);
+        for (k, &x) in img.iter().enumerate() {
+            let x = x as f64;
+            m += x;
+            mx += x * ((2 * (k % s) + 1) as f64 / s as f64 - 1.0);
+            my += x * ((2 * (k / s) + 1) as f64 / s as f64 - 1.0);
+        }
+        let (cx, cy) = if m > 0.0 { (mx / m, my / m) } else { (0.0, 0.0) };
+        let mut u = || 2.0 * rng.unit() - 1.0;
+        let (a, d) = (1.0 + j * u(), 1.0 + j * u());
+        let (tx, ty) = (2.0 * j * u(), 2.0 * j * u());
+        // θ maps output to input: x_in = c + a (x_out − c) + t.
+        theta.extend_from_slice(&[a as f32, 0.0, (cx * (1.0 - a) + tx) as f32, 0.0, d as f32, (cy * (1.0 - d) + ty) as f32]);
+    }
+    let theta = Tensor::from_vec(theta, (n, 2, 3), parts.device())?;
+    sampler::warp(&parts.reshape((n, s, s))?, &theta)?.reshape((n, 1, s, s))
 }
 
 /// Forward + composition: the synthesised images (B, S, S) (plain sum of the warped parts).
@@ -702,7 +762,9 @@ pub fn train(cfg: &TrainConfig) -> Result<TrainReport> {
                 continue; // batch norm needs more than one sample
             }
             let ts = Instant::now();
-            let (parts, targets, variants) = batch_tensors(&ds, chunk, &car.config, Some((&mut rng, cfg.flip))).map_err(merr)?;
+            let augment = Augment { flip: cfg.flip, stroke: cfg.stroke_aug };
+            let (parts, targets, variants) = batch_tensors(&ds, chunk, &car.config, Some((&mut rng, augment))).map_err(merr)?;
+            let parts = if cfg.prior_jitter > 0.0 { jitter_parts(&parts, &mut rng, cfg.prior_jitter).map_err(merr)? } else { parts };
             let synth = synthesise(&car, &parts, variants.as_ref(), true).map_err(merr)?;
             let (loss, terms) = car_loss(&synth, &targets, &weights).map_err(merr)?;
             if !terms.total.is_finite() {
@@ -835,5 +897,39 @@ mod bench {
                 if it == 2 { eprintln!("{chs:?} {size}: features {tf:.3}s fwd {:.3}s bwd {:.3}s total {:.3}s", tfw - tf, tb - tfw, t.elapsed().as_secs_f64()); }
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A 16×16 image with a 4×6 block of ink off the centre.
+    fn block() -> Tensor {
+        let v: Vec<f32> = (0..256).map(|k| if (2..6).contains(&(k % 16)) && (3..9).contains(&(k / 16)) { 1.0 } else { 0.0 }).collect();
+        Tensor::from_vec(v, (1, 1, 16, 16), &Device::Cpu).unwrap()
+    }
+
+    #[test]
+    fn prior_jitter_is_identity_at_zero_and_moves_ink_within_its_bounds() {
+        let img = block();
+        let same = jitter_parts(&img, &mut Rng(1), 0.0).unwrap();
+        let d: f32 = (same - &img).unwrap().abs().unwrap().max_all().unwrap().to_scalar().unwrap();
+        assert!(d < 1e-5, "zero jitter changed the image by {d}");
+        let mut rng = Rng(7);
+        let mut moved = 0;
+        for _ in 0..20 {
+            let out: Vec<f32> = jitter_parts(&img, &mut rng, 0.2).unwrap().flatten_all().unwrap().to_vec1().unwrap();
+            let mass: f32 = out.iter().sum();
+            // Area scales by 1/(a·d), a, d in [0.8, 1.2]; the block stays in the image.
+            assert!((24.0 / 1.44 - 0.5..=24.0 / 0.64 + 0.5).contains(&mass), "mass {mass}");
+            // Ink centre: shifted by at most 0.2 of the half-width (+ scaling about the centre: none).
+            let cx: f32 = out.iter().enumerate().map(|(k, v)| v * (k % 16) as f32).sum::<f32>() / mass;
+            assert!((cx - 3.5).abs() <= 0.2 * 16.0 + 0.5, "centre x {cx}");
+            if (cx - 3.5).abs() > 0.1 {
+                moved += 1;
+            }
+        }
+        assert!(moved > 10, "jitter hardly moved the ink");
     }
 }
