@@ -2,6 +2,18 @@
 //!
 //! Items of the same dependency depth form one wave and go to the placer as one batch; a wave's
 //! composed outlines are the parts of later waves (generated characters become components).
+//!
+//! **Stroke weight.** An affine that shrinks a part thins its strokes by the same factor, but a
+//! designer keeps the weight: 木 squeezed to the left of 椰 is drawn narrower, not lighter. After
+//! the placer's affine, each moved part is made heavier by `k · (1 − s) · w` along each axis
+//! ([`embolden`]), `s` the affine's scale along that axis, `w` the part's stroke width
+//! ([`stroke_width`]) and `k` = [`ComposeOptions::stroke_compensation`] (0.75 by default, chosen on
+//! the development fonts: docs/results.md, "Stroke compensation") — but never more than half of
+//! the part's moved counters along that axis ([`counters`]), so a part squeezed hard keeps its
+//! counters open rather than its full weight. Harvested positional forms are
+//! drawn at their weight already and are left alone. An emboldened part is no longer an affine
+//! copy of its glyph, so its character is written as a simple glyph, not a composite; `0`
+//! keeps pure affine copies (and composites).
 
 use std::collections::HashMap;
 
@@ -62,11 +74,58 @@ pub fn output_gids(plan: &Plan, num_glyphs: u16) -> Vec<Option<GlyphId>> {
 /// Progress callback: (items done, items total).
 pub type Progress<'a> = &'a (dyn Fn(usize, usize) + Sync);
 
-/// Places and composes every item of the plan.
+/// How parts are turned into the composed outline.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ComposeOptions {
+    /// Fraction of the stroke weight a shrunk part loses that is given back (module docs).
+    pub stroke_compensation: f64,
+}
+
+/// The default stroke compensation (module docs).
+pub const DEFAULT_STROKE_COMPENSATION: f64 = 0.75;
+
+impl Default for ComposeOptions {
+    fn default() -> Self {
+        ComposeOptions { stroke_compensation: DEFAULT_STROKE_COMPENSATION }
+    }
+}
+
+/// Emboldening below this (font units, total per axis) is not worth losing the composite.
+const MIN_EMBOLDEN: f64 = 0.5;
+
+/// Places and composes every item of the plan, with the default [`ComposeOptions`].
 pub fn compose(font: &SourceFont, plan: &Plan, placer: &dyn Placer, em: Rect, progress: Progress<'_>) -> Result<Vec<ComposedGlyph>> {
+    compose_with(font, plan, placer, em, &ComposeOptions::default(), progress)
+}
+
+/// Share of a moved part's counter that emboldening may fill.
+const MAX_COUNTER_FILL: f64 = 0.5;
+
+/// The part moved by `t`, with its stroke weight compensated (module docs): (outline, emboldened).
+fn place_part(own: &BezPath, t: Affine, stats: StrokeStats, k: f64) -> (BezPath, bool) {
+    let moved = transform_path(own, t);
+    if k == 0.0 {
+        return (moved, false);
+    }
+    let c = t.as_coeffs();
+    let (sx, sy) = (c[0].hypot(c[1]), c[2].hypot(c[3]));
+    // The weight given back, but at most half of each (moved) counter: a part squeezed hard
+    // (貝貝 at the top of 嬰) keeps its counters open rather than its full weight.
+    let give = |s: f64, counter: f64| (k * (1.0 - s) * stats.width).min(MAX_COUNTER_FILL * s * counter);
+    let (dx, dy) = (give(sx, stats.counter_x), give(sy, stats.counter_y));
+    if !(dx.is_finite() && dy.is_finite()) || dx.abs().max(dy.abs()) < MIN_EMBOLDEN {
+        return (moved, false);
+    }
+    (embolden(&moved, dx, dy), true)
+}
+
+/// Places and composes every item of the plan.
+pub fn compose_with(font: &SourceFont, plan: &Plan, placer: &dyn Placer, em: Rect, opts: &ComposeOptions, progress: Progress<'_>) -> Result<Vec<ComposedGlyph>> {
     let n = plan.items.len();
     let mut out: Vec<Option<ComposedGlyph>> = vec![None; n];
-    let mut existing: HashMap<GlyphId, (BezPath, Rect)> = HashMap::new();
+    // Existing parts: outline, bounding box, stroke statistics.
+    let mut existing: HashMap<GlyphId, (BezPath, Rect, StrokeStats)> = HashMap::new();
+    let stats = |o: &BezPath| if opts.stroke_compensation != 0.0 { StrokeStats::of(o, em) } else { StrokeStats::default() };
     let max_depth = plan.items.iter().map(|i| i.depth).max().unwrap_or(0);
     let gids = output_gids(plan, font.num_glyphs);
     let mut done = 0;
@@ -79,17 +138,18 @@ pub fn compose(font: &SourceFont, plan: &Plan, placer: &dyn Placer, em: Rect, pr
                     if let std::collections::hash_map::Entry::Vacant(e) = existing.entry(g) {
                         let o = font.outline(g)?;
                         let b = o.bounding_box();
-                        e.insert((o, b));
+                        let w = stats(&o);
+                        e.insert((o, b, w));
                     }
                 }
             }
         }
-        // Composed parts' bounding boxes, computed once per wave.
-        let planned_bbox: HashMap<usize, Rect> = wave
+        // Composed parts' bounding boxes and stroke widths, computed once per wave.
+        let planned_bbox: HashMap<usize, (Rect, StrokeStats)> = wave
             .iter()
             .flat_map(|&i| plan.items[i].parts.iter())
             .filter_map(|p| match p.source {
-                Source::Planned(j) => out[j].as_ref().map(|g| (j, g.outline.bounding_box())),
+                Source::Planned(j) => out[j].as_ref().map(|g| (j, (g.outline.bounding_box(), stats(&g.outline)))),
                 _ => None,
             })
             .collect();
@@ -104,12 +164,12 @@ pub fn compose(font: &SourceFont, plan: &Plan, placer: &dyn Placer, em: Rect, pr
                         .iter()
                         .map(|p| match p.source {
                             Source::Existing(g) => {
-                                let (o, b) = &existing[&g];
+                                let (o, b, _) = &existing[&g];
                                 Ok(Part { outline: o, bbox: *b, ch: p.ch })
                             }
                             Source::Planned(j) => {
                                 let g = out[j].as_ref().ok_or_else(|| Error::Usage(format!("plan order broken at item {i}")))?;
-                                Ok(Part { outline: &g.outline, bbox: planned_bbox[&j], ch: p.ch })
+                                Ok(Part { outline: &g.outline, bbox: planned_bbox[&j].0, ch: p.ch })
                             }
                         })
                         .collect::<Result<Vec<_>>>()?;
@@ -128,12 +188,24 @@ pub fn compose(font: &SourceFont, plan: &Plan, placer: &dyn Placer, em: Rect, pr
                 .zip(requests.iter().zip(&transforms))
                 .map(|(&i, (req, ts))| {
                     let mut outline = BezPath::new();
-                    for (p, t) in req.parts.iter().zip(ts) {
-                        let own = t.outline.as_deref().unwrap_or(p.outline);
-                        outline.extend(transform_path(own, t.transform));
+                    let mut emboldened = false;
+                    for ((p, t), src) in req.parts.iter().zip(ts).zip(&plan.items[i].parts) {
+                        match &t.outline {
+                            // A harvested positional form: drawn at its weight already.
+                            Some(own) => outline.extend(transform_path(own, t.transform)),
+                            None => {
+                                let stats = match src.source {
+                                    Source::Existing(g) => existing[&g].2,
+                                    Source::Planned(j) => planned_bbox[&j].1,
+                                };
+                                let (moved, bold) = place_part(p.outline, t.transform, stats, opts.stroke_compensation);
+                                emboldened |= bold;
+                                outline.extend(moved);
+                            }
+                        }
                     }
                     let mut components = Vec::with_capacity(ts.len());
-                    let mut composable = ts.iter().all(|t| t.outline.is_none());
+                    let mut composable = !emboldened && ts.iter().all(|t| t.outline.is_none());
                     for (p, t) in plan.items[i].parts.iter().zip(ts) {
                         match p.source {
                             Source::Existing(g) => components.push((g, t.transform)),
@@ -167,4 +239,226 @@ pub fn transform_path(path: &BezPath, t: Affine) -> BezPath {
     let mut p = path.clone();
     p.apply_affine(t);
     p
+}
+
+/// What stroke compensation needs to know of a part (in its own glyph's font units).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct StrokeStats {
+    /// Stroke width ([`stroke_width`]).
+    pub width: f64,
+    /// Median counter (white run between two ink runs) along rows and along columns
+    /// ([`counters`]); infinite where there is none.
+    pub counter_x: f64,
+    pub counter_y: f64,
+}
+
+impl StrokeStats {
+    pub fn of(path: &BezPath, em: Rect) -> StrokeStats {
+        let (counter_x, counter_y) = counters(path, em);
+        StrokeStats { width: stroke_width(path), counter_x, counter_y }
+    }
+}
+
+/// Raster size at which counters are measured (the em box; ≈ 8 font units per pixel at 1000 upm).
+const COUNTER_RASTER: usize = 128;
+
+/// The median white run between two ink runs, along rows (x) and along columns (y), in font units,
+/// at [`COUNTER_RASTER`] px per em: the room between neighbouring strokes that emboldening eats.
+pub fn counters(path: &BezPath, em: Rect) -> (f64, f64) {
+    let n = COUNTER_RASTER;
+    let img = crate::raster::rasterize_em(path, em, n);
+    let ink = |x: usize, y: usize| img[y * n + x] >= 0.5;
+    let median_gap = |lines: &mut dyn Iterator<Item = Vec<bool>>| -> f64 {
+        let mut gaps = Vec::new();
+        for line in lines {
+            let (mut seen_ink, mut run) = (false, 0usize);
+            for v in line {
+                if v {
+                    if seen_ink && run > 0 {
+                        gaps.push(run);
+                    }
+                    seen_ink = true;
+                    run = 0;
+                } else if seen_ink {
+                    run += 1;
+                }
+            }
+        }
+        if gaps.is_empty() {
+            return f64::INFINITY;
+        }
+        gaps.sort_unstable();
+        gaps[gaps.len() / 2] as f64
+    };
+    let gx = median_gap(&mut (0..n).map(|y| (0..n).map(|x| ink(x, y)).collect()));
+    let gy = median_gap(&mut (0..n).map(|x| (0..n).map(|y| ink(x, y)).collect()));
+    (gx * em.width() / n as f64, gy * em.height() / n as f64)
+}
+
+/// Stroke weight of an outline, estimated as `2 · ink area / perimeter` (exact for a long stroke
+/// of constant width: area = length · width, perimeter ≈ 2 · length).
+pub fn stroke_width(path: &BezPath) -> f64 {
+    // Accuracy relative to the outline's size: an absolute tolerance makes a hostile outline with
+    // huge coordinates subdivide for minutes.
+    let accuracy = (path.bounding_box().size().to_vec2().hypot() * 1e-4).max(0.1);
+    let p = path.perimeter(accuracy);
+    let w = if p > 0.0 { 2.0 * path.area().abs() / p } else { 0.0 };
+    if w.is_finite() { w } else { 0.0 }
+}
+
+/// Makes an outline's strokes heavier by `dx` in x and `dy` in y (total, both sides; negative
+/// thins), moving every point — control points too — along the bisector of its neighbours'
+/// edge normals, away from the ink (FreeType's `FT_Outline_EmboldenXY`, without its translation,
+/// so the ink box grows about its centre). The orientation of the whole outline (which side is
+/// ink) comes from its signed area.
+pub fn embolden(path: &BezPath, dx: f64, dy: f64) -> BezPath {
+    use kurbo::{PathEl, Point, Vec2};
+    if dx == 0.0 && dy == 0.0 {
+        return path.clone();
+    }
+    // Contours as point lists with the element structure to rebuild them.
+    let mut contours: Vec<(Vec<Point>, Vec<u8>)> = Vec::new();
+    for el in path.elements() {
+        match *el {
+            PathEl::MoveTo(p) => contours.push((vec![p], vec![0])),
+            PathEl::LineTo(p) => if let Some(c) = contours.last_mut() { c.0.push(p); c.1.push(1) },
+            PathEl::QuadTo(a, p) => if let Some(c) = contours.last_mut() { c.0.extend([a, p]); c.1.push(2) },
+            PathEl::CurveTo(a, b, p) => if let Some(c) = contours.last_mut() { c.0.extend([a, b, p]); c.1.push(3) },
+            PathEl::ClosePath => if let Some(c) = contours.last_mut() { c.1.push(4) },
+        }
+    }
+    let signed: f64 = contours
+        .iter()
+        .map(|(pts, _)| (0..pts.len()).map(|i| { let (a, b) = (pts[i], pts[(i + 1) % pts.len()]); a.x * b.y - b.x * a.y }).sum::<f64>())
+        .sum();
+    // y up: positive area = counter-clockwise outer contours (ink on the left of travel).
+    let ccw = signed >= 0.0;
+    let (hx, hy) = (dx / 2.0, dy / 2.0);
+    let mut out = BezPath::new();
+    for (pts, ops) in &contours {
+        let n = pts.len();
+        let mut moved = pts.clone();
+        if n >= 3 {
+            for i in 0..n {
+                let cur = pts[i];
+                // The nearest distinct neighbours.
+                let prev = (1..n).map(|k| pts[(i + n - k) % n]).find(|p| (*p - cur).hypot() > 1e-9);
+                let next = (1..n).map(|k| pts[(i + k) % n]).find(|p| (*p - cur).hypot() > 1e-9);
+                let (Some(prev), Some(next)) = (prev, next) else { continue };
+                let (vin, vout) = (cur - prev, next - cur);
+                let (l_in, l_out) = (vin.hypot(), vout.hypot());
+                let (vin, vout) = (vin / l_in, vout / l_out);
+                let d = vin.dot(vout);
+                if d <= -0.9375 {
+                    continue; // a near-reversal: no stable bisector
+                }
+                let d = d + 1.0;
+                let mut shift = Vec2::new(vin.y + vout.y, vin.x + vout.x);
+                let mut q = vout.x * vin.y - vout.y * vin.x;
+                if ccw { shift.y = -shift.y } else { shift.x = -shift.x; q = -q }
+                let l = l_in.min(l_out);
+                // Limit the shift where segments would collapse (FreeType's rule).
+                let sx = if hx * q <= l * d { shift.x * hx / d } else { shift.x * l / q };
+                let sy = if hy * q <= l * d { shift.y * hy / d } else { shift.y * l / q };
+                moved[i] = cur + Vec2::new(sx, sy);
+            }
+        }
+        let mut k = 0;
+        for &op in ops {
+            match op {
+                0 => { out.move_to(moved[k]); k += 1 }
+                1 => { out.line_to(moved[k]); k += 1 }
+                2 => { out.quad_to(moved[k], moved[k + 1]); k += 2 }
+                3 => { out.curve_to(moved[k], moved[k + 1], moved[k + 2]); k += 3 }
+                _ => out.close_path(),
+            }
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use kurbo::Shape;
+
+    fn rect(x0: f64, y0: f64, x1: f64, y1: f64, ccw: bool) -> BezPath {
+        let mut p = BezPath::new();
+        let pts = if ccw { [(x0, y0), (x1, y0), (x1, y1), (x0, y1)] } else { [(x0, y0), (x0, y1), (x1, y1), (x1, y0)] };
+        p.move_to(pts[0]);
+        for q in &pts[1..] {
+            p.line_to(*q);
+        }
+        p.close_path();
+        p
+    }
+
+    #[test]
+    fn embolden_grows_ink_whatever_the_contour_direction_and_shrinks_holes() {
+        for ccw in [true, false] {
+            let b = embolden(&rect(0.0, 0.0, 100.0, 50.0, ccw), 10.0, 4.0).bounding_box();
+            assert!((b.x0 + 5.0).abs() < 1e-9 && (b.x1 - 105.0).abs() < 1e-9, "{ccw}: {b:?}");
+            assert!((b.y0 + 2.0).abs() < 1e-9 && (b.y1 - 52.0).abs() < 1e-9, "{ccw}: {b:?}");
+            // Thinning is the inverse.
+            let t = embolden(&rect(0.0, 0.0, 100.0, 50.0, ccw), -10.0, -4.0).bounding_box();
+            assert!((t.width() - 90.0).abs() < 1e-9 && (t.height() - 46.0).abs() < 1e-9);
+        }
+        // A frame: outer contour one way, hole the other; the hole shrinks as the ink grows.
+        let mut frame = rect(0.0, 0.0, 100.0, 100.0, true);
+        frame.extend(rect(20.0, 20.0, 80.0, 80.0, false));
+        let area = frame.area().abs();
+        let bold = embolden(&frame, 4.0, 4.0);
+        let segs: Vec<BezPath> = {
+            let mut v = Vec::new();
+            let mut cur = BezPath::new();
+            for el in bold.elements() {
+                if matches!(el, kurbo::PathEl::MoveTo(_)) && !cur.elements().is_empty() {
+                    v.push(std::mem::take(&mut cur));
+                }
+                cur.push(*el);
+            }
+            v.push(cur);
+            v
+        };
+        assert_eq!(segs[0].bounding_box(), Rect::new(-2.0, -2.0, 102.0, 102.0));
+        assert_eq!(segs[1].bounding_box(), Rect::new(22.0, 22.0, 78.0, 78.0));
+        assert!(bold.area().abs() > area);
+        assert_eq!(embolden(&frame, 0.0, 0.0), frame);
+    }
+
+    #[test]
+    fn stroke_width_and_counters_of_bars() {
+        // Two vertical bars 60 wide, 800 tall, 200 apart, in a 1000-unit em.
+        let mut bars = rect(200.0, 100.0, 260.0, 900.0, true);
+        bars.extend(rect(460.0, 100.0, 520.0, 900.0, true));
+        let w = stroke_width(&bars);
+        assert!((w - 60.0).abs() < 5.0, "width {w}");
+        let (cx, cy) = counters(&bars, Rect::new(0.0, 0.0, 1000.0, 1000.0));
+        assert!((cx - 200.0).abs() <= 1000.0 / COUNTER_RASTER as f64 + 1e-9, "counter x {cx}");
+        assert!(cy.is_infinite(), "no counter along the columns: {cy}");
+    }
+
+    #[test]
+    fn compensation_is_limited_by_the_counters_and_off_at_zero() {
+        let bars = {
+            let mut b = rect(200.0, 100.0, 260.0, 900.0, true);
+            b.extend(rect(460.0, 100.0, 520.0, 900.0, true));
+            b
+        };
+        let stats = StrokeStats::of(&bars, Rect::new(0.0, 0.0, 1000.0, 1000.0));
+        let squeeze = Affine::scale_non_uniform(0.5, 1.0);
+        let (plain, bold) = place_part(&bars, squeeze, stats, 0.0);
+        assert!(!bold);
+        assert_eq!(plain, transform_path(&bars, squeeze));
+        // k · (1 − s) · w = 0.75 · 0.5 · w ≈ 21 total in x (w ≈ 56: the bar ends count in the
+        // perimeter), under half the moved counter (50).
+        let (out, bold) = place_part(&bars, squeeze, stats, 0.75);
+        assert!(bold);
+        let b = out.bounding_box();
+        assert!((b.width() - (160.0 + 0.375 * stats.width)).abs() < 1e-6, "{b:?}");
+        assert!((b.height() - 800.0).abs() < 1e-6, "no change along y (scale 1): {b:?}");
+        // Squeezed to 0.1: the weight given back would be 40.5, but half the counter is 10.
+        let (out, _) = place_part(&bars, Affine::scale_non_uniform(0.1, 1.0), stats, 0.75);
+        assert!((out.bounding_box().width() - (32.0 + 10.0)).abs() < 1.5, "{:?}", out.bounding_box());
+    }
 }

@@ -279,6 +279,9 @@ pub struct EvalArgs {
     /// Regional source whose decompositions are preferred: G T J K H V.
     #[arg(long, default_value = "G")]
     pub region: String,
+    /// Stroke compensation of shrunk parts (0 = pure affine copies), as in completion.
+    #[arg(long, default_value_t = crate::compose::DEFAULT_STROKE_COMPENSATION)]
+    pub stroke_compensation: f64,
     /// Worker threads (default: all cores).
     #[arg(long)]
     pub threads: Option<usize>,
@@ -293,11 +296,13 @@ pub struct EvalOptions {
     pub layouts: Option<Vec<String>>,
     pub max_per_layout: Option<usize>,
     pub size: usize,
+    /// How parts are composed (as in completion).
+    pub compose: compose::ComposeOptions,
 }
 
 impl Default for EvalOptions {
     fn default() -> Self {
-        EvalOptions { region: Region::default(), holdout: 0.2, seed: 30, layouts: None, max_per_layout: None, size: 64 }
+        EvalOptions { region: Region::default(), holdout: 0.2, seed: 30, layouts: None, max_per_layout: None, size: 64, compose: Default::default() }
     }
 }
 
@@ -352,6 +357,8 @@ pub struct EvalReport {
     pub placers: Vec<String>,
     /// Where the CAR models come from ("NL01=models/car-nl01.safetensors", ...), when CAR runs.
     pub car_models: Vec<String>,
+    /// Stroke compensation the glyphs were composed with.
+    pub stroke_compensation: f64,
     /// Compositions of the font (all layouts) / in the training split / held out by the split.
     pub compositions: usize,
     pub train: usize,
@@ -497,7 +504,7 @@ pub fn evaluate(
     // Compose with each placer; keep the outlines of the held-out characters.
     let mut generated: Vec<HashMap<char, BezPath>> = Vec::new();
     for p in &placers {
-        let glyphs = compose::compose(font, &the_plan, p.placer.as_ref(), em, &|_, _| {})?;
+        let glyphs = compose::compose_with(font, &the_plan, p.placer.as_ref(), em, &opts.compose, &|_, _| {})?;
         let mut m = HashMap::new();
         for (c, &i) in &item_of {
             m.insert(*c, glyphs[i].outline.clone());
@@ -548,6 +555,7 @@ pub fn evaluate(
         seed: opts.seed,
         placers: names,
         car_models: Vec::new(),
+        stroke_compensation: opts.compose.stroke_compensation,
         compositions: comps.len(),
         train: train.len(),
         held_out: val.len(),
@@ -733,7 +741,11 @@ pub fn main(a: &EvalArgs) -> Result<u8> {
         }
         Ok(v)
     };
-    let opts = EvalOptions { region, holdout: a.holdout, seed: a.seed, layouts: a.layouts.clone(), max_per_layout: a.max_per_layout, size: a.size };
+    if !(0.0..=2.0).contains(&a.stroke_compensation) {
+        return Err(Error::Usage(format!("--stroke-compensation {}: expected a value from 0 to 2", a.stroke_compensation)));
+    }
+    let compose = compose::ComposeOptions { stroke_compensation: a.stroke_compensation };
+    let opts = EvalOptions { region, holdout: a.holdout, seed: a.seed, layouts: a.layouts.clone(), max_per_layout: a.max_per_layout, size: a.size, compose };
     let mut report = evaluate(&font, table, &opts, &make, a.proof.as_deref().map(|d| (d, a.proof_columns.max(1))))?;
     report.car_models = car_sources;
     report.seconds = t0.elapsed().as_secs_f64();

@@ -100,6 +100,10 @@ struct CompleteArgs {
     /// Write every new glyph as a simple (flattened) glyph, never as a composite.
     #[arg(long)]
     flatten: bool,
+    /// Give a part shrunk by its placement back this fraction of the stroke weight it lost (0 =
+    /// pure affine copies of the components, written as composites where possible).
+    #[arg(long, default_value_t = fontcomplete::compose::DEFAULT_STROKE_COMPENSATION)]
+    stroke_compensation: f64,
     /// Plan only: print what would be built and write nothing.
     #[arg(long)]
     dry_run: bool,
@@ -317,6 +321,9 @@ fn run_complete(a: CompleteArgs) -> Result<u8, Error> {
     if a.output.is_none() && a.split_output.is_none() && !a.dry_run {
         return Err(Error::Usage("no output given: use -o OUT, --split-output EXT (or --dry-run)".into()));
     }
+    if !(0.0..=2.0).contains(&a.stroke_compensation) {
+        return Err(Error::Usage(format!("--stroke-compensation {}: expected a value from 0 to 2", a.stroke_compensation)));
+    }
     if let Some(t) = a.threads {
         rayon::ThreadPoolBuilder::new().num_threads(t.max(1)).build_global().map_err(|e| Error::Usage(format!("--threads: {e}")))?;
     }
@@ -422,7 +429,7 @@ fn run_pass(
             b.set_position(done as u64);
         }
     };
-    let glyphs = compose::compose(font, &plan, placer.as_ref(), em, &progress)?;
+    let glyphs = compose::compose_with(font, &plan, placer.as_ref(), em, &compose::ComposeOptions { stroke_compensation: a.stroke_compensation }, &progress)?;
     if let Some(b) = &bar {
         b.finish_and_clear();
     }

@@ -24,13 +24,15 @@ struct Completed {
     bytes: Vec<u8>,
 }
 
-fn complete(name: &str, flatten: bool) -> Completed {
+/// Completion with the geometric placer; `stroke` = the stroke compensation (0: pure affine copies).
+fn complete(name: &str, flatten: bool, stroke: f64) -> Completed {
     let src = SourceFont::open(fixture(name), 0).unwrap();
     let table = IdsTable::builtin();
     let opts = PlanOptions::default();
     let plan = plan::plan(&src, table, &opts).unwrap();
     let placer = GeometricPlacer::from_font(&src, table, opts.region).unwrap();
-    let glyphs = compose::compose(&src, &plan, &placer as &dyn Placer, src.em_box(), &|_, _| {}).unwrap();
+    let opts = compose::ComposeOptions { stroke_compensation: stroke };
+    let glyphs = compose::compose_with(&src, &plan, &placer as &dyn Placer, src.em_box(), &opts, &|_, _| {}).unwrap();
     let (bytes, _) = write::build_font(&src, &plan, &glyphs, &WriteOptions { flatten, ..Default::default() }).unwrap();
     Completed { src, plan, glyphs, bytes }
 }
@@ -45,7 +47,7 @@ fn glyf_slices<'a>(f: &FontRef<'a>) -> Vec<&'a [u8]> {
 #[test]
 fn truetype_completion_is_valid_and_keeps_the_original() {
     for name in ["LXGWWenKai-subset.ttf", "SmileySans-subset.ttf"] {
-        let c = complete(name, false);
+        let c = complete(name, false, compose::DEFAULT_STROKE_COMPENSATION);
         assert!(c.plan.new_chars() > 1000, "{name}: only {} new characters planned", c.plan.new_chars());
         let dir = tempfile::tempdir().unwrap();
         let out = dir.path().join("out.ttf");
@@ -99,7 +101,7 @@ impl Mappings for FontRef<'_> {
 #[test]
 fn new_outlines_are_the_transformed_components() {
     for flatten in [false, true] {
-        let c = complete("LXGWWenKai-subset.ttf", flatten);
+        let c = complete("LXGWWenKai-subset.ttf", flatten, 0.0);
         let out = SourceFont::from_bytes("out.ttf".into(), c.bytes.clone(), 0).unwrap();
         let mut composites = 0;
         for g in c.glyphs.iter().filter(|g| g.gid.is_some()).step_by(7) {
@@ -130,6 +132,26 @@ fn new_outlines_are_the_transformed_components() {
             }
         }
     }
+}
+
+/// Stroke compensation: composed glyphs come out at the font's own stroke weight (measured as
+/// `2 · area / perimeter` over the font's ideographs), pure affine copies lighter; the emboldened
+/// glyphs are written as simple glyphs and stay valid.
+#[test]
+fn stroke_compensation_keeps_the_fonts_weight() {
+    let median = |mut v: Vec<f64>| {
+        v.sort_by(f64::total_cmp);
+        v[v.len() / 2]
+    };
+    let font = SourceFont::open(fixture("LXGWWenKai-subset.ttf"), 0).unwrap();
+    let own = median(font.cmap().iter().filter(|(cp, _)| (0x4E00..0xA000).contains(*cp)).filter_map(|(_, g)| font.outline(*g).ok()).map(|o| compose::stroke_width(&o)).collect());
+    let weight = |c: &Completed| median(c.glyphs.iter().filter(|g| g.gid.is_some()).map(|g| compose::stroke_width(&g.outline)).collect());
+    let (plain, comp) = (complete("LXGWWenKai-subset.ttf", false, 0.0), complete("LXGWWenKai-subset.ttf", false, compose::DEFAULT_STROKE_COMPENSATION));
+    let (wp, wc) = (weight(&plain), weight(&comp));
+    eprintln!("stroke width: font {own:.1}, affine copies {wp:.1}, compensated {wc:.1}");
+    assert!(wp < 0.85 * own, "affine copies are expected lighter than the font: {wp} vs {own}");
+    assert!((wc - own).abs() < (wp - own).abs() / 2.0, "compensation did not restore the weight: {wc} (copies {wp}, font {own})");
+    assert!(comp.glyphs.iter().filter(|g| g.gid.is_some()).filter(|g| !g.composable).count() > comp.glyphs.len() / 2);
 }
 
 #[test]
@@ -235,7 +257,7 @@ fn bad_input_gives_one_line_errors_and_no_output() {
 
 #[test]
 fn cff_completion_is_valid_and_keeps_the_original() {
-    let c = complete("NotoSansSC-subset.otf", false);
+    let c = complete("NotoSansSC-subset.otf", false, compose::DEFAULT_STROKE_COMPENSATION);
     assert!(c.plan.new_chars() > 1000);
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("out.otf");
@@ -253,17 +275,15 @@ fn cff_completion_is_valid_and_keeps_the_original() {
         let g = GlyphId::new(gid);
         assert_eq!(c.src.outline(g).unwrap(), after.outline(g).unwrap(), "glyph {gid} changed");
     }
-    // New glyphs are their components under the placer's affines (rounded to integers).
+    // New glyphs draw as composed (rounded to integers; with stroke compensation the parts are
+    // emboldened copies, so the composed outline, not the components, is the reference).
     let cmap = after.cmap();
     for g in c.glyphs.iter().filter(|g| g.gid.is_some()).step_by(5) {
-        let mut expected = kurbo::BezPath::new();
-        for (gid, t) in &g.components {
-            expected.extend(compose::transform_path(&after.outline(*gid).unwrap(), *t));
-        }
+        let expected = &g.outline;
         let drawn = after.outline(g.gid()).unwrap();
         // Rounding to integers can make a sub-unit line vanish, or a vanishing one appear, so the
         // CFF comparison is over point sets (Hausdorff distance), not point by point.
-        let d = point_hausdorff(&drawn, &expected);
+        let d = point_hausdorff(&drawn, expected);
         assert!(d <= 1.5, "glyph {}: points differ by {d}", g.gid().to_u32());
         let ch = c.plan.items[g.item].target.unwrap();
         assert_eq!(cmap.get(&(ch as u32)), g.gid.as_ref());

@@ -36,6 +36,19 @@ fn composite_transform(t: Affine) -> Option<(Transform, Anchor)> {
 }
 
 /// Rounds control points to integers (TrueType coordinates are integers).
+/// Coordinates a new glyph may use (any two differ by at most `i16::MAX`).
+const COORD_RANGE: std::ops::RangeInclusive<f64> = -16384.0..=16383.0;
+
+fn el_points(el: &kurbo::PathEl) -> Vec<kurbo::Point> {
+    use kurbo::PathEl::*;
+    match *el {
+        MoveTo(p) | LineTo(p) => vec![p],
+        QuadTo(a, p) => vec![a, p],
+        CurveTo(a, b, p) => vec![a, b, p],
+        ClosePath => vec![],
+    }
+}
+
 fn rounded(path: &BezPath) -> BezPath {
     let r = |p: kurbo::Point| kurbo::Point::new(p.x.round(), p.y.round());
     let mut out = BezPath::new();
@@ -116,6 +129,11 @@ pub fn build_glyf(font: &FontRef<'_>, num_glyphs: u16, glyphs: &[&ComposedGlyph]
     let existing_depth = out.max_component_depth.max(1);
     for g in glyphs {
         let flat = rounded(&g.outline);
+        // glyf stores each point as an i16 delta from the previous one (write-fonts panics on an
+        // overflowing delta): keep every coordinate within half the i16 range.
+        if let Some(p) = flat.elements().iter().flat_map(|el| el_points(el)).find(|p| !(COORD_RANGE.contains(&p.x) && COORD_RANGE.contains(&p.y))) {
+            return Err(format!("glyph {}: coordinate ({}, {}) out of range", g.gid().to_u32(), p.x, p.y));
+        }
         let simple = SimpleGlyph::from_bezpath(&flat).map_err(|e| format!("glyph {}: {e:?}", g.gid().to_u32()))?;
         let (pts, cts) = simple_counts(&simple);
         // TrueType bounding boxes (and hence hmtx lsb, which rasterisers align xMin to) are taken
