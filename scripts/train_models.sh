@@ -26,3 +26,8 @@ train NL02 10 models/centred/car-nl02.safetensors
 # NL03: pixel + overlap losses only, no flips (chosen on the development font Noto Serif SC over
 # the paper's centroid/inertia weights and over flips; models/README.md, "NL03 selection").
 train NL03 15 models/centred/car-nl03.safetensors --centroid 0 --inertia 0 --flip 0
+# Inference-only correction scales (chosen on the development fonts Noto Serif SC and TW-Kai, not on
+# the acceptance fonts; models/README.md "Correction scale"): NL01/NL02 stay at 1.0, NL03 is
+#   python3 scripts/calibrate_scale.py target/debug/fontcomplete NL03   # prints the command below
+python3 scripts/set_model_config.py models/car-nl03.safetensors models/car-nl03.safetensors \
+  correction_scale=0.75 'variant_scale=[0.0,0.5,0.75,0.75,0.75,0.75,1.0,0.75,0.75]'
