@@ -18,6 +18,7 @@
 use std::collections::HashMap;
 
 use kurbo::{Affine, BezPath, Rect, Shape};
+use rayon::prelude::*;
 use skrifa::GlyphId;
 
 use crate::error::{Error, Result};
@@ -131,28 +132,45 @@ pub fn compose_with(font: &SourceFont, plan: &Plan, placer: &dyn Placer, em: Rec
     let mut done = 0;
     for depth in 1..=max_depth {
         let wave: Vec<usize> = (0..n).filter(|&i| plan.items[i].depth == depth).collect();
-        // Load the existing parts of this wave once.
-        for &i in &wave {
-            for p in &plan.items[i].parts {
-                if let Source::Existing(g) = p.source {
-                    if let std::collections::hash_map::Entry::Vacant(e) = existing.entry(g) {
-                        let o = font.outline(g)?;
-                        let b = o.bounding_box();
-                        let w = stats(&o);
-                        e.insert((o, b, w));
-                    }
-                }
-            }
-        }
-        // Composed parts' bounding boxes and stroke widths, computed once per wave.
-        let planned_bbox: HashMap<usize, (Rect, StrokeStats)> = wave
+        // Load the existing parts of this wave once (outline, box, stroke statistics; in parallel:
+        // the statistics rasterise each part).
+        let mut missing: Vec<GlyphId> = wave
             .iter()
             .flat_map(|&i| plan.items[i].parts.iter())
             .filter_map(|p| match p.source {
-                Source::Planned(j) => out[j].as_ref().map(|g| (j, (g.outline.bounding_box(), stats(&g.outline)))),
+                Source::Existing(g) if !existing.contains_key(&g) => Some(g),
                 _ => None,
             })
             .collect();
+        missing.sort_unstable();
+        missing.dedup();
+        let loaded: Vec<(GlyphId, Result<(BezPath, Rect, StrokeStats)>)> = missing
+            .into_par_iter()
+            .map(|g| {
+                let r = font.outline(g).map(|o| {
+                    let b = o.bounding_box();
+                    let w = stats(&o);
+                    (o, b, w)
+                });
+                (g, r)
+            })
+            .collect();
+        for (g, r) in loaded {
+            existing.insert(g, r?);
+        }
+        // Composed parts' bounding boxes and stroke statistics, computed once per wave.
+        let mut planned: Vec<usize> = wave
+            .iter()
+            .flat_map(|&i| plan.items[i].parts.iter())
+            .filter_map(|p| match p.source {
+                Source::Planned(j) => Some(j),
+                _ => None,
+            })
+            .collect();
+        planned.sort_unstable();
+        planned.dedup();
+        let planned_bbox: HashMap<usize, (Rect, StrokeStats)> =
+            planned.into_par_iter().filter_map(|j| out[j].as_ref().map(|g| (j, (g.outline.bounding_box(), stats(&g.outline))))).collect();
         // Batches keep memory bounded and let the placer parallelise inside a batch.
         for chunk in wave.chunks(4096) {
             let requests: Vec<PlaceRequest<'_>> = chunk
@@ -184,8 +202,8 @@ pub fn compose_with(font: &SourceFont, plan: &Plan, placer: &dyn Placer, em: Rec
                 return Err(Error::Usage(format!("placer '{}' returned the wrong number of transforms", placer.name())));
             }
             let composed: Vec<ComposedGlyph> = chunk
-                .iter()
-                .zip(requests.iter().zip(&transforms))
+                .par_iter()
+                .zip(requests.par_iter().zip(transforms.par_iter()))
                 .map(|(&i, (req, ts))| {
                     let mut outline = BezPath::new();
                     let mut emboldened = false;
@@ -259,40 +277,85 @@ impl StrokeStats {
     }
 }
 
-/// Raster size at which counters are measured (the em box; ≈ 8 font units per pixel at 1000 upm).
-const COUNTER_RASTER: usize = 128;
+/// Scanlines per axis across the ink box for [`counters`].
+const COUNTER_LINES: usize = 64;
 
-/// The median white run between two ink runs, along rows (x) and along columns (y), in font units,
-/// at [`COUNTER_RASTER`] px per em: the room between neighbouring strokes that emboldening eats.
+/// The median white run between two ink runs along rows (x) and along columns (y), in font units:
+/// the room between neighbouring strokes that emboldening eats. Exact on the flattened outline
+/// (nonzero winding) at [`COUNTER_LINES`] scanlines per axis across the ink box; gaps under one
+/// font unit (overlapping contours) do not count.
 pub fn counters(path: &BezPath, em: Rect) -> (f64, f64) {
-    let n = COUNTER_RASTER;
-    let img = crate::raster::rasterize_em(path, em, n);
-    let ink = |x: usize, y: usize| img[y * n + x] >= 0.5;
-    let median_gap = |lines: &mut dyn Iterator<Item = Vec<bool>>| -> f64 {
+    let tolerance = (em.width().abs() / 1000.0).max(1e-3);
+    let mut segs: Vec<(kurbo::Point, kurbo::Point)> = Vec::new();
+    let (mut start, mut last) = (kurbo::Point::ZERO, kurbo::Point::ZERO);
+    kurbo::flatten(path.iter(), tolerance, |el| match el {
+        kurbo::PathEl::MoveTo(p) => {
+            if last != start {
+                segs.push((last, start));
+            }
+            start = p;
+            last = p;
+        }
+        kurbo::PathEl::LineTo(p) => {
+            segs.push((last, p));
+            last = p;
+        }
+        kurbo::PathEl::ClosePath => {
+            if last != start {
+                segs.push((last, start));
+            }
+            last = start;
+        }
+        _ => {}
+    });
+    if last != start {
+        segs.push((last, start));
+    }
+    let bbox = path.bounding_box();
+    // Gaps along lines of constant `v` (v = y for rows); `coord` picks (along, across) of a point.
+    let gaps_along = |coord: &dyn Fn(kurbo::Point) -> (f64, f64), lo: f64, hi: f64| -> Vec<f64> {
         let mut gaps = Vec::new();
-        for line in lines {
-            let (mut seen_ink, mut run) = (false, 0usize);
-            for v in line {
-                if v {
-                    if seen_ink && run > 0 {
-                        gaps.push(run);
+        let mut cross: Vec<(f64, i32)> = Vec::new();
+        for k in 0..COUNTER_LINES {
+            let v = lo + (k as f64 + 0.5) / COUNTER_LINES as f64 * (hi - lo);
+            cross.clear();
+            for &(p, q) in &segs {
+                let ((pu, pv), (qu, qv)) = (coord(p), coord(q));
+                if (pv <= v) != (qv <= v) {
+                    let u = pu + (v - pv) / (qv - pv) * (qu - pu);
+                    cross.push((u, if qv > pv { 1 } else { -1 }));
+                }
+            }
+            cross.sort_by(|a, b| a.0.total_cmp(&b.0));
+            let (mut wind, mut ink_end) = (0, None::<f64>);
+            for &(u, d) in &cross {
+                let was = wind != 0;
+                wind += d;
+                match (was, wind != 0) {
+                    (false, true) => {
+                        if let Some(e) = ink_end {
+                            if u - e >= 1.0 {
+                                gaps.push(u - e);
+                            }
+                        }
                     }
-                    seen_ink = true;
-                    run = 0;
-                } else if seen_ink {
-                    run += 1;
+                    (true, false) => ink_end = Some(u),
+                    _ => {}
                 }
             }
         }
-        if gaps.is_empty() {
+        gaps
+    };
+    let median = |mut g: Vec<f64>| {
+        if g.is_empty() {
             return f64::INFINITY;
         }
-        gaps.sort_unstable();
-        gaps[gaps.len() / 2] as f64
+        g.sort_by(f64::total_cmp);
+        g[g.len() / 2]
     };
-    let gx = median_gap(&mut (0..n).map(|y| (0..n).map(|x| ink(x, y)).collect()));
-    let gy = median_gap(&mut (0..n).map(|x| (0..n).map(|y| ink(x, y)).collect()));
-    (gx * em.width() / n as f64, gy * em.height() / n as f64)
+    let gx = median(gaps_along(&|p| (p.x, p.y), bbox.y0, bbox.y1));
+    let gy = median(gaps_along(&|p| (p.y, p.x), bbox.x0, bbox.x1));
+    (gx, gy)
 }
 
 /// Stroke weight of an outline, estimated as `2 · ink area / perimeter` (exact for a long stroke
@@ -300,7 +363,7 @@ pub fn counters(path: &BezPath, em: Rect) -> (f64, f64) {
 pub fn stroke_width(path: &BezPath) -> f64 {
     // Accuracy relative to the outline's size: an absolute tolerance makes a hostile outline with
     // huge coordinates subdivide for minutes.
-    let accuracy = (path.bounding_box().size().to_vec2().hypot() * 1e-4).max(0.1);
+    let accuracy = (path.bounding_box().size().to_vec2().hypot() * 1e-3).max(0.1);
     let p = path.perimeter(accuracy);
     let w = if p > 0.0 { 2.0 * path.area().abs() / p } else { 0.0 };
     if w.is_finite() { w } else { 0.0 }
@@ -434,8 +497,13 @@ mod tests {
         let w = stroke_width(&bars);
         assert!((w - 60.0).abs() < 5.0, "width {w}");
         let (cx, cy) = counters(&bars, Rect::new(0.0, 0.0, 1000.0, 1000.0));
-        assert!((cx - 200.0).abs() <= 1000.0 / COUNTER_RASTER as f64 + 1e-9, "counter x {cx}");
+        assert!((cx - 200.0).abs() < 1e-6, "counter x {cx}");
         assert!(cy.is_infinite(), "no counter along the columns: {cy}");
+        // A frame (hole wound the other way): the hole is the counter both ways.
+        let mut frame = rect(0.0, 0.0, 100.0, 100.0, true);
+        frame.extend(rect(20.0, 30.0, 80.0, 70.0, false));
+        let (fx, fy) = counters(&frame, Rect::new(0.0, 0.0, 1000.0, 1000.0));
+        assert!((fx - 60.0).abs() < 1e-6 && (fy - 40.0).abs() < 1e-6, "{fx} {fy}");
     }
 
     #[test]
