@@ -677,6 +677,10 @@ pub fn train(cfg: &TrainConfig) -> Result<TrainReport> {
         (mf.config, Some(t))
     } else if let Some(init) = &cfg.init {
         let (mut c, mut t) = init_tensors(init, &cfg.layout, cfg.no_switcher)?;
+        // The inference correction scales were calibrated for the init model used zero-shot; a
+        // model trained on the font it will complete starts trusting its own correction again.
+        c.correction_scale = 1.0;
+        c.variant_scale.clear();
         if cfg.reset_head {
             t.remove("regressor.out.weight");
             t.remove("regressor.out.bias");
