@@ -46,7 +46,7 @@ pub struct ComposedGlyph {
     /// For each part, the character its outline was harvested from, when the placer replaced it.
     pub harvested_from: Vec<Option<char>>,
     /// Whether `components` describe the outline exactly (a TrueType composite can be written).
-    /// False when the placer replaced a part's outline.
+    /// False when the placer replaced a part's outline or a part was emboldened.
     pub composable: bool,
 }
 
@@ -133,7 +133,7 @@ pub fn compose_with(font: &SourceFont, plan: &Plan, placer: &dyn Placer, em: Rec
     for depth in 1..=max_depth {
         let wave: Vec<usize> = (0..n).filter(|&i| plan.items[i].depth == depth).collect();
         // Load the existing parts of this wave once (outline, box, stroke statistics; in parallel:
-        // the statistics rasterise each part).
+        // the statistics walk every part's outline).
         let mut missing: Vec<GlyphId> = wave
             .iter()
             .flat_map(|&i| plan.items[i].parts.iter())
