@@ -71,7 +71,8 @@ def main():
             cands = {s: gain(res[s], cls) for s in CLASS_SCALES}
             for s in CLASS_SCALES:
                 g, c, n = cands[s]
-                per = "  ".join(f"{f}: {gain({f: res[s][f]}, cls)[0] / max(gain({f: res[s][f]}, cls)[2], 1):+.4f}" for f, _, _ in DEV_FONTS)
+                per_font = {f: gain({f: res[s][f]}, cls) for f, _, _ in DEV_FONTS}
+                per = "  ".join(f"{f}: {fg / max(fn, 1):+.4f}" for f, (fg, _, fn) in per_font.items())
                 print(f"{cls} scale {s}: mean IoU gain {g / n:+.4f}, chamfer {c / n:+.4f} px over {int(n)} characters ({per})")
             cls_scale = best(cands)
             cfg = {"correction_scale": cls_scale}

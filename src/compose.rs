@@ -85,6 +85,16 @@ pub struct ComposeOptions {
 /// The default stroke compensation (module docs).
 pub const DEFAULT_STROKE_COMPENSATION: f64 = 0.75;
 
+impl ComposeOptions {
+    /// Options with this stroke compensation, checked (the CLI's `--stroke-compensation`).
+    pub fn new(stroke_compensation: f64) -> Result<ComposeOptions> {
+        if !(0.0..=2.0).contains(&stroke_compensation) {
+            return Err(Error::Usage(format!("--stroke-compensation {stroke_compensation}: expected a value from 0 to 2")));
+        }
+        Ok(ComposeOptions { stroke_compensation })
+    }
+}
+
 impl Default for ComposeOptions {
     fn default() -> Self {
         ComposeOptions { stroke_compensation: DEFAULT_STROKE_COMPENSATION }
@@ -471,18 +481,7 @@ mod tests {
         frame.extend(rect(20.0, 20.0, 80.0, 80.0, false));
         let area = frame.area().abs();
         let bold = embolden(&frame, 4.0, 4.0);
-        let segs: Vec<BezPath> = {
-            let mut v = Vec::new();
-            let mut cur = BezPath::new();
-            for el in bold.elements() {
-                if matches!(el, kurbo::PathEl::MoveTo(_)) && !cur.elements().is_empty() {
-                    v.push(std::mem::take(&mut cur));
-                }
-                cur.push(*el);
-            }
-            v.push(cur);
-            v
-        };
+        let segs = crate::place::geometric::contours(&bold);
         assert_eq!(segs[0].bounding_box(), Rect::new(-2.0, -2.0, 102.0, 102.0));
         assert_eq!(segs[1].bounding_box(), Rect::new(22.0, 22.0, 78.0, 78.0));
         assert!(bold.area().abs() > area);

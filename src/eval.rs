@@ -741,10 +741,7 @@ pub fn main(a: &EvalArgs) -> Result<u8> {
         }
         Ok(v)
     };
-    if !(0.0..=2.0).contains(&a.stroke_compensation) {
-        return Err(Error::Usage(format!("--stroke-compensation {}: expected a value from 0 to 2", a.stroke_compensation)));
-    }
-    let compose = compose::ComposeOptions { stroke_compensation: a.stroke_compensation };
+    let compose = compose::ComposeOptions::new(a.stroke_compensation)?;
     let opts = EvalOptions { region, holdout: a.holdout, seed: a.seed, layouts: a.layouts.clone(), max_per_layout: a.max_per_layout, size: a.size, compose };
     let mut report = evaluate(&font, table, &opts, &make, a.proof.as_deref().map(|d| (d, a.proof_columns.max(1))))?;
     report.car_models = car_sources;

@@ -321,9 +321,8 @@ fn run_complete(a: CompleteArgs) -> Result<u8, Error> {
     if a.output.is_none() && a.split_output.is_none() && !a.dry_run {
         return Err(Error::Usage("no output given: use -o OUT, --split-output EXT (or --dry-run)".into()));
     }
-    if !(0.0..=2.0).contains(&a.stroke_compensation) {
-        return Err(Error::Usage(format!("--stroke-compensation {}: expected a value from 0 to 2", a.stroke_compensation)));
-    }
+    // Checked before any work, so a bad value leaves no output (run_pass builds the options).
+    compose::ComposeOptions::new(a.stroke_compensation)?;
     if let Some(t) = a.threads {
         rayon::ThreadPoolBuilder::new().num_threads(t.max(1)).build_global().map_err(|e| Error::Usage(format!("--threads: {e}")))?;
     }

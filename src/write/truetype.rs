@@ -35,20 +35,22 @@ fn composite_transform(t: Affine) -> Option<(Transform, Anchor)> {
     ))
 }
 
-/// Rounds control points to integers (TrueType coordinates are integers).
 /// Coordinates a new glyph may use (any two differ by at most `i16::MAX`).
 const COORD_RANGE: std::ops::RangeInclusive<f64> = -16384.0..=16383.0;
 
-fn el_points(el: &kurbo::PathEl) -> Vec<kurbo::Point> {
+/// Every point of a path, control points included, in order.
+fn points(path: &BezPath) -> impl Iterator<Item = kurbo::Point> + '_ {
     use kurbo::PathEl::*;
-    match *el {
-        MoveTo(p) | LineTo(p) => vec![p],
-        QuadTo(a, p) => vec![a, p],
-        CurveTo(a, b, p) => vec![a, b, p],
-        ClosePath => vec![],
-    }
+    path.elements().iter().flat_map(|el| match *el {
+        MoveTo(p) | LineTo(p) => [Some(p), None, None],
+        QuadTo(a, p) => [Some(a), Some(p), None],
+        CurveTo(a, b, p) => [Some(a), Some(b), Some(p)],
+        ClosePath => [None, None, None],
+    })
+    .flatten()
 }
 
+/// Rounds control points to integers (TrueType coordinates are integers).
 fn rounded(path: &BezPath) -> BezPath {
     let r = |p: kurbo::Point| kurbo::Point::new(p.x.round(), p.y.round());
     let mut out = BezPath::new();
@@ -67,23 +69,9 @@ fn rounded(path: &BezPath) -> BezPath {
 
 /// Bounding box of every point of a path, control points included.
 pub fn control_box(path: &BezPath) -> kurbo::Rect {
-    let mut r: Option<kurbo::Rect> = None;
-    for el in path.elements() {
-        use kurbo::PathEl::*;
-        let pts: &[kurbo::Point] = match el {
-            MoveTo(p) | LineTo(p) => std::slice::from_ref(p),
-            QuadTo(a, b) => &[*a, *b][..],
-            CurveTo(a, b, c) => &[*a, *b, *c][..],
-            ClosePath => &[],
-        };
-        for p in pts {
-            r = Some(match r {
-                None => kurbo::Rect::from_points(*p, *p),
-                Some(r) => r.union_pt(*p),
-            });
-        }
-    }
-    r.unwrap_or(kurbo::Rect::ZERO)
+    points(path)
+        .fold(None, |r: Option<kurbo::Rect>, p| Some(r.map_or(kurbo::Rect::from_points(p, p), |r| r.union_pt(p))))
+        .unwrap_or(kurbo::Rect::ZERO)
 }
 
 /// Number of (points, contours) of a simple glyph made from `path`.
@@ -131,7 +119,7 @@ pub fn build_glyf(font: &FontRef<'_>, num_glyphs: u16, glyphs: &[&ComposedGlyph]
         let flat = rounded(&g.outline);
         // glyf stores each point as an i16 delta from the previous one (write-fonts panics on an
         // overflowing delta): keep every coordinate within half the i16 range.
-        if let Some(p) = flat.elements().iter().flat_map(|el| el_points(el)).find(|p| !(COORD_RANGE.contains(&p.x) && COORD_RANGE.contains(&p.y))) {
+        if let Some(p) = points(&flat).find(|p| !(COORD_RANGE.contains(&p.x) && COORD_RANGE.contains(&p.y))) {
             return Err(format!("glyph {}: coordinate ({}, {}) out of range", g.gid().to_u32(), p.x, p.y));
         }
         let simple = SimpleGlyph::from_bezpath(&flat).map_err(|e| format!("glyph {}: {e:?}", g.gid().to_u32()))?;
