@@ -56,7 +56,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         .zip(&chars)
         .map(|((ps, l), cs)| PlaceRequest { layout: *l, parts: ps.iter().zip(cs).map(|(p, c)| Part { outline: p, bbox: p.bounding_box(), ch: *c }).collect() })
         .collect();
-    let car = fontcomplete::place::car_placer(&[], fontcomplete::place::GeometricPlacer::from_compositions(&font, &comps, em))?;
+    let car = fontcomplete::pipeline::car_placer(&[], fontcomplete::place::GeometricPlacer::from_compositions(&font, &comps, em))?;
     println!("{path}: {} requests (planned characters with glyph parts)", requests.len());
     let mut warm = Vec::new();
     for rep in 0..reps {

@@ -59,7 +59,7 @@ impl ComposedGlyph {
 
 /// Output glyph id of every plan item: encoded items get `num_glyphs, num_glyphs + 1, …` in plan
 /// order; intermediates get none.
-pub fn output_gids(plan: &Plan, num_glyphs: u16) -> Vec<Option<GlyphId>> {
+pub(crate) fn output_gids(plan: &Plan, num_glyphs: u16) -> Vec<Option<GlyphId>> {
     let mut next = num_glyphs as u32;
     plan.items
         .iter()
@@ -196,7 +196,7 @@ pub fn compose_with(font: &SourceFont, plan: &Plan, placer: &dyn Placer, em: Rec
                                 Ok(Part { outline: o, bbox: *b, ch: p.ch })
                             }
                             Source::Planned(j) => {
-                                let g = out[j].as_ref().ok_or_else(|| Error::Usage(format!("plan order broken at item {i}")))?;
+                                let g = out[j].as_ref().ok_or_else(|| Error::Internal(format!("plan order broken at item {i}")))?;
                                 Ok(Part { outline: &g.outline, bbox: planned_bbox[&j].0, ch: p.ch })
                             }
                         })
@@ -206,10 +206,10 @@ pub fn compose_with(font: &SourceFont, plan: &Plan, placer: &dyn Placer, em: Rec
                 .collect::<Result<Vec<_>>>()?;
             let transforms = placer.place_forms(em, &requests)?;
             if transforms.len() != requests.len() {
-                return Err(Error::Usage(format!("placer '{}' returned {} placements for {} requests", placer.name(), transforms.len(), requests.len())));
+                return Err(Error::Internal(format!("placer '{}' returned {} placements for {} requests", placer.name(), transforms.len(), requests.len())));
             }
             if transforms.iter().zip(&requests).any(|(ts, r)| ts.len() != r.parts.len()) {
-                return Err(Error::Usage(format!("placer '{}' returned the wrong number of transforms", placer.name())));
+                return Err(Error::Internal(format!("placer '{}' returned the wrong number of transforms", placer.name())));
             }
             let composed: Vec<ComposedGlyph> = chunk
                 .par_iter()
@@ -259,7 +259,7 @@ pub fn compose_with(font: &SourceFont, plan: &Plan, placer: &dyn Placer, em: Rec
             progress(done, n);
         }
     }
-    out.into_iter().enumerate().map(|(i, g)| g.ok_or_else(|| Error::Usage(format!("plan item {i} was never composed")))).collect()
+    out.into_iter().enumerate().map(|(i, g)| g.ok_or_else(|| Error::Internal(format!("plan item {i} was never composed")))).collect()
 }
 
 /// Applies an affine to every control point (the outline stays exactly as drawn, only moved).
@@ -271,7 +271,7 @@ pub fn transform_path(path: &BezPath, t: Affine) -> BezPath {
 
 /// What stroke compensation needs to know of a part (in its own glyph's font units).
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
-pub struct StrokeStats {
+pub(crate) struct StrokeStats {
     /// Stroke width ([`stroke_width`]).
     pub width: f64,
     /// Median counter (white run between two ink runs) along rows and along columns
@@ -294,7 +294,7 @@ const COUNTER_LINES: usize = 64;
 /// the room between neighbouring strokes that emboldening eats. Exact on the flattened outline
 /// (nonzero winding) at [`COUNTER_LINES`] scanlines per axis across the ink box; gaps under one
 /// font unit (overlapping contours) do not count.
-pub fn counters(path: &BezPath, em: Rect) -> (f64, f64) {
+pub(crate) fn counters(path: &BezPath, em: Rect) -> (f64, f64) {
     let tolerance = (em.width().abs() / 1000.0).max(1e-3);
     let mut segs: Vec<(kurbo::Point, kurbo::Point)> = Vec::new();
     let (mut start, mut last) = (kurbo::Point::ZERO, kurbo::Point::ZERO);
@@ -384,7 +384,7 @@ pub fn stroke_width(path: &BezPath) -> f64 {
 /// edge normals, away from the ink (FreeType's `FT_Outline_EmboldenXY`, without its translation,
 /// so the ink box grows about its centre). The orientation of the whole outline (which side is
 /// ink) comes from its signed area.
-pub fn embolden(path: &BezPath, dx: f64, dy: f64) -> BezPath {
+pub(crate) fn embolden(path: &BezPath, dx: f64, dy: f64) -> BezPath {
     use kurbo::{PathEl, Point, Vec2};
     if dx == 0.0 && dy == 0.0 {
         return path.clone();

@@ -24,9 +24,14 @@ pub enum Error {
     /// A problem with a model file or with running the model.
     #[error("{path}: {message}")]
     Model { path: PathBuf, message: String },
-    /// Invalid request (bad --chars, unknown block, ...).
+    /// Invalid request (bad --chars, unknown block, ...): exit code 2. Only for what the user
+    /// asked; faults of files are the variants above, faults of the tool `Internal`.
     #[error("{0}")]
     Usage(String),
+    /// A broken invariant inside the tool (a placer that returns the wrong number of placements,
+    /// a plan out of order): a bug, reported as an error rather than a panic.
+    #[error("internal error: {0}")]
+    Internal(String),
 }
 
 impl Error {

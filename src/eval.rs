@@ -696,9 +696,6 @@ fn load_car(models: &[PathBuf]) -> Result<Option<CarPlacer>> {
 
 /// `fontcomplete eval`: prints the table (or JSON), writes proofs; returns the exit code.
 pub fn main(a: &EvalArgs) -> Result<u8> {
-    if let Some(t) = a.threads {
-        rayon::ThreadPoolBuilder::new().num_threads(t.max(1)).build_global().map_err(|e| Error::Usage(format!("--threads: {e}")))?;
-    }
     let t0 = Instant::now();
     let region: Region = a.region.parse()?;
     let font = SourceFont::open(&a.font, a.index)?;
@@ -732,11 +729,11 @@ pub fn main(a: &EvalArgs) -> Result<u8> {
                 // measured for car.
                 if let Some(car) = car_cell.lock().unwrap().take() {
                     let covers: HashSet<Layout> = Layout::all().into_iter().filter(|&l| car.has_layout(l)).collect();
-                    let placer = crate::place::car_or_geometric(car.with_prior(geometric.clone()), geometric.clone());
+                    let placer = crate::pipeline::car_or_geometric(car.with_prior(geometric.clone()), geometric.clone());
                     v.push(EvalPlacer { name: n.clone(), placer, covers: Some(covers) });
                 }
             } else {
-                v.push(EvalPlacer { name: n.clone(), placer: crate::place::build_placer_fitted(n, &font, train, &geometric, &a.model)?, covers: None });
+                v.push(EvalPlacer { name: n.clone(), placer: crate::pipeline::fitted_placer(n, &font, train, &geometric, &a.model)?, covers: None });
             }
         }
         Ok(v)

@@ -32,6 +32,9 @@ pub struct SourceFont {
     pub flavor: Flavor,
     pub upem: u16,
     pub num_glyphs: u16,
+    /// [`SourceFont::em_box`], measured on first use: it draws a sample of the ideographs, and
+    /// every stage needs it.
+    em: std::sync::OnceLock<Rect>,
 }
 
 impl std::fmt::Debug for SourceFont {
@@ -119,7 +122,7 @@ impl SourceFont {
         font.hhea().map_err(|e| Error::bad_font(&path, format!("bad 'hhea' table: {e}")))?;
         font.cmap().map_err(|e| Error::bad_font(&path, format!("bad 'cmap' table: {e}")))?;
         check_structure(&font, flavor, num_glyphs).map_err(|m| Error::bad_font(&path, m))?;
-        let source = SourceFont { path, index, data, flavor, upem, num_glyphs };
+        let source = SourceFont { path, index, data, flavor, upem, num_glyphs, em: std::sync::OnceLock::new() };
         if source.cmap().is_empty() {
             return Err(Error::bad_font(&source.path, "the cmap maps no character to a glyph of the font"));
         }
@@ -157,11 +160,6 @@ impl SourceFont {
                 .map(|_| ())
                 .map_err(|e| bad(&e.to_string()))
         })
-    }
-
-    /// The whole file's bytes (for a TTC, the collection).
-    pub fn file_data(&self) -> &[u8] {
-        &self.data
     }
 
     /// A read-fonts view of the face. Cheap: re-parses only the table directory.
@@ -207,6 +205,10 @@ impl SourceFont {
     /// fonts) still get the right box. Condensed fonts (Smiley Sans: advance 800, ink 969 high)
     /// get a box narrower than it is tall: a square of the advance would clip their glyphs.
     pub fn em_box(&self) -> Rect {
+        *self.em.get_or_init(|| self.measure_em_box())
+    }
+
+    fn measure_em_box(&self) -> Rect {
         let cmap = self.cmap();
         let metrics = self.font_ref().glyph_metrics(Size::unscaled(), LocationRef::default());
         let mut advances = Vec::new();

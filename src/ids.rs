@@ -214,7 +214,7 @@ impl IdsTable {
 
     /// The encoded character a (sub-)sequence describes, if any: lets `⿰亻⿱口木` use an encoded
     /// `⿱口木` instead of an unencoded intermediate glyph.
-    pub fn char_for_sequence(&self, node: &Node) -> Option<char> {
+    pub(crate) fn char_for_sequence(&self, node: &Node) -> Option<char> {
         self.by_sequence.get(&node.to_string()).copied()
     }
 }
@@ -257,7 +257,7 @@ fn split_sources(field: &str) -> Option<(&str, String)> {
 }
 
 /// Parses one sequence in prefix notation. Returns the tree and whether 〾 occurred.
-pub fn parse_sequence(seq: &str) -> std::result::Result<(Node, bool), String> {
+pub(crate) fn parse_sequence(seq: &str) -> std::result::Result<(Node, bool), String> {
     let chars: Vec<char> = seq.chars().collect();
     let mut pos = 0;
     let mut variant = false;

@@ -21,6 +21,7 @@ pub mod raster;
 pub mod car;
 pub mod compose;
 pub mod write;
+pub mod pipeline;
 pub mod report;
 pub mod proof;
 pub mod eval;

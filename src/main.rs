@@ -3,7 +3,7 @@
 use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::process::ExitCode;
-use std::time::Instant;
+use std::sync::OnceLock;
 
 use clap::{Args, Parser, Subcommand};
 use fontcomplete::{
@@ -11,10 +11,10 @@ use fontcomplete::{
     compose,
     font::SourceFont,
     ids::{IdsTable, Region},
-    place::Placer,
+    pipeline::{Observer, Options, PLACERS, Pipeline, Stages},
     plan::{self, Plan, PlanOptions},
     proof, report,
-    write::{self, WriteOptions},
+    write::{self, WriteOptions, WriteSummary},
 };
 
 /// Exit codes, documented in README.md.
@@ -91,7 +91,7 @@ struct CompleteArgs {
     /// Placement method: auto (default: positional forms harvested from the font's own characters,
     /// the shipped CAR models for the parts without one; chosen by the figures in
     /// docs/results.md), harvest (geometric for the parts without a form), car, geometric, naive.
-    #[arg(long, default_value = "auto", value_parser = clap::builder::PossibleValuesParser::new(fontcomplete::place::PLACERS))]
+    #[arg(long, default_value = "auto", value_parser = clap::builder::PossibleValuesParser::new(PLACERS))]
     placer: String,
     /// CAR model file (e.g. fine-tuned on this font with `fontcomplete train --init builtin`); it
     /// replaces the built-in model of its layout class. Repeat for several classes.
@@ -177,6 +177,20 @@ fn main() -> ExitCode {
             return ExitCode::from(code);
         }
     };
+    // The thread pool is set up once, for every command.
+    let threads = match &cli.cmd {
+        Some(Cmd::Complete(a)) => a.threads,
+        None => cli.complete.threads,
+        Some(Cmd::Eval(a)) => a.threads,
+        Some(Cmd::Train(a)) => (a.threads > 0).then_some(a.threads),
+        Some(Cmd::Plan(_)) => None,
+    };
+    if let Some(t) = threads {
+        if let Err(e) = rayon::ThreadPoolBuilder::new().num_threads(t.max(1)).build_global() {
+            eprintln!("error: --threads: {e}");
+            return ExitCode::from(EXIT_USAGE);
+        }
+    }
     let result = match cli.cmd {
         Some(Cmd::Complete(a)) => run_complete(a),
         Some(Cmd::Plan(a)) => run_plan(a),
@@ -210,10 +224,11 @@ fn parse_chars(s: &str) -> Result<Vec<char>, Error> {
     Ok(out)
 }
 
+/// What every command that reads a font loads first.
 struct Loaded {
     font: SourceFont,
     table_owned: Option<IdsTable>,
-    opts: PlanOptions,
+    plan: PlanOptions,
 }
 
 impl Loaded {
@@ -222,12 +237,20 @@ impl Loaded {
     }
 }
 
+impl TryFrom<&InputArgs> for PlanOptions {
+    type Error = Error;
+    fn try_from(a: &InputArgs) -> Result<PlanOptions, Error> {
+        let region: Region = a.region.parse()?;
+        let chars = a.chars.as_deref().map(parse_chars).transpose()?;
+        Ok(PlanOptions { region, chars, blocks: a.blocks.clone(), max_new: a.max_new })
+    }
+}
+
 fn load(a: &InputArgs) -> Result<Loaded, Error> {
-    let region: Region = a.region.parse()?;
-    let chars = a.chars.as_deref().map(parse_chars).transpose()?;
+    let plan = PlanOptions::try_from(a)?;
     let font = SourceFont::open(&a.input, a.index)?;
     let table_owned = a.ids.as_deref().map(IdsTable::load).transpose()?;
-    Ok(Loaded { font, table_owned, opts: PlanOptions { region, chars, blocks: a.blocks.clone(), max_new: a.max_new } })
+    Ok(Loaded { font, table_owned, plan })
 }
 
 fn print_summary(plan: &Plan, font: &SourceFont, log: &Log) {
@@ -252,11 +275,11 @@ fn print_summary(plan: &Plan, font: &SourceFont, log: &Log) {
 fn run_plan(a: PlanArgs) -> Result<u8, Error> {
     let log = Log::new(&a.input);
     let l = load(&a.input)?;
-    let p = plan::plan(&l.font, l.table(), &l.opts)?;
+    let p = plan::plan(&l.font, l.table(), &l.plan)?;
     use std::fmt::Write as _;
     let mut out = String::new();
     if a.json {
-        let json = serde_json::json!({ "font": l.font.path, "summary": p.summary(), "skipped": if l.opts.chars.is_some() { serde_json::to_value(&p.skipped).unwrap_or_default() } else { serde_json::Value::Null } });
+        let json = serde_json::json!({ "font": l.font.path, "summary": p.summary(), "skipped": if l.plan.chars.is_some() { serde_json::to_value(&p.skipped).unwrap_or_default() } else { serde_json::Value::Null } });
         out.push_str(&serde_json::to_string_pretty(&json).unwrap_or_default());
         out.push('\n');
     } else {
@@ -275,7 +298,7 @@ fn run_plan(a: PlanArgs) -> Result<u8, Error> {
     }
     print_stdout(&out);
     log.debug(format!("{} characters skipped", p.skipped.len()));
-    Ok(requested_status(&l.opts, &p))
+    Ok(requested_status(&l.plan, &p))
 }
 
 /// Writes to stdout; a closed pipe (`fontcomplete plan x | head`) is not an error worth a panic.
@@ -289,28 +312,20 @@ fn requested_status(opts: &PlanOptions, p: &Plan) -> u8 {
     if opts.chars.is_some() && (!p.skipped.is_empty() || !p.left_out.is_empty()) { EXIT_UNBUILT } else { 0 }
 }
 
-/// Wall time of each stage, for the log and the report.
-#[derive(Default)]
-struct Stages(Vec<(&'static str, std::time::Duration)>, Option<Instant>);
-
-impl Stages {
-    fn start() -> Stages {
-        Stages(Vec::new(), Some(Instant::now()))
-    }
-    fn lap(&mut self, name: &'static str) {
-        let now = Instant::now();
-        if let Some(t) = self.1.replace(now) {
-            self.0.push((name, now - t));
-        }
-    }
-    fn map(&self) -> std::collections::BTreeMap<String, u64> {
-        self.0.iter().map(|(k, d)| (k.to_string(), d.as_millis() as u64)).collect()
-    }
-    fn line(&self) -> String {
-        let total: f64 = self.0.iter().map(|(_, d)| d.as_secs_f64()).sum();
-        let parts: Vec<String> = self.0.iter().map(|(k, d)| format!("{k} {:.2}s", d.as_secs_f64())).collect();
-        format!("{total:.1}s ({})", parts.join(", "))
-    }
+/// The library options of one completion pass: the main output, or the companion font
+/// (`--split-output`) that takes `chars` (what the main output left out, or everything).
+fn pass_options(a: &CompleteArgs, plan: &PlanOptions, companion: bool, chars: Option<Vec<char>>) -> Result<Options, Error> {
+    // --max-new limits the main output; a companion after it takes everything left out.
+    let max_new = if companion && a.output.is_some() { None } else { plan.max_new };
+    let modified = std::env::var("SOURCE_DATE_EPOCH").ok().and_then(|s| s.trim().parse::<u64>().ok());
+    Ok(Options {
+        plan: PlanOptions { chars, max_new, ..plan.clone() },
+        placer: a.placer.clone(),
+        models: a.models.clone(),
+        compose: compose::ComposeOptions::new(a.stroke_compensation)?,
+        write: Some(WriteOptions { flatten: a.flatten, modified, companion }),
+        plan_only: a.dry_run,
+    })
 }
 
 fn run_complete(a: CompleteArgs) -> Result<u8, Error> {
@@ -321,21 +336,20 @@ fn run_complete(a: CompleteArgs) -> Result<u8, Error> {
     if a.output.is_none() && a.split_output.is_none() && !a.dry_run {
         return Err(Error::Usage("no output given: use -o OUT, --split-output EXT (or --dry-run)".into()));
     }
-    // Checked before any work, so a bad value leaves no output (run_pass builds the options).
+    // Checked before any work, so a bad value leaves no output.
     compose::ComposeOptions::new(a.stroke_compensation)?;
-    if let Some(t) = a.threads {
-        rayon::ThreadPoolBuilder::new().num_threads(t.max(1)).build_global().map_err(|e| Error::Usage(format!("--threads: {e}")))?;
-    }
     let mut stages = Stages::start();
     let l = load(&input)?;
+    // One pipeline for both passes: the compositions, the fitted placers and the CAR feature
+    // cache are built once.
+    let pipe = Pipeline::new(&l.font, l.table(), l.plan.region);
     stages.lap("load");
-    let have = plan::inked_chars(&l.font);
     // The main output gets what fits in the font; the companion (--split-output) gets the rest,
     // or everything when there is no main output.
     let mut status = 0;
     let mut left_out = None;
     if a.output.is_some() || a.dry_run {
-        let (st, plan) = run_pass(&a, &l, &have, &log, stages, a.output.clone(), false, l.opts.chars.clone())?;
+        let (st, plan) = run_pass(&a, &l, &pipe, &log, stages, a.output.clone(), false, l.plan.chars.clone())?;
         status = st;
         left_out = Some(plan.left_out);
         stages = Stages::start();
@@ -347,20 +361,52 @@ fn run_complete(a: CompleteArgs) -> Result<u8, Error> {
                 return Ok(status);
             }
             Some(v) => Some(v),
-            None => l.opts.chars.clone(),
+            None => l.plan.chars.clone(),
         };
-        let (st, _) = run_pass(&a, &l, &have, &log, stages, Some(ext.clone()), true, chars)?;
+        let (st, _) = run_pass(&a, &l, &pipe, &log, stages, Some(ext.clone()), true, chars)?;
         status = status.max(st);
     }
     Ok(status)
 }
 
-/// One completion: plan, place, compose, write `output` (a completed font, or a companion font).
+/// What the CLI shows while the pipeline runs: the plan summary and warnings, a progress bar.
+struct CliObserver<'a> {
+    log: &'a Log,
+    font: &'a SourceFont,
+    /// Requested characters the plan cannot build are warned about (--chars).
+    requested: bool,
+    /// ... and those that do not fit (not for a companion after a main output: it takes them).
+    warn_left_out: bool,
+    bar: OnceLock<Option<indicatif::ProgressBar>>,
+}
+
+impl Observer for CliObserver<'_> {
+    fn planned(&self, plan: &Plan) {
+        print_summary(plan, self.font, self.log);
+        if self.requested {
+            for s in &plan.skipped {
+                self.log.warn(format!("cannot build {} (U+{:04X}): {}", s.ch, s.ch as u32, s.reason));
+            }
+            if self.warn_left_out {
+                for c in &plan.left_out {
+                    self.log.warn(format!("{c} (U+{:04X}) does not fit in the glyph budget", *c as u32));
+                }
+            }
+        }
+    }
+    fn composing(&self, done: usize, total: usize) {
+        if let Some(b) = self.bar.get_or_init(|| progress_bar(total as u64)) {
+            b.set_position(done as u64);
+        }
+    }
+}
+
+/// One completion pass: the pipeline, then the file, the proof sheets and the report.
 #[allow(clippy::too_many_arguments)]
 fn run_pass(
     a: &CompleteArgs,
     l: &Loaded,
-    have: &std::collections::BTreeMap<char, skrifa::GlyphId>,
+    pipe: &Pipeline<'_>,
     log: &Log,
     mut stages: Stages,
     output: Option<PathBuf>,
@@ -368,87 +414,55 @@ fn run_pass(
     chars: Option<Vec<char>>,
 ) -> Result<(u8, Plan), Error> {
     let font = &l.font;
-    // --max-new limits the main output; a companion after it takes everything left out.
-    let max_new = if companion && a.output.is_some() { None } else { l.opts.max_new };
-    let opts = PlanOptions { chars, max_new, ..l.opts.clone() };
-    // A companion font holds .notdef and the new glyphs.
-    let num_glyphs = if companion { 1 } else { font.num_glyphs as usize };
-    let plan = plan::plan_with(have, num_glyphs, l.table(), &opts)?;
-    stages.lap("plan");
-    print_summary(&plan, font, log);
-    if opts.chars.is_some() {
-        for s in &plan.skipped {
-            log.warn(format!("cannot build {} (U+{:04X}): {}", s.ch, s.ch as u32, s.reason));
-        }
-        if !companion || a.output.is_none() {
-            for c in &plan.left_out {
-                log.warn(format!("{c} (U+{:04X}) does not fit in the glyph budget", *c as u32));
-            }
-        }
+    let opts = pass_options(a, &l.plan, companion, chars)?;
+    let observer = CliObserver { log, font, requested: opts.plan.chars.is_some(), warn_left_out: !companion || a.output.is_none(), bar: OnceLock::new() };
+    let done = pipe.complete(&opts, &observer)?;
+    if let Some(Some(b)) = observer.bar.get() {
+        b.finish_and_clear();
     }
+    stages.extend(&done.stages);
     // Exit 3 only for characters the user asked for (the companion's list is derived).
-    let status = if l.opts.chars.is_some() { requested_status(&opts, &plan) } else { 0 };
+    let status = if l.plan.chars.is_some() { requested_status(&opts.plan, &done.plan) } else { 0 };
+    // The report describes the main output (the companion's when it is the only one).
     let report_path = a.report.clone().filter(|_| !companion || a.output.is_none());
-    let save_report = |glyphs: &[compose::ComposedGlyph], summary: Option<&write::WriteSummary>, stages: &Stages, placer: &str| -> Result<(), Error> {
+    let save_report = |written: Option<&WriteSummary>, stages: &Stages| -> Result<(), Error> {
         let Some(path) = &report_path else { return Ok(()) };
         let r = report::build(
             &font.path.display().to_string(),
             font.index,
-            output.as_ref().filter(|_| summary.is_some()).map(|p| p.display().to_string()).as_deref(),
-            placer,
-            &plan,
-            glyphs,
-            summary,
+            output.as_ref().filter(|_| written.is_some()).map(|p| p.display().to_string()).as_deref(),
+            &done.placer,
+            &done.plan,
+            &done.glyphs,
+            written,
             stages.map(),
         );
         let json = serde_json::to_vec_pretty(&r).map_err(|e| Error::write(path, e))?;
         write::write_atomically(&font.path, path, &json)
     };
-    if plan.items.is_empty() {
-        if plan.budget == 0 {
-            log.info(format!("{}: the font already has 65,535 glyphs: nothing can be added; no output written (--split-output writes a companion font)", font.path.display()));
-        } else {
-            log.info("nothing to build; no output written");
+    let (Some(out), Some((bytes, summary))) = (output.clone(), done.font.as_ref()) else {
+        if done.plan.items.is_empty() {
+            if done.plan.budget == 0 {
+                log.info(format!("{}: the font already has 65,535 glyphs: nothing can be added; no output written (--split-output writes a companion font)", font.path.display()));
+            } else {
+                log.info("nothing to build; no output written");
+            }
         }
-        save_report(&[], None, &stages, &a.placer)?;
-        return Ok((status, plan));
-    }
-    let Some(out) = output.clone().filter(|_| !a.dry_run) else {
-        save_report(&[], None, &stages, &a.placer)?;
-        return Ok((status, plan));
+        save_report(None, &stages)?;
+        return Ok((status, done.plan));
     };
-    let em = font.em_box();
-    // The font's compositions: what the placers are fitted on and the proof's context rows.
-    let comps = plan::compositions_in(have, l.table(), l.opts.region);
-    let placer: Box<dyn Placer> = fontcomplete::place::build_placer_with(&a.placer, font, &comps, &a.models)?;
-    stages.lap("placer");
-    let bar = progress_bar(plan.items.len() as u64);
-    let progress = |done: usize, _total: usize| {
-        if let Some(b) = &bar {
-            b.set_position(done as u64);
-        }
-    };
-    let glyphs = compose::compose_with(font, &plan, placer.as_ref(), em, &compose::ComposeOptions { stroke_compensation: a.stroke_compensation }, &progress)?;
-    if let Some(b) = &bar {
-        b.finish_and_clear();
-    }
-    stages.lap("place+compose");
-    let modified = std::env::var("SOURCE_DATE_EPOCH").ok().and_then(|s| s.trim().parse::<u64>().ok());
-    let (bytes, summary) = write::build_font(font, &plan, &glyphs, &WriteOptions { flatten: a.flatten, modified, companion })?;
     for w in &summary.warnings {
         log.warn(w);
     }
-    stages.lap("build");
-    write::write_atomically(&font.path, &out, &bytes)?;
+    write::write_atomically(&font.path, &out, bytes)?;
     stages.lap("write");
-    // Proof sheets and the report describe the main output (the companion's when it is the only one).
     if let Some(dir) = a.proof.as_ref().filter(|_| !companion || a.output.is_none()) {
-        let written = SourceFont::from_bytes(out.clone(), bytes, 0)?;
-        proof::write_proof(dir, &written, &plan, &glyphs, &comps, placer.name())?;
+        let written = SourceFont::from_bytes(out.clone(), bytes.clone(), 0)?;
+        proof::write_proof(dir, &written, &done.plan, &done.glyphs, pipe.compositions(), &done.placer)?;
         stages.lap("proof");
         log.info(format!("proof: {}", dir.join("index.html").display()));
     }
-    save_report(&glyphs, Some(&summary), &stages, placer.name())?;
+    save_report(Some(summary), &stages)?;
     log.info(format!(
         "wrote {}{}: {} → {} glyphs ({} composites), placer {}, in {}",
         if companion { "companion font " } else { "" },
@@ -456,10 +470,10 @@ fn run_pass(
         summary.glyphs_before,
         summary.glyphs_after,
         summary.composites,
-        placer.name(),
+        done.placer,
         stages.line()
     ));
-    Ok((status, plan))
+    Ok((status, done.plan))
 }
 
 fn progress_bar(n: u64) -> Option<indicatif::ProgressBar> {

@@ -19,7 +19,7 @@ use tiny_skia::{FillRule, Mask, PathBuilder, Transform};
 
 /// Fills `path` (non-zero winding, anti-aliased) after mapping it with `to_pixels` into a
 /// `size × size` image. Returns `size²` values in [0, 1], row-major, row 0 at the top.
-pub fn rasterize(path: &BezPath, to_pixels: Affine, size: usize) -> Vec<f32> {
+pub(crate) fn rasterize(path: &BezPath, to_pixels: Affine, size: usize) -> Vec<f32> {
     let mut out = vec![0f32; size * size];
     let Some(mut mask) = Mask::new(size as u32, size as u32) else { return out };
     let mut pb = PathBuilder::new();
@@ -72,7 +72,7 @@ pub fn rasterize(path: &BezPath, to_pixels: Affine, size: usize) -> Vec<f32> {
 }
 
 /// Font units (y up) → pixels (y down) mapping the em box onto the image square.
-pub fn em_to_pixels(em: Rect, size: usize) -> Affine {
+pub(crate) fn em_to_pixels(em: Rect, size: usize) -> Affine {
     let s = size as f64;
     let sx = s / em.width();
     let sy = s / em.height();
@@ -82,7 +82,7 @@ pub fn em_to_pixels(em: Rect, size: usize) -> Affine {
 
 /// Font units → pixels for a component drawn centred: the centre of `ink` (the component's ink
 /// bounding box) goes to the image centre, at the em box's scale.
-pub fn centred_to_pixels(em: Rect, ink: Rect, size: usize) -> Affine {
+pub(crate) fn centred_to_pixels(em: Rect, ink: Rect, size: usize) -> Affine {
     let s = size as f64;
     let sx = s / em.width();
     let sy = s / em.height();
@@ -92,7 +92,7 @@ pub fn centred_to_pixels(em: Rect, ink: Rect, size: usize) -> Affine {
 }
 
 /// Pixels → normalised coordinates (`[0, size]² → [-1, 1]²`).
-pub fn pixels_to_normalised(size: usize) -> Affine {
+pub(crate) fn pixels_to_normalised(size: usize) -> Affine {
     let k = 2.0 / size as f64;
     Affine::new([k, 0.0, 0.0, k, -1.0, -1.0])
 }

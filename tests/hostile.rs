@@ -12,12 +12,10 @@ use std::time::{Duration, Instant};
 
 use common::*;
 use fontcomplete::{
-    compose,
     font::SourceFont,
     ids::IdsTable,
-    place::{NaivePlacer, Placer},
+    pipeline::{self, Options},
     plan::{self, PlanOptions},
-    write::{self, WriteOptions},
 };
 
 /// Deadline of one CLI run; the corpus fonts are tiny, a healthy run takes about a second.
@@ -246,15 +244,9 @@ pub enum Outcome {
 /// → compose → write → re-open the output.
 pub fn pipeline(data: &[u8], chars: Option<&[char]>) -> Outcome {
     let Ok(font) = SourceFont::from_bytes(PathBuf::from("mutant"), data.to_vec(), 0) else { return Outcome::Rejected };
-    let table = IdsTable::builtin();
-    let opts = PlanOptions { max_new: Some(50), chars: chars.map(<[char]>::to_vec), ..PlanOptions::default() };
-    let have = plan::inked_chars(&font);
-    let Ok(p) = plan::plan_with(&have, font.num_glyphs as usize, table, &opts) else { return Outcome::Rejected };
-    if p.items.is_empty() {
-        return Outcome::Rejected;
-    }
-    let Ok(glyphs) = compose::compose(&font, &p, &NaivePlacer as &dyn Placer, font.em_box(), &|_, _| {}) else { return Outcome::Rejected };
-    let Ok((bytes, _)) = write::build_font(&font, &p, &glyphs, &WriteOptions::default()) else { return Outcome::Rejected };
+    let plan = PlanOptions { max_new: Some(50), chars: chars.map(<[char]>::to_vec), ..PlanOptions::default() };
+    // An empty plan writes nothing (`font` is None): rejected, as an error is.
+    let Ok(pipeline::Completed { font: Some((bytes, _)), .. }) = pipeline::complete(&font, &Options { plan, placer: "naive".into(), ..Options::default() }) else { return Outcome::Rejected };
     if let Err(e) = SourceFont::from_bytes(PathBuf::from("output"), bytes.clone(), 0) {
         return Outcome::BadOutput(e.to_string());
     }
@@ -348,9 +340,8 @@ fn post_names_of_original_glyphs_are_kept() {
     for name in ["LXGWWenKai-subset.ttf", "SmileySans-subset.ttf"] {
         let data = std::fs::read(fixture(name)).unwrap();
         let font = SourceFont::from_bytes(fixture(name), data.clone(), 0).unwrap();
-        let p = plan::plan(&font, IdsTable::builtin(), &PlanOptions { max_new: Some(20), ..PlanOptions::default() }).unwrap();
-        let glyphs = compose::compose(&font, &p, &NaivePlacer as &dyn Placer, font.em_box(), &|_, _| {}).unwrap();
-        let (bytes, _) = write::build_font(&font, &p, &glyphs, &WriteOptions::default()).unwrap();
+        let plan = PlanOptions { max_new: Some(20), ..PlanOptions::default() };
+        let (bytes, _) = pipeline::complete(&font, &Options { plan, placer: "naive".into(), ..Options::default() }).unwrap().font.unwrap();
         let (before, after) = (FontRef::new(&data).unwrap().post().unwrap(), FontRef::new(&bytes).unwrap().post().unwrap());
         for g in 0..font.num_glyphs {
             let g = GlyphId16::new(g);

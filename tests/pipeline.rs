@@ -10,9 +10,9 @@ use fontcomplete::{
     compose,
     font::SourceFont,
     ids::IdsTable,
-    place::{GeometricPlacer, Placer},
+    pipeline::{self, Options},
     plan::{self, PlanOptions},
-    write::{self, WriteOptions},
+    write::WriteOptions,
 };
 use read_fonts::{FontRef, TableProvider, types::Tag};
 use skrifa::GlyphId;
@@ -27,14 +27,15 @@ struct Completed {
 /// Completion with the geometric placer; `stroke` = the stroke compensation (0: pure affine copies).
 fn complete(name: &str, flatten: bool, stroke: f64) -> Completed {
     let src = SourceFont::open(fixture(name), 0).unwrap();
-    let table = IdsTable::builtin();
-    let opts = PlanOptions::default();
-    let plan = plan::plan(&src, table, &opts).unwrap();
-    let placer = GeometricPlacer::from_font(&src, table, opts.region).unwrap();
-    let opts = compose::ComposeOptions { stroke_compensation: stroke };
-    let glyphs = compose::compose_with(&src, &plan, &placer as &dyn Placer, src.em_box(), &opts, &|_, _| {}).unwrap();
-    let (bytes, _) = write::build_font(&src, &plan, &glyphs, &WriteOptions { flatten, ..Default::default() }).unwrap();
-    Completed { src, plan, glyphs, bytes }
+    let opts = Options {
+        placer: "geometric".into(),
+        compose: compose::ComposeOptions { stroke_compensation: stroke },
+        write: Some(WriteOptions { flatten, ..Default::default() }),
+        ..Options::default()
+    };
+    let done = pipeline::complete(&src, &opts).unwrap();
+    let (bytes, _) = done.font.unwrap();
+    Completed { src, plan: done.plan, glyphs: done.glyphs, bytes }
 }
 
 fn glyf_slices<'a>(f: &FontRef<'a>) -> Vec<&'a [u8]> {

@@ -5,7 +5,7 @@ use std::collections::HashMap;
 
 use kurbo::{Affine, BezPath, Rect, Shape};
 
-use super::{PlaceRequest, Placer, fit_box};
+use super::placer::{PlaceRequest, Placer, fit_box};
 use crate::error::Result;
 use crate::font::{SourceFont, median};
 use crate::ids::{IdsTable, Region};
@@ -17,7 +17,7 @@ pub type UnitBox = [f64; 4];
 
 /// Fixed boxes: halves, thirds, and a frame with an inner box per enclosure. The baseline of
 /// baselines; also the fallback of the geometric placer for layouts the font has too few of.
-pub fn naive_boxes(layout: Layout) -> Vec<UnitBox> {
+pub(crate) fn naive_boxes(layout: Layout) -> Vec<UnitBox> {
     let m = 0.06; // margin to the em edge
     let g = 0.02; // half gap between parts
     match layout {
@@ -101,12 +101,12 @@ pub struct GeometricPlacer {
 }
 
 /// How much a box placer may enlarge a part along one axis (see `fit_box`).
-pub const MAX_ENLARGE: f64 = 1.15;
+pub(crate) const MAX_ENLARGE: f64 = 1.15;
 
 /// Fewer measured characters than this and the layout falls back to the naive boxes.
 const MIN_SAMPLES: usize = 5;
 /// A component needs this many measured characters in a slot for its own box to be used.
-pub const MIN_PART_SAMPLES: usize = 2;
+pub(crate) const MIN_PART_SAMPLES: usize = 2;
 
 fn median_box(v: &[UnitBox]) -> UnitBox {
     let mut b = [0.0; 4];
@@ -176,12 +176,12 @@ impl GeometricPlacer {
         GeometricPlacer { boxes, parts }
     }
 
-    pub fn boxes_for(&self, layout: Layout) -> Vec<UnitBox> {
+    pub(crate) fn boxes_for(&self, layout: Layout) -> Vec<UnitBox> {
         self.boxes.get(&layout).map(|(b, _)| b.clone()).unwrap_or_else(|| naive_boxes(layout))
     }
 
     /// The slot boxes for one character, combining layout and per-component statistics.
-    pub fn boxes_for_parts(&self, layout: Layout, parts: &[Option<char>]) -> Vec<UnitBox> {
+    pub(crate) fn boxes_for_parts(&self, layout: Layout, parts: &[Option<char>]) -> Vec<UnitBox> {
         let mut b = self.boxes_for(layout);
         let own = |slot: usize, ch: Option<char>| ch.and_then(|c| self.parts.get(&(layout, slot, c)));
         match layout {
@@ -258,13 +258,13 @@ impl Placer for GeometricPlacer {
 
 /// Position of a box along a side-by-side layout's reading direction: left→right, or top→bottom
 /// (descending y).
-pub fn axis_key(b: &Rect, horizontal: bool) -> f64 {
+pub(crate) fn axis_key(b: &Rect, horizontal: bool) -> f64 {
     if horizontal { b.center().x } else { -b.center().y }
 }
 
 /// `best_cuts` for boxes sorted by `axis_key`: the gap after position k is the start of the rest
 /// minus the end of the prefix, along the reading direction.
-pub fn axis_cuts(sorted: &[Rect], horizontal: bool, parts: usize, extent: f64) -> Option<Vec<usize>> {
+pub(crate) fn axis_cuts(sorted: &[Rect], horizontal: bool, parts: usize, extent: f64) -> Option<Vec<usize>> {
     let lo = |b: &Rect| if horizontal { b.x0 } else { -b.y1 };
     let hi = |b: &Rect| if horizontal { b.x1 } else { -b.y0 };
     let n = sorted.len();
@@ -284,7 +284,7 @@ pub fn axis_cuts(sorted: &[Rect], horizontal: bool, parts: usize, extent: f64) -
 /// gap is widest). `gap(k)` is the gap between items `..=k` and `k+1..` (negative: overlap). `None`
 /// when a cut would go through groups overlapping by more than a tenth of `extent` (not a clean
 /// split). Shared by the geometric statistics and the harvest of positional forms.
-pub fn best_cuts(n: usize, parts: usize, gap: impl Fn(usize) -> f64, extent: f64) -> Option<Vec<usize>> {
+pub(crate) fn best_cuts(n: usize, parts: usize, gap: impl Fn(usize) -> f64, extent: f64) -> Option<Vec<usize>> {
     if n < parts || parts < 2 {
         return None;
     }
@@ -333,7 +333,7 @@ pub fn contours(path: &BezPath) -> Vec<BezPath> {
 /// between consecutive groups is widest (two cuts for three parts). Enclosures: a contour belongs to
 /// the outer part when it reaches the sides the outer part surrounds; counters (holes) go with the
 /// contour that contains them.
-pub fn split_contours(outline: &BezPath, layout: Layout) -> Option<Vec<Rect>> {
+pub(crate) fn split_contours(outline: &BezPath, layout: Layout) -> Option<Vec<Rect>> {
     let cs: Vec<(Rect, f64)> = contours(outline).iter().map(|c| (c.bounding_box(), c.area())).filter(|(b, _)| b.area() > 0.0).collect();
     if cs.len() < 2 {
         return None;

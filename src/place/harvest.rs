@@ -45,7 +45,7 @@ use kurbo::{Affine, BezPath, PathEl, Rect, Shape};
 use rayon::prelude::*;
 
 use super::geometric::{MAX_ENLARGE, axis_cuts, axis_key, contours};
-use super::{PlaceRequest, Placed, Placer, box_to_box};
+use super::placer::{PlaceRequest, Placed, Placer, box_to_box};
 use crate::error::{Error, Result};
 use crate::font::SourceFont;
 use crate::ids::{IdsTable, Region};
@@ -567,11 +567,11 @@ impl Placer for HarvestPlacer {
             let sub: Vec<PlaceRequest<'_>> = need.iter().map(|&i| requests[i].clone()).collect();
             let res = self.fallback.place_forms(em, &sub)?;
             if res.len() != sub.len() {
-                return Err(Error::Usage(format!("fallback placer '{}' returned {} placements for {} requests", self.fallback.name(), res.len(), sub.len())));
+                return Err(Error::Internal(format!("fallback placer '{}' returned {} placements for {} requests", self.fallback.name(), res.len(), sub.len())));
             }
             for (i, p) in need.into_iter().zip(res) {
                 if p.len() != requests[i].parts.len() {
-                    return Err(Error::Usage(format!("fallback placer '{}' returned the wrong number of placements", self.fallback.name())));
+                    return Err(Error::Internal(format!("fallback placer '{}' returned the wrong number of placements", self.fallback.name())));
                 }
                 fb[i] = Some(p);
             }

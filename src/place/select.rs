@@ -3,7 +3,7 @@
 
 use kurbo::{Affine, Rect};
 
-use super::{PlaceRequest, Placed, Placer};
+use super::placer::{PlaceRequest, Placed, Placer};
 use crate::error::Result;
 use crate::layout::Layout;
 
@@ -52,7 +52,8 @@ impl Placer for PerLayout {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::place::{NaivePlacer, Part};
+    use crate::place::geometric::NaivePlacer;
+    use crate::place::placer::Part;
     use kurbo::{BezPath, Shape};
 
     struct Fixed(Affine);

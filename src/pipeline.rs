@@ -1,0 +1,269 @@
+//! The completion pipeline, in one place: plan → place → compose → build the font's tables.
+//!
+//! Every caller goes through here — the CLI (completion and companion fonts), `eval` (held-out
+//! characters), the fuzz target and the tests — so what is measured is what is shipped.
+//!
+//! [`complete`] is the one-call form. A [`Pipeline`] holds what several passes over the same font
+//! share: the characters it has, its compositions (the data every fitted placer learns from;
+//! finding them draws every glyph), the geometric placer fitted on them (every other placer's
+//! fallback or prior) and each placer once built, so that `-o` with `--split-output`, or `eval`
+//! with several placers, fits and loads nothing twice.
+
+use std::collections::{BTreeMap, HashMap, HashSet};
+use std::path::PathBuf;
+use std::sync::{Arc, Mutex, OnceLock};
+use std::time::{Duration, Instant};
+
+use skrifa::GlyphId;
+
+use crate::car::CarPlacer;
+use crate::compose::{self, ComposeOptions, ComposedGlyph};
+use crate::error::{Error, Result};
+use crate::font::SourceFont;
+use crate::ids::{IdsTable, Region};
+use crate::layout::Layout;
+use crate::place::{GeometricPlacer, HarvestPlacer, NaivePlacer, PerLayout, Placer};
+use crate::plan::{self, Composition, Plan, PlanOptions};
+use crate::write::{self, WriteOptions, WriteSummary};
+
+/// The placers `fontcomplete --placer` offers; `auto` is the default.
+pub const PLACERS: &[&str] = &["auto", "harvest", "car", "geometric", "naive"];
+
+/// What to complete and how.
+#[derive(Debug, Clone)]
+pub struct Options {
+    /// Which characters (region, --chars, --blocks, --max-new).
+    pub plan: PlanOptions,
+    /// One of [`PLACERS`].
+    pub placer: String,
+    /// CAR model files replacing the built-in model of their layout class (`--model`).
+    pub models: Vec<PathBuf>,
+    pub compose: ComposeOptions,
+    /// How to write the font; `None`: compose only, build no tables (and no glyph budget applies:
+    /// `eval` rebuilds characters the font has).
+    pub write: Option<WriteOptions>,
+    /// Stop after the plan (`--dry-run`).
+    pub plan_only: bool,
+}
+
+impl Default for Options {
+    fn default() -> Self {
+        Options { plan: PlanOptions::default(), placer: "auto".into(), models: Vec::new(), compose: ComposeOptions::default(), write: Some(WriteOptions::default()), plan_only: false }
+    }
+}
+
+/// Wall time of each stage, for the log and the report.
+#[derive(Debug, Default, Clone)]
+pub struct Stages {
+    laps: Vec<(&'static str, Duration)>,
+    last: Option<Instant>,
+}
+
+impl Stages {
+    pub fn start() -> Stages {
+        Stages { laps: Vec::new(), last: Some(Instant::now()) }
+    }
+    /// Ends the stage `name` (it began at the previous lap or at `start`).
+    pub fn lap(&mut self, name: &'static str) {
+        let now = Instant::now();
+        if let Some(t) = self.last.replace(now) {
+            self.laps.push((name, now - t));
+        }
+    }
+    /// Appends the stages of `other` (run after this one's last lap); the next lap starts now.
+    pub fn extend(&mut self, other: &Stages) {
+        self.laps.extend(other.laps.iter().cloned());
+        self.last = Some(Instant::now());
+    }
+    /// Milliseconds per stage (the report's `timings_ms`).
+    pub fn map(&self) -> BTreeMap<String, u64> {
+        self.laps.iter().map(|(k, d)| (k.to_string(), d.as_millis() as u64)).collect()
+    }
+    /// "3.1s (plan 0.20s, placer 0.50s, …)".
+    pub fn line(&self) -> String {
+        let total: f64 = self.laps.iter().map(|(_, d)| d.as_secs_f64()).sum();
+        let parts: Vec<String> = self.laps.iter().map(|(k, d)| format!("{k} {:.2}s", d.as_secs_f64())).collect();
+        format!("{total:.1}s ({})", parts.join(", "))
+    }
+}
+
+/// What a caller may want to see while the pipeline runs (the CLI logs the plan and draws a
+/// progress bar). Every method has a silent default.
+pub trait Observer: Sync {
+    /// The plan is made; composition starts next (unless it is empty or `plan_only`).
+    fn planned(&self, _plan: &Plan) {}
+    /// Items composed so far, of `total`.
+    fn composing(&self, _done: usize, _total: usize) {}
+}
+
+/// The silent observer.
+pub struct Quiet;
+impl Observer for Quiet {}
+
+/// The result of a completion.
+pub struct Completed {
+    pub plan: Plan,
+    /// One per plan item, in plan order (empty when nothing was composed).
+    pub glyphs: Vec<ComposedGlyph>,
+    /// Name of the placer that placed the parts (the requested name when none was built).
+    pub placer: String,
+    /// The completed font and what the writer did; `None` when nothing was written (empty plan,
+    /// `plan_only`, or `Options::write` is `None`).
+    pub font: Option<(Vec<u8>, WriteSummary)>,
+    /// Stages run: plan, placer, place+compose, build.
+    pub stages: Stages,
+}
+
+/// Completes `font` with the built-in decomposition table: the one-call form of [`Pipeline`].
+pub fn complete(font: &SourceFont, opts: &Options) -> Result<Completed> {
+    Pipeline::new(font, IdsTable::builtin(), opts.plan.region).complete(opts, &Quiet)
+}
+
+/// What passes over one font share (module docs).
+pub struct Pipeline<'a> {
+    pub font: &'a SourceFont,
+    pub table: &'a IdsTable,
+    /// The characters the font has, with an outline (`plan::inked_chars`).
+    pub have: BTreeMap<char, GlyphId>,
+    region: Region,
+    /// The compositions placers are fitted on: the font's own, or eval's training split.
+    comps: OnceLock<Vec<Composition>>,
+    geometric: OnceLock<GeometricPlacer>,
+    placers: Mutex<HashMap<(String, Vec<PathBuf>), Arc<dyn Placer>>>,
+}
+
+impl<'a> Pipeline<'a> {
+    /// A pipeline over everything the font has.
+    pub fn new(font: &'a SourceFont, table: &'a IdsTable, region: Region) -> Pipeline<'a> {
+        Pipeline::with_chars(font, table, region, plan::inked_chars(font))
+    }
+
+    /// A pipeline over the characters the font has given by `have` (computed by the caller).
+    pub fn with_chars(font: &'a SourceFont, table: &'a IdsTable, region: Region, have: BTreeMap<char, GlyphId>) -> Pipeline<'a> {
+        Pipeline { font, table, have, region, comps: OnceLock::new(), geometric: OnceLock::new(), placers: Mutex::new(HashMap::new()) }
+    }
+
+    /// A pipeline that plans as if the font had only `have`, with placers fitted on `comps`:
+    /// `eval` hides held-out characters and fits on the training split.
+    pub fn held_out(font: &'a SourceFont, table: &'a IdsTable, region: Region, have: BTreeMap<char, GlyphId>, comps: Vec<Composition>) -> Pipeline<'a> {
+        let p = Pipeline::with_chars(font, table, region, have);
+        let _ = p.comps.set(comps);
+        p
+    }
+
+    /// The compositions placers are fitted on (computed on first use).
+    pub fn compositions(&self) -> &[Composition] {
+        self.comps.get_or_init(|| plan::compositions_in(&self.have, self.table, self.region))
+    }
+
+    /// The geometric placer fitted on [`Pipeline::compositions`] (fitted once).
+    pub fn geometric(&self) -> &GeometricPlacer {
+        self.geometric.get_or_init(|| GeometricPlacer::from_compositions(self.font, self.compositions(), self.font.em_box()))
+    }
+
+    /// The plan for `opts`. The glyph budget is the output's: a companion font holds .notdef and
+    /// the new glyphs; without a written font there is none.
+    pub fn plan(&self, opts: &Options) -> Result<Plan> {
+        let num_glyphs = match &opts.write {
+            None => 0,
+            Some(w) if w.companion => 1,
+            Some(_) => self.font.num_glyphs as usize,
+        };
+        plan::plan_with(&self.have, num_glyphs, self.table, &opts.plan)
+    }
+
+    /// The placer `name` with CAR model files `models`, built on first use and shared after.
+    pub fn placer(&self, name: &str, models: &[PathBuf]) -> Result<Arc<dyn Placer>> {
+        let key = (name.to_string(), models.to_vec());
+        if let Some(p) = self.placers.lock().map_err(|_| Error::Internal("placer cache poisoned".into()))?.get(&key) {
+            return Ok(p.clone());
+        }
+        let p: Arc<dyn Placer> = Arc::from(self.build_placer(name, models)?);
+        self.placers.lock().map_err(|_| Error::Internal("placer cache poisoned".into()))?.insert(key, p.clone());
+        Ok(p)
+    }
+
+    fn build_placer(&self, name: &str, models: &[PathBuf]) -> Result<Box<dyn Placer>> {
+        if !PLACERS.contains(&name) {
+            return Err(unknown_placer(name));
+        }
+        if name == "naive" {
+            // Fitted on nothing: no compositions needed.
+            return Ok(Box::new(NaivePlacer));
+        }
+        fitted_placer(name, self.font, self.compositions(), self.geometric(), models)
+    }
+
+    /// Places and composes every item of `plan` with `placer`.
+    pub fn compose(&self, plan: &Plan, placer: &dyn Placer, opts: &ComposeOptions, observer: &dyn Observer) -> Result<Vec<ComposedGlyph>> {
+        compose::compose_with(self.font, plan, placer, self.font.em_box(), opts, &|done, total| observer.composing(done, total))
+    }
+
+    /// Plan, build (or reuse) the placer, compose, build the font's tables.
+    pub fn complete(&self, opts: &Options, observer: &dyn Observer) -> Result<Completed> {
+        let mut stages = Stages::start();
+        let plan = self.plan(opts)?;
+        stages.lap("plan");
+        observer.planned(&plan);
+        let mut done = Completed { plan, glyphs: Vec::new(), placer: opts.placer.clone(), font: None, stages };
+        if done.plan.items.is_empty() || opts.plan_only {
+            return Ok(done);
+        }
+        let placer = self.placer(&opts.placer, &opts.models)?;
+        done.stages.lap("placer");
+        done.placer = placer.name().to_string();
+        done.glyphs = self.compose(&done.plan, placer.as_ref(), &opts.compose, observer)?;
+        done.stages.lap("place+compose");
+        if let Some(w) = &opts.write {
+            done.font = Some(write::build_font(self.font, &done.plan, &done.glyphs, w)?);
+            done.stages.lap("build");
+        }
+        Ok(done)
+    }
+}
+
+/// The placer `name` for `font`, fitted on `comps`, with `geometric` already fitted on them.
+pub(crate) fn fitted_placer(name: &str, font: &SourceFont, comps: &[Composition], geometric: &GeometricPlacer, models: &[PathBuf]) -> Result<Box<dyn Placer>> {
+    let em = font.em_box();
+    Ok(match name {
+        "naive" => Box::new(NaivePlacer),
+        "geometric" => Box::new(geometric.clone()),
+        "harvest" => Box::new(HarvestPlacer::from_compositions(font, comps, em, Box::new(geometric.clone()))),
+        // The default: positional forms harvested from the font's own characters beat every
+        // affine placer on NL01, NL02 and NL03 on all fonts measured (docs/results.md), so `auto`
+        // is harvest; the parts it has no form for go to CAR, which beats the geometric placer.
+        "auto" => {
+            let fallback = car_or_geometric(car_placer(models, geometric.clone())?, geometric.clone());
+            let h = HarvestPlacer::from_compositions(font, comps, em, fallback);
+            Box::new(PerLayout::new("auto (harvest, car fallback)".to_string(), vec![Box::new(h)], |_| 0))
+        }
+        "car" => car_or_geometric(car_placer(models, geometric.clone())?, geometric.clone()),
+        other => return Err(unknown_placer(other)),
+    })
+}
+
+fn unknown_placer(name: &str) -> Error {
+    Error::Usage(format!("unknown placer '{name}' (expected one of {})", PLACERS.join(", ")))
+}
+
+/// The CAR placer: the given model files replace the built-in model of their layout class; `prior`
+/// (the geometric placer fitted on the font being completed) is the prior of prior-framed models.
+pub fn car_placer(models: &[PathBuf], prior: GeometricPlacer) -> Result<CarPlacer> {
+    let car = if models.is_empty() { CarPlacer::builtin()? } else { CarPlacer::from_files(models)? };
+    Ok(car.with_prior(prior))
+}
+
+/// The layouts CAR has a model for with these model files (eval measures `car` on those only),
+/// and where the models come from; `None` when no model covers any multi-part layout.
+pub fn car_coverage(models: &[PathBuf]) -> Result<Option<(HashSet<Layout>, Vec<String>)>> {
+    let car = if models.is_empty() { CarPlacer::builtin()? } else { CarPlacer::from_files(models)? };
+    let covers: HashSet<Layout> = Layout::all().into_iter().filter(|&l| car.has_layout(l)).collect();
+    let any = covers.iter().any(|&l| l != Layout::Single);
+    Ok(any.then(|| (covers, car.sources().to_vec())))
+}
+
+/// CAR where a model exists for the layout class, geometric elsewhere.
+pub(crate) fn car_or_geometric(car: CarPlacer, geometric: GeometricPlacer) -> Box<dyn Placer> {
+    let covered: Vec<Layout> = Layout::all().into_iter().filter(|l| car.has_layout(*l)).collect();
+    Box::new(PerLayout::new("car (geometric where no model)", vec![Box::new(car), Box::new(geometric)], move |l| if covered.contains(&l) { 0 } else { 1 }))
+}
