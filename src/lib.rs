@@ -23,6 +23,7 @@ pub mod compose;
 pub mod write;
 pub mod report;
 pub mod proof;
+pub mod metrics;
 pub mod eval;
 
 pub use error::{Error, Result};

@@ -18,43 +18,14 @@ use crate::error::{Error, Result};
 use crate::font::SourceFont;
 use crate::plan::{Composition, Plan, Source};
 use crate::raster;
+use sheet::{GreySheet as Sheet, html_escape};
+
+pub(crate) mod sheet;
 
 /// Cell size in pixels.
 const CELL: usize = 64;
 const GRID_COLS: usize = 20;
 const GRID_ROWS: usize = 10;
-
-struct Sheet {
-    cols: usize,
-    rows: usize,
-    img: Vec<f32>,
-}
-
-impl Sheet {
-    fn new(cols: usize, rows: usize) -> Sheet {
-        Sheet { cols, rows, img: vec![0.0; cols * rows * CELL * CELL] }
-    }
-    fn put(&mut self, col: usize, row: usize, cell: &[f32]) {
-        let w = self.cols * CELL;
-        for y in 0..CELL {
-            let dst = (row * CELL + y) * w + col * CELL;
-            self.img[dst..dst + CELL].copy_from_slice(&cell[y * CELL..(y + 1) * CELL]);
-        }
-    }
-    /// A faint frame around a cell, so empty or clipped glyphs are visible.
-    fn frame(&mut self, col: usize, row: usize) {
-        let w = self.cols * CELL;
-        for i in 0..CELL {
-            for (x, y) in [(i, 0), (i, CELL - 1), (0, i), (CELL - 1, i)] {
-                let idx = (row * CELL + y) * w + col * CELL + x;
-                self.img[idx] = self.img[idx].max(0.15);
-            }
-        }
-    }
-    fn save(&self, path: &Path) -> Result<()> {
-        raster::save_png(path, &self.img, self.cols * CELL, self.rows * CELL).map_err(|source| Error::Io { path: path.to_path_buf(), source })
-    }
-}
 
 /// A square around the em box (condensed fonts keep their proportions), slightly larger so that
 /// overshoots stay visible.
@@ -105,7 +76,7 @@ pub fn write_proof(dir: &Path, out_font: &SourceFont, plan: &Plan, glyphs: &[Com
     // Context rows: a sample spread over the plan.
     let rows = 24.min(encoded.len());
     if rows > 0 {
-        let mut sheet = Sheet::new(8, rows);
+        let mut sheet = Sheet::new(8, rows, CELL);
         let mut listing = String::new();
         for r in 0..rows {
             let g = encoded[r * encoded.len() / rows];
@@ -147,7 +118,7 @@ pub fn write_proof(dir: &Path, out_font: &SourceFont, plan: &Plan, glyphs: &[Com
     let pages = encoded.len().div_ceil(per_page).min(5);
     let sample = (pages * per_page).min(encoded.len());
     for page in 0..pages {
-        let mut sheet = Sheet::new(GRID_COLS, GRID_ROWS);
+        let mut sheet = Sheet::new(GRID_COLS, GRID_ROWS, CELL);
         let mut chars = String::new();
         for k in 0..per_page {
             let idx = page * per_page + k;
@@ -167,8 +138,4 @@ pub fn write_proof(dir: &Path, out_font: &SourceFont, plan: &Plan, glyphs: &[Com
     }
     let index = dir.join("index.html");
     std::fs::write(&index, html).map_err(|source| Error::Io { path: index.clone(), source })
-}
-
-fn html_escape(s: &str) -> String {
-    s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;")
 }

@@ -48,9 +48,6 @@ fn config(out: &Path, layout: &str) -> TrainConfig {
         limit: Some(48),
         max_minutes: None,
         region: "G".into(),
-        eval_only: false,
-        models: vec![],
-        compare_geometric: false,
     }
 }
 

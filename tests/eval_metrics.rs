@@ -8,10 +8,11 @@ use std::collections::HashSet;
 use common::*;
 use fontcomplete::{
     car,
-    eval::{self, EvalOptions, EvalPlacer, chamfer, mae, metrics, mse},
+    eval::{self, EvalOptions, EvalPlacer},
     font::SourceFont,
     ids::IdsTable,
     layout::Layout,
+    metrics::{chamfer, mae, metrics, mse},
     place::{GeometricPlacer, NaivePlacer},
     plan,
 };
@@ -173,19 +174,14 @@ fn end_to_end_on_the_wenkai_fixture() {
 /// The held-out split is the one `fontcomplete train` validates on: same characters per class.
 #[test]
 fn holdout_is_the_training_validation_split() {
-    use clap::Parser;
-    #[derive(Parser)]
-    struct W {
-        #[command(flatten)]
-        c: car::train::TrainConfig,
-    }
     let path = fixture("LXGWWenKai-subset.ttf");
     let font = SourceFont::open(&path, 0).unwrap();
     let comps = plan::font_compositions(&font, IdsTable::builtin(), Default::default());
     let (_, val) = eval::holdout_split(&comps, 30, 0.2);
     for layout in ["NL01", "NL02", "NL03"] {
-        let w = W::parse_from(["x", path.to_str().unwrap(), "-o", "/nonexistent.safetensors", "--layout", layout]);
-        let (ds, _, vi) = car::train::layout_data(&w.c, &font, Default::default()).unwrap();
+        // `fontcomplete train FONT -o … --layout LAYOUT`: every other flag at its default.
+        let c = car::train::TrainConfig { out: Some("/nonexistent.safetensors".into()), ..car::train::TrainConfig::new(path.clone(), layout) };
+        let (ds, _, vi) = car::train::layout_data(&c, &font, Default::default()).unwrap();
         let mut theirs: Vec<char> = vi.iter().map(|&i| ds.samples[i].ch).collect();
         let mut ours: Vec<char> = val.iter().filter(|c| c.layout.class() == layout).map(|c| c.ch).collect();
         theirs.sort();
@@ -238,7 +234,7 @@ fn cli_eval_with_a_car_model_measures_only_its_layouts() {
     assert_eq!(row("NL04")["placers"]["car"]["n"], row("NL04")["count"], "NL04 = NL01 model, iterated");
     // The given model replaces the built-in NL01 one; other classes use the built-in models where
     // there are some, and layouts without a model are not measured for car.
-    let placer = fontcomplete::car::CarPlacer::from_files(&[m.clone()]).unwrap();
+    let placer = fontcomplete::car::CarPlacer::from_files(std::slice::from_ref(&m)).unwrap();
     for l in ["NL02", "NL03-UpperLeft"] {
         let layout = fontcomplete::layout::Layout::from_code(l).unwrap();
         let want = if placer.has_layout(layout) { row(l)["count"].clone() } else { serde_json::json!(0) };

@@ -37,23 +37,23 @@ fn to_u8(v: &[f32]) -> Vec<u8> {
 
 /// Deterministic PRNG (SplitMix64), used for the seeded split, shuffles and flips.
 #[derive(Clone)]
-pub struct Rng(pub u64);
+pub(crate) struct Rng(pub(crate) u64);
 
 impl Rng {
-    pub fn next_u64(&mut self) -> u64 {
+    pub(crate) fn next_u64(&mut self) -> u64 {
         self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
         let mut z = self.0;
         z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
         z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
         z ^ (z >> 31)
     }
-    pub fn below(&mut self, n: usize) -> usize {
+    pub(crate) fn below(&mut self, n: usize) -> usize {
         (self.next_u64() % n as u64) as usize
     }
-    pub fn unit(&mut self) -> f64 {
+    pub(crate) fn unit(&mut self) -> f64 {
         (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
     }
-    pub fn shuffle<T>(&mut self, v: &mut [T]) {
+    pub(crate) fn shuffle<T>(&mut self, v: &mut [T]) {
         for i in (1..v.len()).rev() {
             let j = self.below(i + 1);
             v.swap(i, j);
@@ -76,7 +76,7 @@ pub fn split(mut comps: Vec<Composition>, seed: u64, val_fraction: f64) -> (Vec<
 /// With `priors` (one font-unit affine per part of each composition: the prior-framed model's
 /// starting placement), each part is drawn in the em box where its prior puts it, one image per
 /// sample; otherwise parts are drawn centred and shared between samples.
-pub fn build(font: &SourceFont, em: Rect, comps: &[Composition], size: usize, priors: Option<&[Vec<kurbo::Affine>]>) -> Dataset {
+pub(crate) fn build(font: &SourceFont, em: Rect, comps: &[Composition], size: usize, priors: Option<&[Vec<kurbo::Affine>]>) -> Dataset {
     if let Some(priors) = priors {
         return build_prior(font, em, comps, size, priors);
     }
@@ -113,7 +113,9 @@ pub fn build(font: &SourceFont, em: Rect, comps: &[Composition], size: usize, pr
 
 fn build_prior(font: &SourceFont, em: Rect, comps: &[Composition], size: usize, priors: &[Vec<kurbo::Affine>]) -> Dataset {
     let outline = |g: GlyphId| -> Option<BezPath> { font.outline(g).ok().filter(|p| p.elements().len() > 1) };
-    let rendered: Vec<Option<(Vec<u8>, Vec<Vec<u8>>)>> = comps
+    // Per composition: its target image and part images (None: an empty glyph).
+    type Rendered = Option<(Vec<u8>, Vec<Vec<u8>>)>;
+    let rendered: Vec<Rendered> = comps
         .par_iter()
         .zip(priors)
         .map(|(c, pr)| {
@@ -144,7 +146,7 @@ fn build_prior(font: &SourceFont, em: Rect, comps: &[Composition], size: usize, 
 }
 
 /// Flips a row-major square image in place: `horizontal` mirrors left↔right, else top↔bottom.
-pub fn flip(img: &mut [f32], size: usize, horizontal: bool) {
+pub(crate) fn flip(img: &mut [f32], size: usize, horizontal: bool) {
     if horizontal {
         for row in img.chunks_exact_mut(size) {
             row.reverse();
@@ -160,7 +162,7 @@ pub fn flip(img: &mut [f32], size: usize, horizontal: bool) {
 
 /// Makes strokes heavier (`dilate`) or lighter in place: the image blended by `amount` (0..1) with
 /// its 3×3 max (or min) filter, so at most one pixel per side (the border counts as background).
-pub fn stroke_weight(img: &mut [f32], size: usize, dilate: bool, amount: f32) {
+pub(crate) fn stroke_weight(img: &mut [f32], size: usize, dilate: bool, amount: f32) {
     let src = img.to_vec();
     let at = |x: isize, y: isize| -> f32 {
         if x < 0 || y < 0 || x >= size as isize || y >= size as isize { 0.0 } else { src[y as usize * size + x as usize] }

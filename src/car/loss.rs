@@ -26,7 +26,7 @@ pub struct LossWeights {
 }
 
 /// The image side the paper's weights were tuned for.
-pub const PAPER_SIZE: f64 = 256.0;
+pub(crate) const PAPER_SIZE: f64 = 256.0;
 
 impl LossWeights {
     /// Converts weights given in the paper's units (256-px moments) into normalised units.
@@ -61,7 +61,7 @@ fn coords(s: usize, dev: &candle_core::Device) -> Result<(Tensor, Tensor)> {
 }
 
 /// (mass, centroid u, centroid v, inertia Ψ) per image, each (B,), mass the mean intensity.
-pub fn moments(img: &Tensor) -> Result<(Tensor, Tensor, Tensor, Tensor)> {
+pub(crate) fn moments(img: &Tensor) -> Result<(Tensor, Tensor, Tensor, Tensor)> {
     let (_b, s, _) = img.dims3()?;
     let (u, v) = coords(s, img.device())?;
     let n = (s * s) as f64;
@@ -78,7 +78,7 @@ pub fn moments(img: &Tensor) -> Result<(Tensor, Tensor, Tensor, Tensor)> {
 }
 
 /// The weighted loss of synthesised images `s` against targets `c` (both (B, S, S)).
-pub fn car_loss(s: &Tensor, c: &Tensor, w: &LossWeights) -> Result<(Tensor, LossTerms)> {
+pub(crate) fn car_loss(s: &Tensor, c: &Tensor, w: &LossWeights) -> Result<(Tensor, LossTerms)> {
     let pixel = (s - c)?.abs()?.mean_all()?;
     let over = (s - 1.0)?.clamp(0.0, 1.0)?.sum((1, 2))?;
     let overlap = (over / (s.sum((1, 2))? + 1e-6)?)?.mean_all()?;

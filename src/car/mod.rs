@@ -11,7 +11,6 @@
 //! applied to the control points ([`theta_to_font_affine`]).
 
 pub mod data;
-pub mod eval;
 pub mod loss;
 pub mod model;
 pub mod sampler;

@@ -13,7 +13,7 @@ use candle_nn::{BatchNorm, Conv2d, Linear, VarBuilder, VarMap};
 use serde::{Deserialize, Serialize};
 
 /// How part features are fused before the regressor (supplementary "Fusion Strategies").
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Fusion {
     /// Concatenate all parts' features, in IDS order (the paper's best strategy).
@@ -28,7 +28,7 @@ pub enum Fusion {
 }
 
 /// The frame each part image is drawn in before the CNN sees it.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, clap::ValueEnum)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Frame {
     /// The paper's: each part centred on its ink box at the em scale; the model predicts the whole
@@ -170,7 +170,7 @@ impl Car {
     /// get the paper's initialisation of the last layer: zero weights, identity bias.
     pub fn new(config: CarConfig, vb: VarBuilder) -> Result<Car> {
         let side = config.image_size / config.cnn_downsample.max(1);
-        if config.image_size % config.cnn_downsample.max(1) != 0 || side % (1 << config.channels.len()) != 0 || config.feature_side() == 0 {
+        if !config.image_size.is_multiple_of(config.cnn_downsample.max(1)) || !side.is_multiple_of(1 << config.channels.len()) || config.feature_side() == 0 {
             candle_core::bail!(
                 "image size {} / {} not divisible by 2^{}",
                 config.image_size,

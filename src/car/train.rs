@@ -37,168 +37,140 @@ use super::sampler;
 use crate::error::{Error, Result};
 use crate::font::SourceFont;
 use crate::layout::{Enclosure, Layout};
+use crate::metrics::{Metrics, MetricsAcc, Summary};
 
-/// Arguments of `fontcomplete train` (also the library configuration).
-#[derive(Debug, Clone, Serialize, Deserialize, clap::Args)]
+/// What to train (the flags of `fontcomplete train`; [`TrainConfig::new`] has their defaults).
+///
+/// Model files record it (`config` in the training record).
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct TrainConfig {
     /// Font to learn from (its own compositions are the training data).
     pub font: PathBuf,
     /// Face index in a collection (NotoSansCJK-Regular.ttc: 2 = SC).
-    #[arg(long, default_value_t = 0)]
     pub index: u32,
     /// Layout class to train: NL01, NL02 or NL03. NL04/NL05 train a three-part model (the
     /// ablation of iterative invocation, which reuses NL01/NL02 and is what ships).
-    #[arg(long, default_value = "NL01")]
     pub layout: String,
     /// Output model file (.safetensors). A checkpoint `<out>.ckpt` is written next to it.
-    #[arg(short = 'o', long, required_unless_present = "eval_only")]
     pub out: Option<PathBuf>,
     /// Start from this model file, or `builtin` (the shipped model of the same class, or of NL01
     /// for NL02 through the switcher). An NL01 model given for NL02 goes through the switcher.
-    #[arg(long)]
     pub init: Option<String>,
     /// With --init: re-initialise the regressor's last layer (zero weights, identity bias), keeping
     /// the extractor and hidden layers (e.g. NL03 from NL01).
-    #[arg(long)]
     pub reset_head: bool,
     /// NL02 from an NL01 --init without the switcher (ablation): the NL01 regressor is used as is.
-    #[arg(long)]
     pub no_switcher: bool,
     /// Part framing of a new model (or of one started from --init, with --reset-head): `centred`
     /// (the paper's) or `prior` (a correction of the font's geometric placement).
-    #[arg(long, value_enum)]
     pub frame: Option<Frame>,
     /// With --init: keep only the feature extractor; fusion and the whole regressor start fresh
     /// (so --fusion may differ from the init model's; the fusion ablation in the prior frame).
-    #[arg(long)]
     pub reset_regressor: bool,
     /// Slots whose transform stays the identity (the prior, in the prior frame): `0` = the outer
     /// part of an enclosure.
-    #[arg(long, value_delimiter = ',')]
     pub fixed_parts: Option<Vec<usize>>,
     /// Continue from `<out>.ckpt` (weights, momentum, epoch).
-    #[arg(long)]
     pub resume: bool,
-    #[arg(long, default_value_t = 12)]
     pub epochs: usize,
-    #[arg(long, default_value_t = 32)]
     pub batch: usize,
-    #[arg(long, default_value_t = 2e-3)]
     pub lr: f64,
     /// Halve the learning rate every this many epochs.
-    #[arg(long, default_value_t = 6)]
     pub lr_step: usize,
-    #[arg(long, default_value_t = 0.9)]
     pub momentum: f64,
     /// Seed of the train/validation split (and of shuffles and flips).
-    #[arg(long, default_value_t = 30)]
     pub seed: u64,
-    #[arg(long, default_value_t = 0.2)]
     pub val_fraction: f64,
-    #[arg(long, default_value_t = 64)]
     pub image_size: usize,
     /// Conv block widths (one 2× pooling per block).
-    #[arg(long, value_delimiter = ',', default_value = "16,32,64")]
     pub channels: Vec<usize>,
     /// Average-pool the part images by this factor before the CNN (sampler and losses stay at
     /// --image-size).
-    #[arg(long, default_value_t = 2)]
     pub cnn_downsample: usize,
     /// Regressor hidden widths.
-    #[arg(long, value_delimiter = ',', default_value = "256")]
     pub hidden: Vec<usize>,
-    #[arg(long, value_enum, default_value_t = Fusion::Stack)]
     pub fusion: Fusion,
     /// Probability of flipping a sample (see module docs).
-    #[arg(long, default_value_t = 0.5)]
     pub flip: f64,
     /// Probability of changing a sample's stroke weight (see module docs, *Style augmentation*).
-    #[arg(long, default_value_t = 0.0)]
     pub stroke_aug: f64,
     /// Prior frame: move each training part off its prior by a random scale (up to ± this
     /// fraction, about its ink centre) and shift (up to ± this fraction of the em), see module docs.
-    #[arg(long, default_value_t = 0.0)]
     pub prior_jitter: f64,
     /// Overlap loss weight (default: the paper's table, 1 for every layout; it says "0 or 1" for
     /// NL01/NL02). 0 disables the term (loss ablation).
-    #[arg(long)]
     pub overlap: Option<f64>,
     /// Centroid loss weight in the paper's units (256-px moments; default its table: 5e-2 for
     /// NL03, 0 otherwise).
-    #[arg(long)]
     pub centroid: Option<f64>,
     /// Inertia loss weight in the paper's units (default its table: 1e-8 for NL03, 0 otherwise).
-    #[arg(long)]
     pub inertia: Option<f64>,
     /// NL03 only: train on these enclosure variants (comma separated, e.g. Full,Above).
-    #[arg(long, value_delimiter = ',')]
     pub variants: Vec<String>,
-    /// Worker threads (0: all cores / RAYON_NUM_THREADS).
-    #[arg(long, default_value_t = 0)]
+    /// Worker threads of the run (0: all cores / RAYON_NUM_THREADS), as recorded in the model file;
+    /// the caller sets up the thread pools (training does not).
     pub threads: usize,
     /// Use at most this many training samples (quick experiments).
-    #[arg(long)]
     pub limit: Option<usize>,
     /// Stop after the epoch during which this many minutes have elapsed.
-    #[arg(long)]
     pub max_minutes: Option<f64>,
     /// IDS region for decompositions.
-    #[arg(long, default_value = "G")]
     pub region: String,
-    /// Do not train: evaluate the `car` placer in font units (compose outlines, rasterise, compare
-    /// with the font's glyphs) on the validation split of --layout (NL01–NL05; NL04/NL05 use all
-    /// their compositions, which no model trains on), print JSON metrics to stdout.
-    #[arg(long)]
-    pub eval_only: bool,
-    /// --eval-only: model files overriding the built-in ones (per layout class).
-    #[arg(long = "model")]
-    pub models: Vec<PathBuf>,
-    /// --eval-only: also evaluate the geometric placer (fitted on the whole font) for comparison.
-    #[arg(long)]
-    pub compare_geometric: bool,
 }
 
-/// The clap arguments are the configuration.
-pub type TrainArgs = TrainConfig;
-
-#[derive(Debug, Clone, Copy, Default, Serialize, Deserialize)]
-pub struct Metrics {
-    pub n: usize,
-    pub mae: f64,
-    pub rmse: f64,
-    pub iou: f64,
-}
-
-/// Per-layout (and "all") means of MAE, RMSE and ink IoU over generated/target image pairs; shared
-/// by the training-time validation and the font-unit evaluation.
-#[derive(Debug, Default)]
-pub struct MetricsAcc(BTreeMap<String, (usize, f64, f64, f64)>);
-
-impl MetricsAcc {
-    /// Adds one pair of same-sized images of a character of layout `code`.
-    pub fn add(&mut self, code: String, generated: &[f32], target: &[f32]) {
-        let n = generated.len().max(1) as f64;
-        let mae = generated.iter().zip(target).map(|(x, y)| (x - y).abs() as f64).sum::<f64>() / n;
-        let mse = generated.iter().zip(target).map(|(x, y)| ((x - y) * (x - y)) as f64).sum::<f64>() / n;
-        let iou = crate::raster::ink_iou(generated, target);
-        for key in [code, "all".to_string()] {
-            let e = self.0.entry(key).or_default();
-            e.0 += 1;
-            e.1 += mae;
-            e.2 += mse;
-            e.3 += iou;
+impl TrainConfig {
+    /// The configuration `fontcomplete train FONT --layout LAYOUT` runs with (every other flag at
+    /// its default).
+    pub fn new(font: PathBuf, layout: &str) -> TrainConfig {
+        TrainConfig {
+            font,
+            index: 0,
+            layout: layout.to_string(),
+            out: None,
+            init: None,
+            reset_head: false,
+            no_switcher: false,
+            frame: None,
+            reset_regressor: false,
+            fixed_parts: None,
+            resume: false,
+            epochs: 12,
+            batch: 32,
+            lr: 2e-3,
+            lr_step: 6,
+            momentum: 0.9,
+            seed: 30,
+            val_fraction: 0.2,
+            image_size: 64,
+            channels: vec![16, 32, 64],
+            cnn_downsample: 2,
+            hidden: vec![256],
+            fusion: Fusion::Stack,
+            flip: 0.5,
+            stroke_aug: 0.0,
+            prior_jitter: 0.0,
+            overlap: None,
+            centroid: None,
+            inertia: None,
+            variants: Vec::new(),
+            threads: 0,
+            limit: None,
+            max_minutes: None,
+            region: "G".to_string(),
         }
     }
+}
 
-    pub fn finish(self) -> BTreeMap<String, Metrics> {
-        self.0
-            .into_iter()
-            .map(|(k, (n, mae, mse, iou))| {
-                let nf = n.max(1) as f64;
-                (k, Metrics { n, mae: mae / nf, rmse: (mse / nf).sqrt(), iou: iou / nf })
-            })
-            .collect()
-    }
+/// The configuration as the training record holds it: the keys of the former evaluation flags
+/// of `fontcomplete train` (which never trained) keep their values of a training run, so that
+/// records stay as they were.
+#[derive(Serialize)]
+struct RecordedConfig<'a> {
+    #[serde(flatten)]
+    cfg: &'a TrainConfig,
+    eval_only: bool,
+    models: [PathBuf; 0],
+    compare_geometric: bool,
 }
 
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -207,8 +179,8 @@ pub struct EpochRecord {
     pub lr: f64,
     pub train_loss: LossTerms,
     pub seconds: f64,
-    /// Validation metrics per layout code ("NL01", "NL03-Full", ...) and "all".
-    pub val: BTreeMap<String, Metrics>,
+    /// Validation figures per layout code ("NL01", "NL03-Full", ...) and "all" (no chamfer).
+    pub val: BTreeMap<String, Summary>,
 }
 
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -227,19 +199,19 @@ fn merr(e: candle_core::Error) -> Error {
 }
 
 /// SGD with momentum (PyTorch semantics: `v ← μv + g; p ← p − lr·v`).
-pub struct SgdMomentum {
+pub(crate) struct SgdMomentum {
     vars: Vec<(String, Var)>,
-    pub bufs: HashMap<String, Tensor>,
+    pub(crate) bufs: HashMap<String, Tensor>,
     momentum: f64,
 }
 
 impl SgdMomentum {
-    pub fn new(vm: &VarMap, momentum: f64) -> SgdMomentum {
+    pub(crate) fn new(vm: &VarMap, momentum: f64) -> SgdMomentum {
         let mut vars: Vec<(String, Var)> = vm.data().lock().unwrap().iter().map(|(k, v)| (k.clone(), v.clone())).collect();
         vars.sort_by(|a, b| a.0.cmp(&b.0));
         SgdMomentum { vars, bufs: HashMap::new(), momentum }
     }
-    pub fn step(&mut self, grads: &candle_core::backprop::GradStore, lr: f64) -> candle_core::Result<()> {
+    pub(crate) fn step(&mut self, grads: &candle_core::backprop::GradStore, lr: f64) -> candle_core::Result<()> {
         for (name, var) in &self.vars {
             let Some(g) = grads.get(var.as_tensor()) else { continue };
             let buf = match self.bufs.get(name) {
@@ -264,15 +236,15 @@ fn flip_axis(layout: Layout) -> Option<bool> {
 
 /// Random changes applied to training batches (see module docs).
 #[derive(Debug, Clone, Copy, Default)]
-pub struct Augment {
+pub(crate) struct Augment {
     /// Probability of flipping a sample.
-    pub flip: f64,
+    pub(crate) flip: f64,
     /// Probability of dilating or eroding a sample's strokes.
-    pub stroke: f64,
+    pub(crate) stroke: f64,
 }
 
 /// A batch as tensors: parts (B·P, 1, S, S), targets (B, S, S), variants (B, V) or None.
-pub fn batch_tensors(
+pub(crate) fn batch_tensors(
     ds: &Dataset,
     idx: &[usize],
     cfg: &CarConfig,
@@ -319,11 +291,11 @@ pub fn batch_tensors(
         for &pi in &smp.parts {
             parts.extend_from_slice(&prepare(ds.parts[pi].iter().map(|&x| x as f32 / 255.0).collect()));
         }
-        if cfg.variants > 0 {
-            if let Layout::Enclosed(e) = smp.layout {
-                let e = axis.map_or(e, |h| e.mirrored(h));
-                variants[k * cfg.variants + e.index()] = 1.0;
-            }
+        if cfg.variants > 0
+            && let Layout::Enclosed(e) = smp.layout
+        {
+            let e = axis.map_or(e, |h| e.mirrored(h));
+            variants[k * cfg.variants + e.index()] = 1.0;
         }
     }
     let dev = Device::Cpu;
@@ -336,7 +308,7 @@ pub fn batch_tensors(
 /// `--prior-jitter`: each part image (N, 1, S, S) warped by a random scale in [1 − j, 1 + j] per
 /// axis about its ink centre and a random shift in ±j of the image (normalised units: the image
 /// spans 2, so a shift of j·2·S/2 pixels at most).
-pub fn jitter_parts(parts: &Tensor, rng: &mut Rng, j: f64) -> candle_core::Result<Tensor> {
+pub(crate) fn jitter_parts(parts: &Tensor, rng: &mut Rng, j: f64) -> candle_core::Result<Tensor> {
     let (n, _, s, _) = parts.dims4()?;
     let v: Vec<f32> = parts.flatten_all()?.to_vec1()?;
     let mut theta = Vec::with_capacity(n * 6);
@@ -361,7 +333,7 @@ pub fn jitter_parts(parts: &Tensor, rng: &mut Rng, j: f64) -> candle_core::Resul
 }
 
 /// Forward + composition: the synthesised images (B, S, S) (plain sum of the warped parts).
-pub fn synthesise(car: &Car, parts: &Tensor, variants: Option<&Tensor>, train: bool) -> candle_core::Result<Tensor> {
+pub(crate) fn synthesise(car: &Car, parts: &Tensor, variants: Option<&Tensor>, train: bool) -> candle_core::Result<Tensor> {
     let (n, _, s, _) = parts.dims4()?;
     let p = car.config.parts;
     let theta = car.forward(parts, variants, train)?.reshape((n, 2, 3))?;
@@ -369,8 +341,8 @@ pub fn synthesise(car: &Car, parts: &Tensor, variants: Option<&Tensor>, train: b
     warped.reshape((n / p, p, s, s))?.sum(1)
 }
 
-/// Validation metrics (on `min(S, 1)`) per layout code and overall.
-pub fn evaluate(car: &Car, ds: &Dataset, idx: &[usize]) -> candle_core::Result<BTreeMap<String, Metrics>> {
+/// Validation figures (MAE, RMSE, IoU on `min(S, 1)`) per layout code and overall.
+pub(crate) fn validate(car: &Car, ds: &Dataset, idx: &[usize]) -> candle_core::Result<BTreeMap<String, Summary>> {
     let mut acc = MetricsAcc::default();
     for chunk in idx.chunks(64) {
         let (parts, targets, variants) = batch_tensors(ds, chunk, &car.config, None)?;
@@ -378,14 +350,16 @@ pub fn evaluate(car: &Car, ds: &Dataset, idx: &[usize]) -> candle_core::Result<B
         let o: Vec<f32> = out.flatten_all()?.to_vec1()?;
         let t: Vec<f32> = targets.flatten_all()?.to_vec1()?;
         let n = ds.size * ds.size;
-        if let Some(dir) = std::env::var_os("FONTCOMPLETE_CAR_DUMP") {
-            if chunk.as_ptr() == idx.as_ptr() {
-                let pv: Vec<f32> = parts.flatten_all()?.to_vec1()?;
-                dump_strips(std::path::Path::new(&dir), ds, chunk, &pv, &o, &t);
-            }
+        if let Some(dir) = std::env::var_os("FONTCOMPLETE_CAR_DUMP")
+            && chunk.as_ptr() == idx.as_ptr()
+        {
+            let pv: Vec<f32> = parts.flatten_all()?.to_vec1()?;
+            dump_strips(std::path::Path::new(&dir), ds, chunk, &pv, &o, &t);
         }
         for (k, &i) in chunk.iter().enumerate() {
-            acc.add(ds.samples[i].layout.code(), &o[k * n..(k + 1) * n], &t[k * n..(k + 1) * n]);
+            let m = Metrics::pixels(&o[k * n..(k + 1) * n], &t[k * n..(k + 1) * n]);
+            acc.add(&ds.samples[i].layout.code(), &m);
+            acc.add("all", &m);
         }
     }
     Ok(acc.finish())
@@ -489,7 +463,7 @@ const PRIOR_FOLDS: usize = 4;
 /// validation characters and their own fold. A placer fitted on the character itself would copy
 /// its own boxes (a component seen twice in a slot has its median taken over two characters), and
 /// the model would learn to trust a prior better than it ever is on new characters.
-pub fn prior_affines(font: &SourceFont, em: kurbo::Rect, all_comps: &[crate::plan::Composition], samples: &[crate::plan::Composition], n_train: usize) -> Vec<Vec<kurbo::Affine>> {
+pub(crate) fn prior_affines(font: &SourceFont, em: kurbo::Rect, all_comps: &[crate::plan::Composition], samples: &[crate::plan::Composition], n_train: usize) -> Vec<Vec<kurbo::Affine>> {
     use rayon::prelude::*;
     let val: std::collections::HashSet<char> = samples[n_train..].iter().map(|c| c.ch).collect();
     let fold_of = |k: usize| if k < n_train { k % PRIOR_FOLDS } else { PRIOR_FOLDS };
@@ -591,62 +565,246 @@ fn ckpt_path(out: &std::path::Path) -> PathBuf {
     PathBuf::from(s)
 }
 
-/// `--eval-only`: font-unit evaluation of the car placer (and optionally the geometric one).
-pub fn eval_only(cfg: &TrainConfig) -> Result<serde_json::Value> {
-    let font = SourceFont::open(&cfg.font, cfg.index)?;
-    let region: crate::ids::Region = cfg.region.parse()?;
-    let table = crate::ids::IdsTable::builtin();
-    let all_comps = crate::plan::font_compositions(&font, table, region);
-    let comps: Vec<_> = all_comps.iter().filter(|c| c.layout.class() == cfg.layout && c.parts.len() == c.layout.arity()).cloned().collect();
-    let n_all = comps.len();
-    let comps = if matches!(cfg.layout.as_str(), "NL04" | "NL05") { comps } else { data::split(comps, cfg.seed, cfg.val_fraction).1 };
-    let em = font.em_box();
-    let mut placer = super::CarPlacer::from_files(&cfg.models)?;
-    if placer.needs_prior() {
-        let held: std::collections::HashSet<char> = comps.iter().map(|c| c.ch).collect();
-        let fit: Vec<_> = all_comps.iter().filter(|c| !held.contains(&c.ch)).cloned().collect();
-        placer = placer.with_prior(crate::place::GeometricPlacer::from_compositions(&font, &fit, em));
-    }
-    let t = Instant::now();
-    let car = super::eval::evaluate_placer(&placer, &font, em, &comps, cfg.image_size)?;
-    let car_secs = t.elapsed().as_secs_f64();
-    let mut out = serde_json::json!({
-        "font": cfg.font, "index": cfg.index, "layout": cfg.layout, "compositions": n_all,
-        "evaluated": comps.len(), "image_size": cfg.image_size, "models": placer.sources(),
-        "car": car, "car_seconds": car_secs,
-    });
-    if cfg.compare_geometric {
-        let g = crate::place::GeometricPlacer::from_font(&font, table, region)?;
-        out["geometric"] = serde_json::to_value(super::eval::evaluate_placer(&g, &font, em, &comps, cfg.image_size)?).unwrap();
-    }
-    Ok(out)
+/// Where a run starts: the model configuration, its tensors (none: fresh), and the state a
+/// resumed run continues with.
+struct Start {
+    config: CarConfig,
+    tensors: Option<HashMap<String, Tensor>>,
+    first_epoch: usize,
+    history: Vec<EpochRecord>,
+    momentum: HashMap<String, Tensor>,
 }
 
-fn set_threads(n: usize) {
-    if n > 0 {
-        // SAFETY: set before any worker thread is started by this process' rayon pool users.
-        unsafe { std::env::set_var("RAYON_NUM_THREADS", n.to_string()) };
-        let _ = rayon::ThreadPoolBuilder::new().num_threads(n).build_global();
+/// The starting model: from the checkpoint (`--resume`), from an `--init` model, or fresh; checked
+/// against the configuration.
+fn starting_model(cfg: &TrainConfig, ckpt: &std::path::Path) -> Result<Start> {
+    let mut start = if cfg.resume && ckpt.exists() {
+        resumed(ckpt)?
+    } else {
+        let (config, tensors) = match &cfg.init {
+            Some(init) => initial(cfg, init)?,
+            None => (fresh(cfg), None),
+        };
+        Start { config, tensors, first_epoch: 0, history: Vec::new(), momentum: HashMap::new() }
+    };
+    let config = &mut start.config;
+    if config.image_size != cfg.image_size {
+        return Err(Error::Usage(format!(
+            "the starting model uses {}px images; pass --image-size {}",
+            config.image_size, config.image_size
+        )));
     }
+    if let (Some(f), false) = (&cfg.fixed_parts, cfg.resume) {
+        config.fixed = f.clone();
+    }
+    if config.parts != CarConfig::default_for(&cfg.layout).parts {
+        return Err(Error::Usage(format!("the starting model takes {} parts; {} needs {}", config.parts, cfg.layout, CarConfig::default_for(&cfg.layout).parts)));
+    }
+    Ok(start)
+}
+
+/// `--resume`: weights, momentum buffers, next epoch and history from the checkpoint.
+fn resumed(ckpt: &std::path::Path) -> Result<Start> {
+    let bytes = std::fs::read(ckpt).map_err(|source| Error::Io { path: ckpt.to_path_buf(), source })?;
+    let mf = ModelFile::from_bytes(&bytes, ckpt)?;
+    let rec: serde_json::Value = serde_json::from_str(mf.train_record.as_deref().unwrap_or("{}")).unwrap_or_default();
+    let first_epoch = rec["next_epoch"].as_u64().unwrap_or(0) as usize;
+    let history = serde_json::from_value(rec["epochs"].clone()).unwrap_or_default();
+    let mut momentum = HashMap::new();
+    let mut t = HashMap::new();
+    for (k, v) in mf.tensors {
+        if let Some(n) = k.strip_prefix("momentum.") {
+            momentum.insert(n.to_string(), v);
+        } else {
+            t.insert(k, v);
+        }
+    }
+    eprintln!("resuming from {} at epoch {}", ckpt.display(), first_epoch + 1);
+    Ok(Start { config: mf.config, tensors: Some(t), first_epoch, history, momentum })
+}
+
+/// `--init`: the init model's configuration and tensors, with the resets the flags ask for.
+fn initial(cfg: &TrainConfig, init: &str) -> Result<(CarConfig, Option<HashMap<String, Tensor>>)> {
+    let (mut c, mut t) = init_tensors(init, &cfg.layout, cfg.no_switcher)?;
+    // The inference correction scales were calibrated for the init model used zero-shot; a
+    // model trained on the font it will complete starts trusting its own correction again.
+    c.correction_scale = 1.0;
+    c.variant_scale.clear();
+    if cfg.reset_head {
+        t.remove("regressor.out.weight");
+        t.remove("regressor.out.bias");
+    }
+    if cfg.reset_regressor {
+        t.retain(|k, _| k.starts_with("extractor."));
+        c.fusion = cfg.fusion;
+        c.hidden = cfg.hidden.clone();
+    }
+    if let Some(f) = cfg.frame {
+        if f != c.frame && !cfg.reset_head && !cfg.reset_regressor {
+            return Err(Error::Usage(format!("--frame {f:?} differs from the --init model's: add --reset-head")));
+        }
+        c.frame = f;
+    }
+    Ok((c, Some(t)))
+}
+
+/// A new model of the configured shape.
+fn fresh(cfg: &TrainConfig) -> CarConfig {
+    let mut c = CarConfig::default_for(&cfg.layout);
+    c.image_size = cfg.image_size;
+    c.channels = cfg.channels.clone();
+    c.cnn_downsample = cfg.cnn_downsample;
+    c.hidden = cfg.hidden.clone();
+    c.fusion = cfg.fusion;
+    c.frame = cfg.frame.unwrap_or_default();
+    c
+}
+
+/// The model and its optimiser, set to the starting tensors and momentum buffers.
+fn init_model(cfg: &TrainConfig, start: &mut Start) -> Result<(VarMap, Car, SgdMomentum)> {
+    let vm = VarMap::new();
+    let vb = VarBuilder::from_varmap(&vm, DType::F32, &Device::Cpu);
+    let car = Car::new(start.config.clone(), vb).map_err(merr)?;
+    if let Some(t) = &start.tensors {
+        set_vars(&vm, t, "starting model")?;
+    }
+    let mut opt = SgdMomentum::new(&vm, cfg.momentum);
+    opt.bufs = std::mem::take(&mut start.momentum);
+    Ok((vm, car, opt))
+}
+
+/// Seconds spent in optimiser steps and their number, over the run.
+#[derive(Default)]
+struct StepTime(f64, usize);
+
+impl StepTime {
+    fn mean(&self) -> f64 {
+        self.0 / self.1.max(1) as f64
+    }
+}
+
+/// What one epoch works with.
+struct Epoch<'a> {
+    cfg: &'a TrainConfig,
+    ds: &'a Dataset,
+    train_idx: &'a [usize],
+    weights: &'a LossWeights,
+    out: &'a std::path::Path,
+}
+
+/// One pass over the training samples (shuffled with the epoch's seed) at `lr`: the mean loss terms.
+fn train_epoch(e: &Epoch<'_>, car: &Car, opt: &mut SgdMomentum, rng: &mut Rng, epoch: usize, lr: f64, step_time: &mut StepTime) -> Result<LossTerms> {
+    let cfg = e.cfg;
+    let steps_per_epoch = e.train_idx.len().div_ceil(cfg.batch);
+    let mut order = e.train_idx.to_vec();
+    Rng(cfg.seed.wrapping_add(epoch as u64 * 7919)).shuffle(&mut order);
+    let bar = indicatif::ProgressBar::new(steps_per_epoch as u64);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("{prefix} [{bar:30}] {pos}/{len} {msg} ({eta})")
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+    );
+    bar.set_prefix(format!("epoch {}/{}", epoch + 1, cfg.epochs));
+    let (mut sum, mut count) = (LossTerms::default(), 0usize);
+    let mut running = None::<f32>;
+    let mut last_log = Instant::now();
+    for (k, chunk) in order.chunks(cfg.batch).enumerate() {
+        if chunk.len() < 2 {
+            continue; // batch norm needs more than one sample
+        }
+        let ts = Instant::now();
+        let augment = Augment { flip: cfg.flip, stroke: cfg.stroke_aug };
+        let (parts, targets, variants) = batch_tensors(e.ds, chunk, &car.config, Some((&mut *rng, augment))).map_err(merr)?;
+        let parts = if cfg.prior_jitter > 0.0 { jitter_parts(&parts, rng, cfg.prior_jitter).map_err(merr)? } else { parts };
+        let synth = synthesise(car, &parts, variants.as_ref(), true).map_err(merr)?;
+        let (loss, terms) = car_loss(&synth, &targets, e.weights).map_err(merr)?;
+        if !terms.total.is_finite() {
+            return Err(Error::Model { path: e.out.to_path_buf(), message: format!("loss diverged at epoch {} step {k}", epoch + 1) });
+        }
+        let grads = loss.backward().map_err(merr)?;
+        opt.step(&grads, lr).map_err(merr)?;
+        step_time.0 += ts.elapsed().as_secs_f64();
+        step_time.1 += 1;
+        sum.pixel += terms.pixel;
+        sum.overlap += terms.overlap;
+        sum.centroid += terms.centroid;
+        sum.inertia += terms.inertia;
+        sum.total += terms.total;
+        count += 1;
+        let r = running.map_or(terms.total, |r| 0.98 * r + 0.02 * terms.total);
+        running = Some(r);
+        bar.set_message(format!("loss {r:.4}"));
+        bar.inc(1);
+        if bar.is_hidden() && last_log.elapsed().as_secs() >= 60 {
+            eprintln!(
+                "epoch {} step {}/{} running loss {r:.4} ({:.3}s/step)",
+                epoch + 1,
+                k + 1,
+                steps_per_epoch,
+                step_time.0 / step_time.1 as f64
+            );
+            last_log = Instant::now();
+        }
+    }
+    bar.finish_and_clear();
+    let c = count.max(1) as f32;
+    Ok(LossTerms {
+        pixel: sum.pixel / c,
+        overlap: sum.overlap / c,
+        centroid: sum.centroid / c,
+        inertia: sum.inertia / c,
+        total: sum.total / c,
+    })
+}
+
+/// The epoch's line on stderr.
+fn log_epoch(cfg: &TrainConfig, rec: &EpochRecord) {
+    let all = rec.val.get("all").copied().unwrap_or_default();
+    let mean = &rec.train_loss;
+    eprintln!(
+        "epoch {}/{} lr {:.2e} loss {:.4} (pixel {:.4} overlap {:.4} centroid {:.4} inertia {:.5}) | val MAE {:.4} RMSE {:.4} IoU {:.4} | {:.0}s",
+        rec.epoch,
+        cfg.epochs,
+        rec.lr,
+        mean.total,
+        mean.pixel,
+        mean.overlap,
+        mean.centroid,
+        mean.inertia,
+        all.mae,
+        all.rmse,
+        all.iou,
+        rec.seconds
+    );
+}
+
+/// The training record model files carry (JSON): configuration, sample counts, history.
+fn training_record(cfg: &TrainConfig, train_samples: usize, val_samples: usize, next_epoch: usize, history: &[EpochRecord], step_time: &StepTime) -> String {
+    let config = RecordedConfig { cfg, eval_only: false, models: [], compare_geometric: false };
+    serde_json::json!({
+        "font": cfg.font, "index": cfg.index, "config": config, "train_samples": train_samples,
+        "val_samples": val_samples, "next_epoch": next_epoch, "epochs": history,
+        "mean_step_seconds": step_time.mean(),
+    })
+    .to_string()
+}
+
+/// Writes the model (`out`) and the resumable checkpoint (weights and momentum buffers).
+fn save_checkpoint(out: &std::path::Path, ckpt: &std::path::Path, config: &CarConfig, vm: &VarMap, opt: &SgdMomentum, record: String) -> Result<()> {
+    model::save_model(out, config, vm, Some(record.clone()))?;
+    let mut tensors = model::varmap_tensors(vm);
+    let mut names: Vec<&String> = opt.bufs.keys().collect();
+    names.sort();
+    for n in names {
+        tensors.push((format!("momentum.{n}"), opt.bufs[n].clone()));
+    }
+    let mut md = HashMap::new();
+    md.insert(model::META_CONFIG.to_string(), serde_json::to_string(config).unwrap());
+    md.insert(model::META_TRAIN.to_string(), record);
+    model::save_tensors(ckpt, &tensors, md)
 }
 
 /// Trains one layout class; writes the model after every epoch (and a resumable checkpoint).
-/// With `eval_only`, evaluates instead (printing JSON) and returns an empty report.
-pub fn train(cfg: &TrainConfig) -> Result<TrainReport> {
-    set_threads(cfg.threads);
-    if cfg.eval_only {
-        let v = eval_only(cfg)?;
-        println!("{}", serde_json::to_string_pretty(&v).unwrap());
-        return Ok(TrainReport {
-            out: cfg.out.clone().unwrap_or_default(),
-            layout: cfg.layout.clone(),
-            train_samples: 0,
-            val_samples: v["evaluated"].as_u64().unwrap_or(0) as usize,
-            mean_step_seconds: 0.0,
-            epochs: Vec::new(),
-            init: None,
-        });
-    }
+fn train_config(cfg: &TrainConfig) -> Result<TrainReport> {
     if !matches!(cfg.layout.as_str(), "NL01" | "NL02" | "NL03" | "NL04" | "NL05") {
         return Err(Error::Usage(format!("--layout {}: CAR models are trained for NL01 to NL05", cfg.layout)));
     }
@@ -654,73 +812,10 @@ pub fn train(cfg: &TrainConfig) -> Result<TrainReport> {
     let t0 = Instant::now();
     let font = SourceFont::open(&cfg.font, cfg.index)?;
 
-    // Model: from the checkpoint (resume), from an init model, or fresh.
+    // Data and starting model.
     let ckpt = ckpt_path(&out);
-    let mut start_epoch = 0;
-    let mut history: Vec<EpochRecord> = Vec::new();
-    let mut momentum_bufs: HashMap<String, Tensor> = HashMap::new();
-    let (config, start): (CarConfig, Option<HashMap<String, Tensor>>) = if cfg.resume && ckpt.exists() {
-        let bytes = std::fs::read(&ckpt).map_err(|source| Error::Io { path: ckpt.clone(), source })?;
-        let mf = ModelFile::from_bytes(&bytes, &ckpt)?;
-        let rec: serde_json::Value = serde_json::from_str(mf.train_record.as_deref().unwrap_or("{}")).unwrap_or_default();
-        start_epoch = rec["next_epoch"].as_u64().unwrap_or(0) as usize;
-        history = serde_json::from_value(rec["epochs"].clone()).unwrap_or_default();
-        let mut t = HashMap::new();
-        for (k, v) in mf.tensors {
-            if let Some(n) = k.strip_prefix("momentum.") {
-                momentum_bufs.insert(n.to_string(), v);
-            } else {
-                t.insert(k, v);
-            }
-        }
-        eprintln!("resuming from {} at epoch {}", ckpt.display(), start_epoch + 1);
-        (mf.config, Some(t))
-    } else if let Some(init) = &cfg.init {
-        let (mut c, mut t) = init_tensors(init, &cfg.layout, cfg.no_switcher)?;
-        // The inference correction scales were calibrated for the init model used zero-shot; a
-        // model trained on the font it will complete starts trusting its own correction again.
-        c.correction_scale = 1.0;
-        c.variant_scale.clear();
-        if cfg.reset_head {
-            t.remove("regressor.out.weight");
-            t.remove("regressor.out.bias");
-        }
-        if cfg.reset_regressor {
-            t.retain(|k, _| k.starts_with("extractor."));
-            c.fusion = cfg.fusion;
-            c.hidden = cfg.hidden.clone();
-        }
-        if let Some(f) = cfg.frame {
-            if f != c.frame && !cfg.reset_head && !cfg.reset_regressor {
-                return Err(Error::Usage(format!("--frame {f:?} differs from the --init model's: add --reset-head")));
-            }
-            c.frame = f;
-        }
-        (c, Some(t))
-    } else {
-        let mut c = CarConfig::default_for(&cfg.layout);
-        c.image_size = cfg.image_size;
-        c.channels = cfg.channels.clone();
-        c.cnn_downsample = cfg.cnn_downsample;
-        c.hidden = cfg.hidden.clone();
-        c.fusion = cfg.fusion;
-        c.frame = cfg.frame.unwrap_or_default();
-        (c, None)
-    };
-    if config.image_size != cfg.image_size {
-        return Err(Error::Usage(format!(
-            "the starting model uses {}px images; pass --image-size {}",
-            config.image_size, config.image_size
-        )));
-    }
-    let mut config = config;
-    if let (Some(f), false) = (&cfg.fixed_parts, cfg.resume) {
-        config.fixed = f.clone();
-    }
-    if config.parts != CarConfig::default_for(&cfg.layout).parts {
-        return Err(Error::Usage(format!("the starting model takes {} parts; {} needs {}", config.parts, cfg.layout, CarConfig::default_for(&cfg.layout).parts)));
-    }
-    let (ds, train_idx, val_idx) = layout_data(cfg, &font, config.frame)?;
+    let mut start = starting_model(cfg, &ckpt)?;
+    let (ds, train_idx, val_idx) = layout_data(cfg, &font, start.config.frame)?;
     eprintln!(
         "{} {}: {} training / {} validation samples, {} part images, {:?} frame ({:.1}s)",
         cfg.font.display(),
@@ -728,138 +823,83 @@ pub fn train(cfg: &TrainConfig) -> Result<TrainReport> {
         train_idx.len(),
         val_idx.len(),
         ds.parts.len(),
-        config.frame,
+        start.config.frame,
         t0.elapsed().as_secs_f64()
     );
-    let vm = VarMap::new();
-    let vb = VarBuilder::from_varmap(&vm, DType::F32, &Device::Cpu);
-    let car = Car::new(config.clone(), vb).map_err(merr)?;
-    if let Some(t) = &start {
-        set_vars(&vm, t, "starting model")?;
-    }
-    let mut opt = SgdMomentum::new(&vm, cfg.momentum);
-    opt.bufs = momentum_bufs;
+    let (vm, car, mut opt) = init_model(cfg, &mut start)?;
 
+    // Epochs.
     let weights = loss_weights(cfg);
     let mut rng = Rng(cfg.seed ^ 0xC0FFEE);
-    for _ in 0..start_epoch {
+    for _ in 0..start.first_epoch {
         rng.next_u64();
     }
-    let mut step_time = (0.0f64, 0usize);
-    let steps_per_epoch = train_idx.len().div_ceil(cfg.batch);
-    for epoch in start_epoch..cfg.epochs {
+    let mut history = std::mem::take(&mut start.history);
+    let mut step_time = StepTime::default();
+    let e = Epoch { cfg, ds: &ds, train_idx: &train_idx, weights: &weights, out: &out };
+    for epoch in start.first_epoch..cfg.epochs {
         let te = Instant::now();
         let lr = cfg.lr * 0.5f64.powi((epoch / cfg.lr_step.max(1)) as i32);
-        let mut order = train_idx.clone();
-        Rng(cfg.seed.wrapping_add(epoch as u64 * 7919)).shuffle(&mut order);
-        let bar = indicatif::ProgressBar::new(steps_per_epoch as u64);
-        bar.set_style(
-            indicatif::ProgressStyle::with_template("{prefix} [{bar:30}] {pos}/{len} {msg} ({eta})")
-                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
-        );
-        bar.set_prefix(format!("epoch {}/{}", epoch + 1, cfg.epochs));
-        let (mut sum, mut count) = (LossTerms::default(), 0usize);
-        let mut running = None::<f32>;
-        let mut last_log = Instant::now();
-        for (k, chunk) in order.chunks(cfg.batch).enumerate() {
-            if chunk.len() < 2 {
-                continue; // batch norm needs more than one sample
-            }
-            let ts = Instant::now();
-            let augment = Augment { flip: cfg.flip, stroke: cfg.stroke_aug };
-            let (parts, targets, variants) = batch_tensors(&ds, chunk, &car.config, Some((&mut rng, augment))).map_err(merr)?;
-            let parts = if cfg.prior_jitter > 0.0 { jitter_parts(&parts, &mut rng, cfg.prior_jitter).map_err(merr)? } else { parts };
-            let synth = synthesise(&car, &parts, variants.as_ref(), true).map_err(merr)?;
-            let (loss, terms) = car_loss(&synth, &targets, &weights).map_err(merr)?;
-            if !terms.total.is_finite() {
-                return Err(Error::Model { path: out.clone(), message: format!("loss diverged at epoch {} step {k}", epoch + 1) });
-            }
-            let grads = loss.backward().map_err(merr)?;
-            opt.step(&grads, lr).map_err(merr)?;
-            step_time.0 += ts.elapsed().as_secs_f64();
-            step_time.1 += 1;
-            sum.pixel += terms.pixel;
-            sum.overlap += terms.overlap;
-            sum.centroid += terms.centroid;
-            sum.inertia += terms.inertia;
-            sum.total += terms.total;
-            count += 1;
-            let r = running.map_or(terms.total, |r| 0.98 * r + 0.02 * terms.total);
-            running = Some(r);
-            bar.set_message(format!("loss {r:.4}"));
-            bar.inc(1);
-            if bar.is_hidden() && last_log.elapsed().as_secs() >= 60 {
-                eprintln!(
-                    "epoch {} step {}/{} running loss {r:.4} ({:.3}s/step)",
-                    epoch + 1,
-                    k + 1,
-                    steps_per_epoch,
-                    step_time.0 / step_time.1 as f64
-                );
-                last_log = Instant::now();
-            }
-        }
-        bar.finish_and_clear();
-        let c = count.max(1) as f32;
-        let mean = LossTerms {
-            pixel: sum.pixel / c,
-            overlap: sum.overlap / c,
-            centroid: sum.centroid / c,
-            inertia: sum.inertia / c,
-            total: sum.total / c,
-        };
-        let val = evaluate(&car, &ds, &val_idx).map_err(merr)?;
-        let rec = EpochRecord { epoch: epoch + 1, lr, train_loss: mean, seconds: te.elapsed().as_secs_f64(), val };
-        let all = rec.val.get("all").copied().unwrap_or_default();
-        eprintln!(
-            "epoch {}/{} lr {:.2e} loss {:.4} (pixel {:.4} overlap {:.4} centroid {:.4} inertia {:.5}) | val MAE {:.4} RMSE {:.4} IoU {:.4} | {:.0}s",
-            epoch + 1,
-            cfg.epochs,
-            lr,
-            mean.total,
-            mean.pixel,
-            mean.overlap,
-            mean.centroid,
-            mean.inertia,
-            all.mae,
-            all.rmse,
-            all.iou,
-            rec.seconds
-        );
+        let train_loss = train_epoch(&e, &car, &mut opt, &mut rng, epoch, lr, &mut step_time)?;
+        let val = validate(&car, &ds, &val_idx).map_err(merr)?;
+        let rec = EpochRecord { epoch: epoch + 1, lr, train_loss, seconds: te.elapsed().as_secs_f64(), val };
+        log_epoch(cfg, &rec);
         history.push(rec);
-        let record = serde_json::json!({
-            "font": cfg.font, "index": cfg.index, "config": cfg, "train_samples": train_idx.len(),
-            "val_samples": val_idx.len(), "next_epoch": epoch + 1, "epochs": history,
-            "mean_step_seconds": step_time.0 / step_time.1.max(1) as f64,
-        })
-        .to_string();
-        model::save_model(&out, &config, &vm, Some(record.clone()))?;
-        let mut tensors = model::varmap_tensors(&vm);
-        let mut names: Vec<&String> = opt.bufs.keys().collect();
-        names.sort();
-        for n in names {
-            tensors.push((format!("momentum.{n}"), opt.bufs[n].clone()));
-        }
-        let mut md = HashMap::new();
-        md.insert(model::META_CONFIG.to_string(), serde_json::to_string(&config).unwrap());
-        md.insert(model::META_TRAIN.to_string(), record);
-        model::save_tensors(&ckpt, &tensors, md)?;
-        if let Some(m) = cfg.max_minutes {
-            if t0.elapsed().as_secs_f64() > m * 60.0 && epoch + 1 < cfg.epochs {
-                eprintln!("stopping after epoch {}: --max-minutes {m} reached", epoch + 1);
-                break;
-            }
+        let record = training_record(cfg, train_idx.len(), val_idx.len(), epoch + 1, &history, &step_time);
+        save_checkpoint(&out, &ckpt, &start.config, &vm, &opt, record)?;
+        if let Some(m) = cfg.max_minutes
+            && t0.elapsed().as_secs_f64() > m * 60.0
+            && epoch + 1 < cfg.epochs
+        {
+            eprintln!("stopping after epoch {}: --max-minutes {m} reached", epoch + 1);
+            break;
         }
     }
+
+    // Report.
     Ok(TrainReport {
         out,
         layout: cfg.layout.clone(),
         train_samples: train_idx.len(),
         val_samples: val_idx.len(),
-        mean_step_seconds: step_time.0 / step_time.1.max(1) as f64,
+        mean_step_seconds: step_time.mean(),
         epochs: history,
         init: cfg.init.clone(),
     })
+}
+
+/// Trains one layout class ([`TrainConfig`]): writes the model after every epoch (and a resumable
+/// checkpoint `<out>.ckpt`) and returns the history.
+pub fn train<T: TrainEntry + ?Sized>(cfg: &T) -> Result<T::Output> {
+    cfg.run_training()
+}
+
+// removed when main.rs uses cli::train: `train` is generic only so that main.rs's
+// `train(&TrainArgs)` runs the command line's path; afterwards it is
+// `pub fn train(cfg: &TrainConfig) -> Result<TrainReport>` (the body of `train_config`).
+#[doc(hidden)]
+pub trait TrainEntry {
+    type Output;
+    fn run_training(&self) -> Result<Self::Output>;
+}
+
+impl TrainEntry for TrainConfig {
+    type Output = TrainReport;
+    fn run_training(&self) -> Result<TrainReport> {
+        train_config(self)
+    }
+}
+
+// removed when main.rs uses cli::train
+#[doc(hidden)]
+pub use crate::eval::cli_shim::train::TrainArgs;
+
+// removed when main.rs uses cli::train
+impl TrainEntry for TrainArgs {
+    type Output = u8;
+    fn run_training(&self) -> Result<u8> {
+        crate::eval::cli_shim::train::run(self.clone())
+    }
 }
 
 #[cfg(test)]

@@ -1,0 +1,107 @@
+// `fontcomplete eval` (see `cli/mod.rs`). No inner attributes or inner doc comments in this file:
+// the library includes it as a module until main.rs declares `mod cli;`.
+
+use std::path::PathBuf;
+
+use fontcomplete::Error;
+use fontcomplete::compose::ComposeOptions;
+use fontcomplete::eval::{EvalOptions, EvalRequest, evaluate_font};
+
+/// Arguments of `fontcomplete eval`.
+#[derive(Debug, Clone, clap::Args)]
+pub struct EvalArgs {
+    /// Font to evaluate on (never modified).
+    pub font: PathBuf,
+    /// Face index in a collection (NotoSansCJK-Regular.ttc: 2 = SC).
+    #[arg(long, default_value_t = 0)]
+    pub index: u32,
+    /// Placers to compare, comma separated: car, geometric, naive, harvest. Default: all three, car only
+    /// when a CAR model is available (built in, or --model).
+    #[arg(long, value_delimiter = ',')]
+    pub placer: Option<Vec<String>>,
+    /// CAR model file(s), comma separated (one per layout class; replace the built-in ones).
+    #[arg(long, value_delimiter = ',')]
+    pub model: Vec<PathBuf>,
+    /// Fraction of each layout class's compositions held out (the training split's validation
+    /// fraction).
+    #[arg(long, default_value_t = 0.2)]
+    pub holdout: f64,
+    /// Seed of the split (the training seed).
+    #[arg(long, default_value_t = 30)]
+    pub seed: u64,
+    /// Only these layouts, comma separated: classes (NL01 … NL05) or NL03 variants (NL03-Full …).
+    #[arg(long, value_delimiter = ',')]
+    pub layouts: Option<Vec<String>>,
+    /// At most this many characters per layout row (the first ones of the seeded split order).
+    #[arg(long)]
+    pub max_per_layout: Option<usize>,
+    /// Raster size in pixels (the em box → size × size) for every metric.
+    #[arg(long, default_value_t = 64)]
+    pub size: usize,
+    /// Print the report as JSON (per-character figures included).
+    #[arg(long)]
+    pub json: bool,
+    /// Print the table as Markdown (as in docs/results.md).
+    #[arg(long, conflicts_with = "json")]
+    pub markdown: bool,
+    /// Write proof sheets (PNG) and an index.html page into this directory.
+    #[arg(long)]
+    pub proof: Option<PathBuf>,
+    /// Characters per best / worst / sample strip in the proofs.
+    #[arg(long, default_value_t = 8)]
+    pub proof_columns: usize,
+    /// Decomposition table in BabelStone IDS format (default: the built-in one, as in training).
+    #[arg(long)]
+    pub ids: Option<PathBuf>,
+    /// Regional source whose decompositions are preferred: G T J K H V.
+    #[arg(long, default_value = "G")]
+    pub region: String,
+    /// Stroke compensation of shrunk parts (0 = pure affine copies), as in completion.
+    #[arg(long, default_value_t = fontcomplete::compose::DEFAULT_STROKE_COMPENSATION)]
+    pub stroke_compensation: f64,
+    /// Worker threads (default: all cores).
+    #[arg(long)]
+    pub threads: Option<usize>,
+}
+
+impl TryFrom<EvalArgs> for EvalRequest {
+    type Error = Error;
+
+    /// The library request (the output flags --json, --markdown and --threads stay with [`run`]).
+    fn try_from(a: EvalArgs) -> Result<EvalRequest, Error> {
+        let options = EvalOptions {
+            region: a.region.parse()?,
+            holdout: a.holdout,
+            seed: a.seed,
+            layouts: a.layouts,
+            max_per_layout: a.max_per_layout,
+            size: a.size,
+            compose: ComposeOptions::new(a.stroke_compensation)?,
+        };
+        Ok(EvalRequest { font: a.font, index: a.index, ids: a.ids, placers: a.placer, models: a.model, proof: a.proof.map(|d| (d, a.proof_columns)), options })
+    }
+}
+
+/// `fontcomplete eval`: prints the table (or JSON, or Markdown), writes proofs; returns the exit
+/// code.
+pub fn run(a: EvalArgs) -> Result<u8, Error> {
+    if let Some(t) = a.threads {
+        rayon::ThreadPoolBuilder::new().num_threads(t.max(1)).build_global().map_err(|e| Error::Usage(format!("--threads: {e}")))?;
+    }
+    let (json, markdown, proof) = (a.json, a.markdown, a.proof.clone());
+    let report = evaluate_font(&EvalRequest::try_from(a)?)?;
+    for note in &report.notes {
+        eprintln!("note: {note}");
+    }
+    if json {
+        println!("{}", report.json()?);
+    } else if markdown {
+        print!("{}", report.markdown());
+    } else {
+        print!("{}", report.table());
+        if let Some(d) = &proof {
+            println!("proofs: {}", d.join("index.html").display());
+        }
+    }
+    Ok(0)
+}

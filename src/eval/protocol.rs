@@ -1,0 +1,271 @@
+//! The held-out split and the evaluation (see the [module docs](super) for the protocol).
+
+use std::collections::{BTreeMap, HashMap, HashSet};
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use kurbo::BezPath;
+use rayon::prelude::*;
+
+use super::{CharResult, EvalOptions, EvalPlacer, EvalReport, proofs, tables};
+use crate::car::{self, CarPlacer};
+use crate::compose;
+use crate::error::{Error, Result};
+use crate::font::SourceFont;
+use crate::ids::IdsTable;
+use crate::layout::{Idc, Layout};
+use crate::metrics::Metrics;
+use crate::place::GeometricPlacer;
+use crate::plan::{self, Composition, PlanOptions};
+use crate::raster;
+
+/// A whole `fontcomplete eval` run: which font, which placers, where the proofs go.
+#[derive(Debug, Clone)]
+pub struct EvalRequest {
+    pub font: PathBuf,
+    /// Face index in a collection.
+    pub index: u32,
+    /// Decomposition table in BabelStone IDS format (`None`: the built-in one).
+    pub ids: Option<PathBuf>,
+    /// Placers to compare; `None`: car, geometric, naive (car only when a model is available).
+    pub placers: Option<Vec<String>>,
+    /// CAR model files replacing the built-in ones of their layout class.
+    pub models: Vec<PathBuf>,
+    /// Proof sheets: the directory and the characters per strip.
+    pub proof: Option<(PathBuf, usize)>,
+    pub options: EvalOptions,
+}
+
+/// A held-out character with its composition.
+pub(crate) struct Held {
+    pub(crate) comp: Composition,
+    pub(crate) sequence: String,
+}
+
+fn sequence(c: &Composition) -> String {
+    let idc: String = idc_of(c.layout).map(Idc::to_char).into_iter().collect();
+    let parts: String = c.parts.iter().map(|p| p.0).collect();
+    format!("{idc}{parts}")
+}
+
+/// The IDC whose layout is `l` (none for a single-part layout).
+fn idc_of(l: Layout) -> Option<Idc> {
+    ('\u{2FF0}'..='\u{2FFF}').filter_map(Idc::from_char).find(|i| i.layout() == Some(l))
+}
+
+fn layout_selected(filter: &Option<Vec<String>>, l: Layout) -> bool {
+    match filter {
+        None => true,
+        Some(f) => f.iter().any(|x| x.eq_ignore_ascii_case(&l.code()) || x.eq_ignore_ascii_case(l.class())),
+    }
+}
+
+/// The held-out split: per layout class, exactly `car::data::split(class comps, seed, fraction)`.
+/// Returns (train, held out in split order).
+pub fn holdout_split(comps: &[Composition], seed: u64, fraction: f64) -> (Vec<Composition>, Vec<Composition>) {
+    let mut by_class: BTreeMap<&'static str, Vec<Composition>> = BTreeMap::new();
+    for c in comps {
+        by_class.entry(c.layout.class()).or_default().push(c.clone());
+    }
+    let (mut train, mut val) = (Vec::new(), Vec::new());
+    for (_, v) in by_class {
+        let (t, h) = car::data::split(v, seed, fraction);
+        train.extend(t);
+        val.extend(h);
+    }
+    (train, val)
+}
+
+/// Runs the evaluation of `placers` on `font`. `make_placers` receives the training split (for
+/// placers fitted on the font, like `geometric`). With `proof`, writes proof sheets there.
+pub fn evaluate(
+    font: &SourceFont,
+    table: &IdsTable,
+    opts: &EvalOptions,
+    make_placers: &dyn Fn(&[Composition]) -> Result<Vec<EvalPlacer>>,
+    proof: Option<(&Path, usize)>,
+) -> Result<EvalReport> {
+    let t0 = Instant::now();
+    if !(0.0..1.0).contains(&opts.holdout) || opts.holdout == 0.0 {
+        return Err(Error::Usage(format!("--holdout {}: must be in (0, 1)", opts.holdout)));
+    }
+    if opts.size < 4 {
+        return Err(Error::Usage(format!("--size {}: too small", opts.size)));
+    }
+    if let Some(f) = &opts.layouts {
+        for x in f {
+            if !Layout::all().iter().any(|l| x.eq_ignore_ascii_case(&l.code()) || x.eq_ignore_ascii_case(l.class())) {
+                return Err(Error::Usage(format!("--layouts: unknown layout '{x}' (NL01 NL02 NL03 NL03-Full … NL04 NL05)")));
+            }
+        }
+    }
+    let em = font.em_box();
+    let have = plan::inked_chars(font);
+    let comps = plan::compositions_in(&have, table, opts.region);
+    let (train, val) = holdout_split(&comps, opts.seed, opts.holdout);
+    let val_set: HashSet<char> = val.iter().map(|c| c.ch).collect();
+    let mut nested = 0;
+    let mut per_row: HashMap<Layout, usize> = HashMap::new();
+    let mut held: Vec<Held> = Vec::new();
+    for c in &val {
+        if c.parts.iter().any(|p| val_set.contains(&p.0)) {
+            nested += 1;
+            continue;
+        }
+        if !layout_selected(&opts.layouts, c.layout) {
+            continue;
+        }
+        let k = per_row.entry(c.layout).or_default();
+        if opts.max_per_layout.is_some_and(|m| *k >= m) {
+            continue;
+        }
+        *k += 1;
+        held.push(Held { comp: c.clone(), sequence: sequence(c) });
+    }
+    let placers = make_placers(&train)?;
+
+    // Plan the held-out characters on the font without them: the completion path.
+    let mut reduced = have.clone();
+    for h in &held {
+        reduced.remove(&h.comp.ch);
+    }
+    let chars: Vec<char> = held.iter().map(|h| h.comp.ch).collect();
+    let popts = PlanOptions { region: opts.region, chars: Some(chars.clone()), blocks: None, max_new: None };
+    // Eval writes no font: the glyph budget does not apply.
+    let the_plan = plan::plan_with(&reduced, 0, table, &popts)?;
+    let item_of: HashMap<char, usize> = the_plan.items.iter().enumerate().filter_map(|(i, it)| it.target.map(|c| (c, i))).collect();
+
+    // Truth images.
+    let size = opts.size;
+    let truth: Vec<Vec<f32>> = held
+        .par_iter()
+        .map(|h| font.outline(h.comp.gid).map(|o| raster::rasterize_em(&o, em, size)).unwrap_or_else(|_| vec![0.0; size * size]))
+        .collect();
+
+    // Compose with each placer; keep the outlines of the held-out characters.
+    let mut generated: Vec<HashMap<char, BezPath>> = Vec::new();
+    for p in &placers {
+        let glyphs = compose::compose_with(font, &the_plan, p.placer.as_ref(), em, &opts.compose, &|_, _| {})?;
+        let mut m = HashMap::new();
+        for (c, &i) in &item_of {
+            m.insert(*c, glyphs[i].outline.clone());
+        }
+        generated.push(m);
+    }
+
+    let results: Vec<CharResult> = held
+        .par_iter()
+        .zip(&truth)
+        .map(|(h, t)| {
+            let item = item_of.get(&h.comp.ch).map(|&i| &the_plan.items[i]);
+            let different = item.is_some_and(|it| {
+                it.layout != h.comp.layout || it.parts.len() != h.comp.parts.len() || it.parts.iter().zip(&h.comp.parts).any(|(a, b)| a.ch != Some(b.0) || matches!(a.source, plan::Source::Planned(_)))
+            });
+            let metrics = placers
+                .iter()
+                .zip(&generated)
+                .map(|(p, g)| {
+                    let it = item?;
+                    if let Some(cov) = &p.covers
+                        && (!cov.contains(&h.comp.layout) || !cov.contains(&it.layout))
+                    {
+                        return None;
+                    }
+                    let img = raster::rasterize_em(g.get(&h.comp.ch)?, em, size);
+                    Some(Metrics::of(&img, t, size))
+                })
+                .collect();
+            CharResult {
+                ch: h.comp.ch,
+                layout: h.comp.layout.code(),
+                held_out: h.sequence.clone(),
+                planned: item.map(|it| it.sequence.clone()),
+                different,
+                metrics,
+            }
+        })
+        .collect();
+
+    let names: Vec<String> = placers.iter().map(|p| p.name.clone()).collect();
+    let rows = tables::summarise(&results, &names);
+    let report = EvalReport {
+        font: font.path.clone(),
+        index: font.index,
+        size,
+        holdout: opts.holdout,
+        seed: opts.seed,
+        placers: names,
+        car_models: Vec::new(),
+        stroke_compensation: opts.compose.stroke_compensation,
+        compositions: comps.len(),
+        train: train.len(),
+        held_out: val.len(),
+        nested,
+        evaluated: held.len(),
+        rows,
+        chars: results,
+        seconds: 0.0,
+        notes: Vec::new(),
+    };
+    if let Some((dir, columns)) = proof {
+        let proof_data = proofs::ProofData { font, em, held: &held, truth: &truth, generated: &generated, report: &report };
+        proofs::write_proofs(dir, &proof_data, columns)?;
+    }
+    Ok(EvalReport { seconds: t0.elapsed().as_secs_f64(), ..report })
+}
+
+fn load_car(models: &[PathBuf]) -> Result<Option<CarPlacer>> {
+    let car = if models.is_empty() { CarPlacer::builtin()? } else { CarPlacer::from_files(models)? };
+    let any = Layout::all().into_iter().any(|l| l != Layout::Single && car.has_layout(l));
+    Ok(any.then_some(car))
+}
+
+/// Runs the evaluation `req` asks for: opens the font and the table, builds the placers (each as
+/// `fontcomplete` builds it, fitted on the training split), evaluates, writes the proofs.
+pub fn evaluate_font(req: &EvalRequest) -> Result<EvalReport> {
+    let t0 = Instant::now();
+    let font = SourceFont::open(&req.font, req.index)?;
+    let table_owned = req.ids.as_deref().map(IdsTable::load).transpose()?;
+    let table = table_owned.as_ref().unwrap_or_else(|| IdsTable::builtin());
+    let explicit = req.placers.clone();
+    let names: Vec<String> = explicit.clone().unwrap_or_else(|| vec!["car".into(), "geometric".into(), "naive".into()]);
+    for n in &names {
+        if !matches!(n.as_str(), "car" | "geometric" | "naive" | "harvest" | "auto") {
+            return Err(Error::Usage(format!("--placer: unknown placer '{n}' (auto, car, geometric, naive, harvest)")));
+        }
+    }
+    let mut notes = Vec::new();
+    let car = if names.iter().any(|n| n == "car") { load_car(&req.models)? } else { None };
+    if car.is_none() && names.iter().any(|n| n == "car") {
+        if explicit.is_some() {
+            return Err(Error::Usage("--placer car: no CAR model (none built in; give --model FILE)".into()));
+        }
+        notes.push("no CAR model built in and no --model given: evaluating geometric and naive only".to_string());
+    }
+    let car_sources: Vec<String> = car.as_ref().map(|c| c.sources().to_vec()).unwrap_or_default();
+    let car_cell = std::sync::Mutex::new(car);
+    let em = font.em_box();
+    // Every placer is built as `fontcomplete` builds it, fitted on the training split only; the
+    // geometric placer (fallback and CAR prior of the others) is fitted once.
+    let make = |train: &[Composition]| -> Result<Vec<EvalPlacer>> {
+        let geometric = GeometricPlacer::from_compositions(&font, train, em);
+        let mut v = Vec::new();
+        for n in &names {
+            if n == "car" {
+                // The model loaded above; layouts it has no model for go to geometric and are not
+                // measured for car.
+                if let Some(car) = car_cell.lock().unwrap().take() {
+                    let covers: HashSet<Layout> = Layout::all().into_iter().filter(|&l| car.has_layout(l)).collect();
+                    let placer = crate::place::car_or_geometric(car.with_prior(geometric.clone()), geometric.clone());
+                    v.push(EvalPlacer { name: n.clone(), placer, covers: Some(covers) });
+                }
+            } else {
+                v.push(EvalPlacer { name: n.clone(), placer: crate::place::build_placer_fitted(n, &font, train, &geometric, &req.models)?, covers: None });
+            }
+        }
+        Ok(v)
+    };
+    let proof = req.proof.as_ref().map(|(d, columns)| (d.as_path(), (*columns).max(1)));
+    let report = evaluate(&font, table, &req.options, &make, proof)?;
+    Ok(EvalReport { car_models: car_sources, seconds: t0.elapsed().as_secs_f64(), notes, ..report })
+}

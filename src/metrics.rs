@@ -1,0 +1,305 @@
+//! Image metrics: one generated image against its truth, and their means per layout.
+//!
+//! Both `fontcomplete eval` (glyphs rasterised in the em box) and the training-time validation of
+//! CAR (sampler images) measure with these. Images are row-major, values in [0, 1], 1 = ink.
+//!
+//! * MAE: mean |g − t| over the pixels; MSE: mean squared pixel error. Over several images the
+//!   RMSE is `sqrt(mean over images of their MSE)` (all images have the same pixel count, so this
+//!   is the RMSE over all pixels, as torchmetrics computes it over a data set);
+//! * IoU: ink intersection over union, ink = value ≥ 0.5 ([`crate::raster::ink_iou`]; 1 when both
+//!   are empty);
+//! * chamfer: see [`chamfer`] — symmetric mean distance between the ink boundaries, in pixels.
+//!   The training-time validation does not measure it ([`Metrics::pixels`]).
+
+use std::collections::BTreeMap;
+
+use serde::{Deserialize, Serialize};
+
+use crate::raster;
+
+/// Figures of one generated image against its truth.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
+pub struct Metrics {
+    pub mae: f64,
+    /// Mean squared pixel error (the RMSE over several images is the root of the mean of these).
+    pub mse: f64,
+    pub iou: f64,
+    /// NaN when not measured ([`Metrics::pixels`]); such figures are not serialised.
+    #[serde(skip_serializing_if = "not_measured")]
+    pub chamfer: f64,
+}
+
+fn not_measured(v: &f64) -> bool {
+    v.is_nan()
+}
+
+fn unmeasured() -> f64 {
+    f64::NAN
+}
+
+impl Metrics {
+    /// All figures of a `size × size` image `g` against the truth `t`.
+    pub fn of(g: &[f32], t: &[f32], size: usize) -> Metrics {
+        Metrics { chamfer: chamfer(g, t, size), ..Metrics::pixels(g, t) }
+    }
+
+    /// The pixel figures only (MAE, MSE, IoU); chamfer is not measured (NaN).
+    pub fn pixels(g: &[f32], t: &[f32]) -> Metrics {
+        Metrics { mae: mae(g, t), mse: mse(g, t), iou: raster::ink_iou(g, t), chamfer: f64::NAN }
+    }
+}
+
+/// All figures of one generated image `g` against the truth `t` ([`Metrics::of`]).
+pub fn metrics(g: &[f32], t: &[f32], size: usize) -> Metrics {
+    Metrics::of(g, t, size)
+}
+
+/// Mean absolute pixel difference (0 for empty images).
+pub fn mae(a: &[f32], b: &[f32]) -> f64 {
+    if a.is_empty() {
+        return 0.0;
+    }
+    a.iter().zip(b).map(|(x, y)| (x - y).abs() as f64).sum::<f64>() / a.len() as f64
+}
+
+/// Mean squared pixel difference (0 for empty images).
+pub fn mse(a: &[f32], b: &[f32]) -> f64 {
+    if a.is_empty() {
+        return 0.0;
+    }
+    a.iter().zip(b).map(|(x, y)| ((x - y) as f64).powi(2)).sum::<f64>() / a.len() as f64
+}
+
+/// Ink mask: value ≥ 0.5.
+pub(crate) fn ink_mask(img: &[f32]) -> Vec<bool> {
+    img.iter().map(|&v| v >= 0.5).collect()
+}
+
+/// Boundary of an ink mask: ink pixels with at least one 4-neighbour that is not ink or outside
+/// the image.
+pub(crate) fn boundary(mask: &[bool], size: usize) -> Vec<bool> {
+    let mut out = vec![false; mask.len()];
+    for j in 0..size {
+        for i in 0..size {
+            let k = j * size + i;
+            if !mask[k] {
+                continue;
+            }
+            let edge = i == 0 || j == 0 || i + 1 == size || j + 1 == size;
+            out[k] = edge || !mask[k - 1] || !mask[k + 1] || !mask[k - size] || !mask[k + size];
+        }
+    }
+    out
+}
+
+/// 1-D squared distance transform (Felzenszwalb & Huttenlocher 2012) of `f` into `d`.
+fn dt1(f: &[f64], d: &mut [f64]) {
+    let n = f.len();
+    if n == 0 {
+        return;
+    }
+    let mut v = vec![0usize; n];
+    let mut z = vec![0f64; n + 1];
+    let mut k = 0usize;
+    z[0] = f64::NEG_INFINITY;
+    z[1] = f64::INFINITY;
+    for q in 1..n {
+        let qf = q as f64;
+        let mut s;
+        loop {
+            let p = v[k] as f64;
+            s = ((f[q] + qf * qf) - (f[v[k]] + p * p)) / (2.0 * qf - 2.0 * p);
+            // z[0] = −∞: k never goes below 0.
+            if s <= z[k] { k -= 1 } else { break }
+        }
+        k += 1;
+        v[k] = q;
+        z[k] = s;
+        z[k + 1] = f64::INFINITY;
+    }
+    k = 0;
+    for (q, out) in d.iter_mut().enumerate() {
+        while z[k + 1] < q as f64 {
+            k += 1;
+        }
+        let p = v[k];
+        *out = (q as f64 - p as f64).powi(2) + f[p];
+    }
+}
+
+/// Exact squared Euclidean distance (in pixels, between pixel centres) from every pixel to the
+/// nearest `true` pixel of `mask`. All values are "infinite" (1e12) when the mask is empty.
+pub(crate) fn squared_distance_transform(mask: &[bool], size: usize) -> Vec<f64> {
+    const INF: f64 = 1e12;
+    let mut g: Vec<f64> = mask.iter().map(|&m| if m { 0.0 } else { INF }).collect();
+    let mut col = vec![0f64; size];
+    let mut out = vec![0f64; size];
+    for i in 0..size {
+        for j in 0..size {
+            col[j] = g[j * size + i];
+        }
+        dt1(&col, &mut out);
+        for j in 0..size {
+            g[j * size + i] = out[j];
+        }
+    }
+    for j in 0..size {
+        let row = g[j * size..(j + 1) * size].to_vec();
+        dt1(&row, &mut g[j * size..(j + 1) * size]);
+    }
+    g.iter_mut().for_each(|v| *v = v.min(INF));
+    g
+}
+
+/// Chamfer distance between the ink of two `size × size` images, in pixels.
+///
+/// Ink is value ≥ 0.5; the *boundary* of the ink is its ink pixels that have a non-ink (or
+/// out-of-image) 4-neighbour. With `A`, `B` the boundary pixel sets and `d(p, S)` the Euclidean
+/// distance between the centre of pixel `p` and the nearest pixel centre of `S`:
+///
+/// `chamfer = ½ · ( mean_{p∈A} d(p, B) + mean_{q∈B} d(q, A) )`
+///
+/// (the symmetric mean of the two directed means). Identical images give 0; a filled square
+/// shifted by `k` pixels gives less than `k` (boundary pixels along the shift overlap).
+/// Edge cases: both images empty → 0; exactly one empty → the image diagonal `size·√2`, the
+/// largest distance possible, so that a missing glyph counts as the worst case instead of NaN.
+pub fn chamfer(a: &[f32], b: &[f32], size: usize) -> f64 {
+    let ba = boundary(&ink_mask(a), size);
+    let bb = boundary(&ink_mask(b), size);
+    let na = ba.iter().filter(|&&x| x).count();
+    let nb = bb.iter().filter(|&&x| x).count();
+    match (na, nb) {
+        (0, 0) => return 0.0,
+        (0, _) | (_, 0) => return size as f64 * std::f64::consts::SQRT_2,
+        _ => {}
+    }
+    let da = squared_distance_transform(&ba, size);
+    let db = squared_distance_transform(&bb, size);
+    let directed = |from: &[bool], n: usize, to: &[f64]| -> f64 {
+        from.iter().zip(to).filter(|(f, _)| **f).map(|(_, d)| d.sqrt()).sum::<f64>() / n as f64
+    };
+    0.5 * (directed(&ba, na, &db) + directed(&bb, nb, &da))
+}
+
+/// Means over images: MAE, RMSE (root of the mean MSE), IoU, chamfer (NaN when not measured,
+/// and then not serialised).
+#[derive(Debug, Clone, Copy, Default, Serialize, Deserialize)]
+pub struct Summary {
+    pub n: usize,
+    pub mae: f64,
+    pub rmse: f64,
+    pub iou: f64,
+    #[serde(skip_serializing_if = "not_measured", default = "unmeasured")]
+    pub chamfer: f64,
+}
+
+impl Summary {
+    /// The means of `ms`, summed in order (all zero when there are none).
+    pub fn of<'a>(ms: impl IntoIterator<Item = &'a Metrics>) -> Summary {
+        let mut s = Sums::default();
+        for m in ms {
+            s.add(m);
+        }
+        s.summary()
+    }
+}
+
+/// Running sums of figures.
+#[derive(Debug, Clone, Copy, Default)]
+struct Sums {
+    n: usize,
+    mae: f64,
+    mse: f64,
+    iou: f64,
+    chamfer: f64,
+}
+
+impl Sums {
+    fn add(&mut self, m: &Metrics) {
+        self.n += 1;
+        self.mae += m.mae;
+        self.mse += m.mse;
+        self.iou += m.iou;
+        self.chamfer += m.chamfer;
+    }
+
+    fn summary(&self) -> Summary {
+        if self.n == 0 {
+            return Summary::default();
+        }
+        let n = self.n as f64;
+        Summary { n: self.n, mae: self.mae / n, rmse: (self.mse / n).sqrt(), iou: self.iou / n, chamfer: self.chamfer / n }
+    }
+}
+
+/// Means per key (a layout code, a layout class, "all", ...): each image is added to the keys it
+/// counts for, and every key's figures are summed in the order the images were added.
+#[derive(Debug, Default)]
+pub(crate) struct MetricsAcc(BTreeMap<String, Sums>);
+
+impl MetricsAcc {
+    /// Counts `m` for `key`.
+    pub(crate) fn add(&mut self, key: &str, m: &Metrics) {
+        match self.0.get_mut(key) {
+            Some(s) => s.add(m),
+            None => {
+                let mut s = Sums::default();
+                s.add(m);
+                self.0.insert(key.to_string(), s);
+            }
+        }
+    }
+
+    /// The means of `key` (all zero when nothing was added to it).
+    pub(crate) fn summary(&self, key: &str) -> Summary {
+        self.0.get(key).map(Sums::summary).unwrap_or_default()
+    }
+
+    /// The means of every key that had images.
+    pub(crate) fn finish(self) -> BTreeMap<String, Summary> {
+        self.0.into_iter().map(|(k, s)| (k, s.summary())).collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn distance_transform_matches_brute_force() {
+        let size = 9;
+        let mut m = vec![false; size * size];
+        m[2 * size + 3] = true;
+        m[7 * size + 8] = true;
+        let d = squared_distance_transform(&m, size);
+        for j in 0..size {
+            for i in 0..size {
+                let want = [(3.0, 2.0), (8.0, 7.0)].iter().map(|(x, y)| (i as f64 - x).powi(2) + (j as f64 - y).powi(2)).fold(f64::MAX, f64::min);
+                assert_eq!(d[j * size + i], want, "({i},{j})");
+            }
+        }
+    }
+
+    #[test]
+    fn accumulator_means_per_key_and_unmeasured_chamfer() {
+        let a = Metrics { mae: 0.1, mse: 0.04, iou: 0.5, chamfer: f64::NAN };
+        let b = Metrics { mae: 0.3, mse: 0.16, iou: 1.0, chamfer: f64::NAN };
+        let mut acc = MetricsAcc::default();
+        for (k, m) in [("NL01", &a), ("NL02", &b)] {
+            acc.add(k, m);
+            acc.add("all", m);
+        }
+        let all = acc.summary("all");
+        assert_eq!(all.n, 2);
+        assert!((all.mae - 0.2).abs() < 1e-12 && (all.rmse - 0.1f64.sqrt()).abs() < 1e-12);
+        assert_eq!(acc.summary("NL03").n, 0);
+        // Training records keep their former form: no chamfer when it was not measured.
+        let json = serde_json::to_value(all).unwrap();
+        assert!(json.get("chamfer").is_none(), "{json}");
+        let back: Summary = serde_json::from_value(json).unwrap();
+        assert!(back.chamfer.is_nan());
+        let measured = Summary::of(&[Metrics { chamfer: 2.0, ..a }]);
+        assert_eq!(serde_json::to_value(measured).unwrap()["chamfer"], 2.0);
+        assert_eq!(acc.finish().keys().cloned().collect::<Vec<_>>(), vec!["NL01", "NL02", "all"]);
+    }
+}
