@@ -4,6 +4,10 @@
 #
 #   scripts/check_identical.sh OLD_BIN NEW_BIN [OUT]      # OUT default: work-data/identical
 #
+# QUICK=1 leaves out the full LXGW WenKai / Smiley Sans completions. REUSE_OLD=1 keeps the
+# outputs of OLD_BIN already in OUT/old (the same baseline binary gives the same bytes) and runs
+# only NEW_BIN again.
+#
 # Cases: every placer on the three bundled fixtures (TrueType and both CFF flavours), full
 # completions of LXGW WenKai and Smiley Sans with every placer (when the Debian fonts are
 # installed), the companion font (-o with --split-output on the fixture), a --flatten run, and
@@ -13,7 +17,7 @@ set -euo pipefail
 OLD=$1
 NEW=$2
 OUT=${3:-work-data/identical}
-rm -rf "$OUT"
+if [ "${REUSE_OLD:-0}" = 1 ]; then rm -rf "$OUT/new"; else rm -rf "$OUT"; fi
 mkdir -p "$OUT/old" "$OUT/new"
 export SOURCE_DATE_EPOCH=1700000000
 PLACERS=(auto harvest car geometric naive)
@@ -28,8 +32,9 @@ for fx in fonts-fixtures/LXGWWenKai-subset.ttf fonts-fixtures/SmileySans-subset.
 done
 cases+=("LXGWWenKai-subset-flatten.ttf|fonts-fixtures/LXGWWenKai-subset.ttf|--flatten")
 cases+=("LXGWWenKai-subset-k0.ttf|fonts-fixtures/LXGWWenKai-subset.ttf|--stroke-compensation 0")
-for full in /usr/share/fonts/truetype/lxgw-wenkai/LXGWWenKai-Regular.ttf \
-            /usr/share/fonts/truetype/smiley-sans/SmileySans-Oblique.ttf; do
+FULL=(/usr/share/fonts/truetype/lxgw-wenkai/LXGWWenKai-Regular.ttf /usr/share/fonts/truetype/smiley-sans/SmileySans-Oblique.ttf)
+[ "${QUICK:-0}" = 1 ] && FULL=()
+for full in "${FULL[@]}"; do
   [ -f "$full" ] || { echo "missing $full (apt-get install fonts-lxgw-wenkai fonts-smiley-sans)"; exit 1; }
   base=$(basename "$full" .ttf)
   for p in "${PLACERS[@]}"; do
@@ -68,6 +73,7 @@ for c in "${cases[@]}"; do
   IFS='|' read -r name input args <<< "$c"
   for side in old new; do
     bin=$OLD; [ $side = new ] && bin=$NEW
+    [ $side = old ] && [ "${REUSE_OLD:-0}" = 1 ] && [ -f "$OUT/old/$name.json" ] && continue
     # shellcheck disable=SC2086
     "$bin" "$input" -o "$OUT/$side/$name" --report "$OUT/$side/$name.json" --log warn $args
     strip_times "$OUT/$side/$name.json"
@@ -79,6 +85,7 @@ done
 # Companion font: -o and --split-output together (the main output is capped by --max-new).
 for side in old new; do
   bin=$OLD; [ $side = new ] && bin=$NEW
+  [ $side = old ] && [ "${REUSE_OLD:-0}" = 1 ] && [ -f "$OUT/old/split.json" ] && continue
   "$bin" fonts-fixtures/LXGWWenKai-subset.ttf -o "$OUT/$side/split-main.ttf" --max-new 300 \
     --split-output "$OUT/$side/split-ext.ttf" --report "$OUT/$side/split.json" --log warn
   strip_times "$OUT/$side/split.json"
@@ -90,6 +97,7 @@ compare split.json
 # Eval: figures per character with every placer (Smiley Sans: 897 held-out characters).
 for side in old new; do
   bin=$OLD; [ $side = new ] && bin=$NEW
+  [ $side = old ] && [ "${REUSE_OLD:-0}" = 1 ] && [ -f "$OUT/old/eval-fixture.json" ] && continue
   "$bin" eval /usr/share/fonts/truetype/smiley-sans/SmileySans-Oblique.ttf \
     --placer auto,harvest,car,geometric,naive --json > "$OUT/$side/eval-smiley.json"
   strip_times "$OUT/$side/eval-smiley.json"

@@ -24,6 +24,7 @@ pub mod write;
 pub mod pipeline;
 pub mod report;
 pub mod proof;
+pub mod metrics;
 pub mod eval;
 
 pub use error::{Error, Result};

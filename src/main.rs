@@ -6,6 +6,9 @@ use std::process::ExitCode;
 use std::sync::OnceLock;
 
 use clap::{Args, Parser, Subcommand};
+
+/// The subcommands whose arguments live in their own files (eval, train).
+mod cli;
 use fontcomplete::{
     Error,
     compose,
@@ -46,9 +49,9 @@ enum Cmd {
     /// Print what would be built: counts per layout and per Unicode block.
     Plan(PlanArgs),
     /// Train a CAR model on a font's own compositions (see models/README.md).
-    Train(fontcomplete::car::train::TrainArgs),
+    Train(cli::train::TrainArgs),
     /// Rebuild held-out characters of a font with each placer and measure them (see docs/results.md).
-    Eval(fontcomplete::eval::EvalArgs),
+    Eval(cli::eval::EvalArgs),
 }
 
 #[derive(Args, Clone)]
@@ -177,7 +180,7 @@ fn main() -> ExitCode {
             return ExitCode::from(code);
         }
     };
-    // The thread pool is set up once, for every command.
+    // The thread pool is set up once, here, for every command.
     let threads = match &cli.cmd {
         Some(Cmd::Complete(a)) => a.threads,
         None => cli.complete.threads,
@@ -186,6 +189,13 @@ fn main() -> ExitCode {
         Some(Cmd::Plan(_)) => None,
     };
     if let Some(t) = threads {
+        if matches!(cli.cmd, Some(Cmd::Train(_))) {
+            // candle sizes its own CPU thread pools (matrix products, element-wise kernels) from
+            // RAYON_NUM_THREADS, not from rayon's global pool: training sets both, so that
+            // --threads binds the whole run.
+            // SAFETY: no other thread exists yet that could read the environment.
+            unsafe { std::env::set_var("RAYON_NUM_THREADS", t.max(1).to_string()) };
+        }
         if let Err(e) = rayon::ThreadPoolBuilder::new().num_threads(t.max(1)).build_global() {
             eprintln!("error: --threads: {e}");
             return ExitCode::from(EXIT_USAGE);
@@ -194,8 +204,8 @@ fn main() -> ExitCode {
     let result = match cli.cmd {
         Some(Cmd::Complete(a)) => run_complete(a),
         Some(Cmd::Plan(a)) => run_plan(a),
-        Some(Cmd::Train(a)) => fontcomplete::car::train::train(&a).map(|_| 0),
-        Some(Cmd::Eval(a)) => fontcomplete::eval::main(&a),
+        Some(Cmd::Train(a)) => cli::train::run(a),
+        Some(Cmd::Eval(a)) => cli::eval::run(a),
         None => run_complete(cli.complete),
     };
     match result {

@@ -14,7 +14,6 @@
 
 pub mod builtin;
 pub mod data;
-pub mod eval;
 pub mod frames;
 pub mod loss;
 pub mod model;

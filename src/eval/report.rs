@@ -1,0 +1,106 @@
+//! What an evaluation takes (options, placers) and gives (per-character results, rows, the report).
+
+use std::collections::{BTreeMap, HashSet};
+use std::path::PathBuf;
+use std::sync::Arc;
+
+use serde::Serialize;
+
+use crate::compose;
+use crate::ids::Region;
+use crate::layout::Layout;
+use crate::metrics::{Metrics, Summary};
+use crate::place::Placer;
+use crate::plan::Composition;
+
+/// What to evaluate (the library form of the arguments).
+#[derive(Debug, Clone)]
+pub struct EvalOptions {
+    pub region: Region,
+    pub holdout: f64,
+    pub seed: u64,
+    pub layouts: Option<Vec<String>>,
+    pub max_per_layout: Option<usize>,
+    pub size: usize,
+    /// How parts are composed (as in completion).
+    pub compose: compose::ComposeOptions,
+}
+
+impl Default for EvalOptions {
+    fn default() -> Self {
+        EvalOptions { region: Region::default(), holdout: 0.2, seed: 30, layouts: None, max_per_layout: None, size: 64, compose: Default::default() }
+    }
+}
+
+/// A placer under evaluation, with the layouts it really handles (others are not measured).
+pub struct EvalPlacer {
+    pub name: String,
+    pub placer: Arc<dyn Placer>,
+    /// Layouts the placer has a method for; `None`: all.
+    pub covers: Option<HashSet<Layout>>,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct CharResult {
+    pub ch: char,
+    /// Layout code of the held-out composition ("NL01", "NL03-Full", ...).
+    pub layout: String,
+    /// The held-out composition, e.g. `⿰女子`.
+    pub held_out: String,
+    /// The sequence the plan built, when it built the character.
+    pub planned: Option<String>,
+    /// The plan used another decomposition than the held-out one.
+    pub different: bool,
+    /// Per placer (same order as `EvalReport::placers`): `None` when not built or not covered.
+    pub metrics: Vec<Option<Metrics>>,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct LayoutRow {
+    /// "NL01", "NL03-Full", ..., "NL03" (all variants) or "all".
+    pub layout: String,
+    /// Held-out characters evaluated in this row.
+    pub count: usize,
+    /// Of which built with another decomposition than the held-out one.
+    pub different: usize,
+    /// Of which the plan could not build (no figures).
+    pub unbuilt: usize,
+    /// Placer name → figures.
+    pub placers: BTreeMap<String, Summary>,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct EvalReport {
+    pub font: PathBuf,
+    pub index: u32,
+    /// Raster size in pixels (em box → size × size) of every figure.
+    pub size: usize,
+    pub holdout: f64,
+    pub seed: u64,
+    pub placers: Vec<String>,
+    /// Where the CAR models come from ("NL01=models/car-nl01.safetensors", ...), when CAR runs.
+    pub car_models: Vec<String>,
+    /// Stroke compensation the glyphs were composed with.
+    pub stroke_compensation: f64,
+    /// Compositions of the font (all layouts) / in the training split / held out by the split.
+    pub compositions: usize,
+    pub train: usize,
+    pub held_out: usize,
+    /// Held-out characters dropped because one of their parts is held out too.
+    pub nested: usize,
+    /// Characters evaluated (after the layout filter and --max-per-layout).
+    pub evaluated: usize,
+    pub rows: Vec<LayoutRow>,
+    pub chars: Vec<CharResult>,
+    pub seconds: f64,
+    /// Remarks for the user about how the run was set up (e.g. a placer left out), not part of
+    /// the report's figures.
+    #[serde(skip)]
+    pub notes: Vec<String>,
+}
+
+/// A held-out character with its composition.
+pub(crate) struct Held {
+    pub(crate) comp: Composition,
+    pub(crate) sequence: String,
+}
