@@ -24,6 +24,10 @@ pub enum Error {
     /// A problem with a model file or with running the model.
     #[error("{path}: {message}")]
     Model { path: PathBuf, message: String },
+    /// A CFF table that could not be read or extended, where no file is named (library use: the
+    /// tool itself reports CFF problems as `Write`/`BadFont`, which name the file).
+    #[error("{0}")]
+    Cff(#[from] crate::write::cff::CffError),
     /// Invalid request (bad --chars, unknown block, ...).
     #[error("{0}")]
     Usage(String),

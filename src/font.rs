@@ -15,6 +15,11 @@ use skrifa::{
 
 use crate::error::{Error, Result};
 
+/// The CFF table reader. It lives here, not under `write`, because reading comes first: opening a
+/// font parses its CFF table (`check_structure`), and `write::cff` lays out the same parsed
+/// structure again with new glyphs. `write` builds on `font`, never the other way round.
+pub mod cff;
+
 /// The outline format of the source face.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
 pub enum Flavor {
@@ -289,7 +294,7 @@ fn check_structure(font: &FontRef<'_>, flavor: Flavor, num_glyphs: u16) -> std::
         }
         Flavor::Cff => {
             let cff = font.table_data(Tag::new(b"CFF ")).map_or(&[][..], |d| d.as_bytes());
-            let count = crate::write::cff::num_glyphs(cff)?;
+            let count = self::cff::num_glyphs(cff).map_err(|e| e.to_string())?;
             if count != num_glyphs {
                 return Err(format!("'CFF ' has {count} charstrings, maxp.numGlyphs is {n}"));
             }

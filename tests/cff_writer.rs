@@ -5,7 +5,9 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use fontcomplete::write::cff::{NewCffGlyph, extend_cff, extend_vorg, fd_of_glyph};
+use fontcomplete::font::cff::fd_of_glyph;
+use fontcomplete::write::cff::{NewCffGlyph, extend_cff};
+use fontcomplete::write::vorg::extend_vorg;
 use kurbo::{Affine, BezPath, PathEl, Point};
 use read_fonts::{FontRef, TableProvider, types::Tag};
 use skrifa::{
@@ -399,8 +401,8 @@ fn name_keyed_rejects_duplicate_names() {
     let cff = table(&font, CFF);
     let p = BezPath::new();
     let g = |name| NewCffGlyph { name, outline: &p, advance: 0, fd: None };
-    assert!(extend_cff(&cff, &[g("uni597D")]).unwrap_err().contains("already used"));
-    assert!(extend_cff(&cff, &[g("x.1"), g("x.1")]).unwrap_err().contains("already used"));
+    assert!(extend_cff(&cff, &[g("uni597D")]).unwrap_err().to_string().contains("already used"));
+    assert!(extend_cff(&cff, &[g("x.1"), g("x.1")]).unwrap_err().to_string().contains("already used"));
     assert!(extend_cff(&cff, &[g("bad name")]).is_err());
     // A standard string that is not yet a glyph name gets its standard SID.
     assert!(extend_cff(&cff, &[g("Agrave")]).is_ok());
@@ -410,7 +412,7 @@ fn name_keyed_rejects_duplicate_names() {
 fn cid_keyed_rejects_bad_fd() {
     let cff = table(&cid_font(), CFF);
     let p = BezPath::new();
-    let err = extend_cff(&cff, &[NewCffGlyph { name: "", outline: &p, advance: 0, fd: Some(200) }]).unwrap_err();
+    let err = extend_cff(&cff, &[NewCffGlyph { name: "", outline: &p, advance: 0, fd: Some(200) }]).unwrap_err().to_string();
     assert!(err.contains("FD 200"), "{err}");
 }
 

@@ -268,7 +268,7 @@ fn cff_completion_is_valid_and_keeps_the_original() {
     assert_eq!(after.flavor, fontcomplete::font::Flavor::Cff);
     // Still CID-keyed, and every new glyph has a CID and an FD.
     let cff = after.table(b"CFF ").unwrap();
-    let fds = fontcomplete::write::cff::fd_select(cff).unwrap().expect("CID-keyed output");
+    let fds = fontcomplete::font::cff::fd_select(cff).unwrap().expect("CID-keyed output");
     assert_eq!(fds.len(), after.num_glyphs as usize);
     // Old glyphs draw exactly as before.
     for gid in 0..c.src.num_glyphs as u32 {

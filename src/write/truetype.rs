@@ -9,7 +9,8 @@ use write_fonts::types::F2Dot14;
 use crate::compose::ComposedGlyph;
 
 /// The glyf/loca pair plus the maxp figures the new glyphs need.
-pub struct GlyfOutput {
+#[derive(Default)]
+pub(crate) struct GlyfOutput {
     pub glyf: Vec<u8>,
     pub loca: Vec<u8>,
     pub bboxes: Vec<kurbo::Rect>,
@@ -68,7 +69,7 @@ fn rounded(path: &BezPath) -> BezPath {
 }
 
 /// Bounding box of every point of a path, control points included.
-pub fn control_box(path: &BezPath) -> kurbo::Rect {
+pub(crate) fn control_box(path: &BezPath) -> kurbo::Rect {
     points(path)
         .fold(None, |r: Option<kurbo::Rect>, p| Some(r.map_or(kurbo::Rect::from_points(p, p), |r| r.union_pt(p))))
         .unwrap_or(kurbo::Rect::ZERO)
@@ -79,7 +80,7 @@ fn simple_counts(g: &SimpleGlyph) -> (usize, usize) {
     (g.contours.iter().map(|c| c.len()).sum(), g.contours.len())
 }
 
-pub fn build_glyf(font: &FontRef<'_>, num_glyphs: u16, glyphs: &[&ComposedGlyph], flatten: bool) -> Result<GlyfOutput, String> {
+pub(crate) fn build_glyf(font: &FontRef<'_>, num_glyphs: u16, glyphs: &[&ComposedGlyph], flatten: bool) -> Result<GlyfOutput, String> {
     let glyf = font.table_data(read_fonts::types::Tag::new(b"glyf")).ok_or("missing 'glyf'")?.as_bytes();
     let loca = font.loca(None).map_err(|e| format!("bad 'loca' table: {e}"))?;
     let maxp = font.maxp().map_err(|e| format!("bad 'maxp' table: {e}"))?;
@@ -136,7 +137,7 @@ pub fn build_glyf(font: &FontRef<'_>, num_glyphs: u16, glyphs: &[&ComposedGlyph]
                 .map(|(gid, t)| {
                     let (transform, anchor) = composite_transform(*t)?;
                     let flags = ComponentFlags { unscaled_component_offset: true, ..Default::default() };
-                    Some(Component::new((*gid).into(), anchor, transform, flags))
+                    Some(Component::new(*gid, anchor, transform, flags))
                 })
                 .collect();
             comps

@@ -1,0 +1,256 @@
+//! Reading `CFF ` (version 1) tables, as far as the tool needs them: the structure of the table
+//! (INDEXes, DICTs, charset, FDSelect, Private DICTs) with every part kept as borrowed bytes, so
+//! that the writer (`write::cff`) can lay the table out again with new glyphs appended.
+//!
+//! This lives under `font` rather than under `write` because both sides need it and data flows
+//! font → … → write: `font` validates a source's CFF table with it when the font is opened
+//! (`num_glyphs`), and `write::cff` builds on the parsed [`Cff`]. The writer depends on the
+//! reader, never the other way round.
+//!
+//! Everything is `bytes → parsed`; malformed input gives a [`CffReadError`], never a panic. CFF2
+//! is not handled (the caller refuses it).
+
+mod charset;
+mod dict;
+mod encoding;
+mod fd_select;
+mod index;
+mod reader;
+
+pub(crate) use charset::{Charset, read_charset};
+pub use dict::Op;
+pub(crate) use dict::{
+    Entry, OP_CHARSET, OP_CHARSTRINGS, OP_CID_COUNT, OP_ENCODING, OP_FD_ARRAY, OP_FD_SELECT, OP_PRIVATE, OP_ROS, OP_SUBRS,
+    Private, find, int_operand, parse_dict,
+};
+pub(crate) use fd_select::read_fd_select;
+pub(crate) use index::{Index, read_index};
+
+use dict::{OP_CHARSTRING_TYPE, offset_operand, read_private};
+use encoding::encoding_len;
+
+/// Why a CFF table could not be read. The messages name the part of the table (`CFF charset`,
+/// `CFF Top DICT`, ...) and are the ones the tool has always printed.
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+pub enum CffReadError {
+    #[error("{what}: truncated (need {need} bytes at offset {pos}, table has {len})")]
+    Truncated { what: &'static str, need: usize, pos: usize, len: usize },
+    #[error("{what}: invalid INDEX offSize {off_size} at offset {start}")]
+    IndexOffSize { what: &'static str, off_size: u8, start: usize },
+    #[error("{what}: INDEX at offset {start} has first offset {first} (must be 1)")]
+    IndexFirstOffset { what: &'static str, start: usize, first: usize },
+    #[error("{what}: INDEX at offset {start} extends past the end of the table ({base} + {last} > {len})")]
+    IndexPastEnd { what: &'static str, start: usize, base: usize, last: usize, len: usize },
+    #[error("{what}: INDEX at offset {start} has decreasing offsets")]
+    IndexDecreasing { what: &'static str, start: usize },
+    #[error("{what}: truncated DICT")]
+    DictTruncated { what: &'static str },
+    #[error("{what}: invalid DICT byte {byte} at position {pos}")]
+    DictByte { what: &'static str, byte: u8, pos: usize },
+    #[error("{what}: more than 48 operands in a DICT entry")]
+    DictTooManyOperands { what: &'static str },
+    #[error("{what}: DICT ends with operands but no operator")]
+    DictTrailingOperands { what: &'static str },
+    #[error("{what}: operator {op} needs one integer operand")]
+    NotOneInteger { what: &'static str, op: Op },
+    #[error("{what}: {op} offset {value} outside the table (length {len})")]
+    OffsetOutside { what: &'static str, op: Op, value: i64, len: usize },
+    #[error("{what}: Private needs two non-negative integer operands")]
+    PrivateOperands { what: &'static str },
+    #[error("{what}: Private DICT ({size} bytes at {offset}) outside the table")]
+    PrivateOutside { what: &'static str, size: usize, offset: usize },
+    #[error("{what}: Subrs offset {offset} outside the table")]
+    SubrsOutside { what: &'static str, offset: i64 },
+    #[error("{what}: {name} needs one operand")]
+    WidthOperand { what: &'static str, name: &'static str },
+    #[error("CFF charset: range passes 65535")]
+    CharsetRange,
+    #[error("CFF charset: unknown format {0}")]
+    CharsetFormat(u8),
+    #[error("CFF FDSelect: format 3 with no ranges")]
+    FdSelectNoRanges,
+    #[error("CFF FDSelect: ranges cover {first}..{sentinel}, the font has {num_glyphs} glyphs")]
+    FdSelectCoverage { first: usize, sentinel: usize, num_glyphs: usize },
+    #[error("CFF FDSelect: ranges not in increasing order")]
+    FdSelectOrder,
+    #[error("CFF FDSelect: unsupported format {0}")]
+    FdSelectFormat(u8),
+    #[error("CFF FDSelect: FD {fd} out of range (FDArray has {num_fds})")]
+    FdOutOfRange { fd: u8, num_fds: usize },
+    #[error("CFF Encoding: unknown format {0}")]
+    EncodingFormat(u8),
+    #[error("CFF: unsupported major version {0}")]
+    Version(u8),
+    #[error("CFF: bad header size {0}")]
+    HeaderSize(usize),
+    #[error("CFF: {0} fonts in the font set (an OpenType CFF table must hold exactly one)")]
+    FontSet(usize),
+    #[error("CFF: charstring type {0} is not supported")]
+    CharstringType(i64),
+    #[error("CFF: the Top DICT has no CharStrings")]
+    NoCharStrings,
+    #[error("CFF: no glyphs (CharStrings INDEX is empty)")]
+    NoGlyphs,
+    /// A CID-keyed font without one of the parts it needs: "a charset", "FDArray", "FDSelect".
+    #[error("CFF: CID-keyed font without {0}")]
+    CidWithout(&'static str),
+    #[error("CFF: empty FDArray")]
+    EmptyFdArray,
+    #[error("CFF: the Top DICT has no Private DICT")]
+    NoPrivate,
+    #[error("CFF: glyph {gid} out of range (the font has {num_glyphs} glyphs)")]
+    GlyphOutOfRange { gid: u16, num_glyphs: usize },
+}
+
+pub(crate) type Result<T, E = CffReadError> = std::result::Result<T, E>;
+
+/// A Font DICT of a CID-keyed font.
+pub(crate) struct FontDict<'a> {
+    pub(crate) entries: Vec<Entry<'a>>,
+    /// Index into `Cff::privates`.
+    pub(crate) private: Option<usize>,
+}
+
+/// A parsed CFF table.
+pub(crate) struct Cff<'a> {
+    pub(crate) header: &'a [u8],
+    pub(crate) name_index: &'a [u8],
+    pub(crate) top: Vec<Entry<'a>>,
+    pub(crate) strings: Index<'a>,
+    pub(crate) global_subrs: &'a [u8],
+    pub(crate) encoding: Option<&'a [u8]>,
+    pub(crate) charset: Charset,
+    pub(crate) charstrings: Vec<&'a [u8]>,
+    /// CID-keyed: FD of every glyph.
+    pub(crate) fd_select: Option<Vec<u8>>,
+    pub(crate) fds: Vec<FontDict<'a>>,
+    /// Name-keyed: index of the Top DICT's Private in `privates`.
+    pub(crate) top_private: Option<usize>,
+    /// Distinct Private DICTs, in order of first use.
+    pub(crate) privates: Vec<Private<'a>>,
+}
+
+impl<'a> Cff<'a> {
+    pub(crate) fn parse(data: &'a [u8]) -> Result<Cff<'a>> {
+        let mut r = reader::Reader::new(data, 0, "CFF header");
+        let major = r.u8()?;
+        let _minor = r.u8()?;
+        let hdr_size = r.u8()? as usize;
+        if major != 1 {
+            return Err(CffReadError::Version(major));
+        }
+        if hdr_size < 4 || hdr_size > data.len() {
+            return Err(CffReadError::HeaderSize(hdr_size));
+        }
+        let names = read_index(data, hdr_size, "CFF Name INDEX")?;
+        let pos = hdr_size + names.raw.len();
+        let tops = read_index(data, pos, "CFF Top DICT INDEX")?;
+        if tops.items.len() != 1 || names.items.len() != 1 {
+            return Err(CffReadError::FontSet(tops.items.len()));
+        }
+        let pos = pos + tops.raw.len();
+        let strings = read_index(data, pos, "CFF String INDEX")?;
+        let pos = pos + strings.raw.len();
+        let global_subrs = read_index(data, pos, "CFF Global Subr INDEX")?.raw;
+
+        let what = "CFF Top DICT";
+        let top = parse_dict(tops.items[0], what)?;
+        if let Some(t) = int_operand(&top, OP_CHARSTRING_TYPE, what)?
+            && t != 2
+        {
+            return Err(CffReadError::CharstringType(t));
+        }
+        let cs_off = offset_operand(&top, OP_CHARSTRINGS, data.len(), what)?.ok_or(CffReadError::NoCharStrings)?;
+        let charstrings = read_index(data, cs_off, "CFF CharStrings INDEX")?.items;
+        let n = charstrings.len();
+        if n == 0 {
+            return Err(CffReadError::NoGlyphs);
+        }
+        let cid_keyed = find(&top, OP_ROS).is_some();
+
+        let charset = match int_operand(&top, OP_CHARSET, what)?.unwrap_or(0) {
+            v @ 0..=2 if !cid_keyed => Charset::Predefined(v as usize),
+            _ => {
+                let off = offset_operand(&top, OP_CHARSET, data.len(), what)?.ok_or(CffReadError::CidWithout("a charset"))?;
+                Charset::Ids(read_charset(data, off, n)?)
+            }
+        };
+        let encoding = match int_operand(&top, OP_ENCODING, what)?.unwrap_or(0) {
+            0 | 1 => None,
+            _ if cid_keyed => None, // meaningless in CID fonts; dropped
+            _ => {
+                let off = offset_operand(&top, OP_ENCODING, data.len(), what)?.unwrap_or(0);
+                Some(&data[off..off + encoding_len(data, off)?])
+            }
+        };
+
+        let mut privates: Vec<Private> = Vec::new();
+        let mut add_private = |entry: &Entry, what: &'static str| -> Result<usize> {
+            let p = read_private(data, entry, what)?;
+            if let Some(k) = privates.iter().position(|q| q.key == p.key) {
+                return Ok(k);
+            }
+            privates.push(p);
+            Ok(privates.len() - 1)
+        };
+        let mut fds = Vec::new();
+        let mut fd_select = None;
+        let mut top_private = None;
+        if cid_keyed {
+            let fda = offset_operand(&top, OP_FD_ARRAY, data.len(), what)?.ok_or(CffReadError::CidWithout("FDArray"))?;
+            let fda = read_index(data, fda, "CFF FDArray")?;
+            if fda.items.is_empty() {
+                return Err(CffReadError::EmptyFdArray);
+            }
+            for item in &fda.items {
+                let entries = parse_dict(item, "CFF Font DICT")?;
+                let private = match find(&entries, OP_PRIVATE) {
+                    Some(e) => Some(add_private(e, "CFF FD Private DICT")?),
+                    None => None,
+                };
+                fds.push(FontDict { entries, private });
+            }
+            let fs = offset_operand(&top, OP_FD_SELECT, data.len(), what)?.ok_or(CffReadError::CidWithout("FDSelect"))?;
+            fd_select = Some(read_fd_select(data, fs, n, fds.len())?);
+        } else {
+            let e = find(&top, OP_PRIVATE).ok_or(CffReadError::NoPrivate)?;
+            top_private = Some(add_private(e, "CFF Private DICT")?);
+        }
+        Ok(Cff {
+            header: &data[..hdr_size],
+            name_index: names.raw,
+            top,
+            strings,
+            global_subrs,
+            encoding,
+            charset,
+            charstrings,
+            fd_select,
+            fds,
+            top_private,
+            privates,
+        })
+    }
+}
+
+/// FD index of glyph `gid` for a CID-keyed font, `None` for a name-keyed font.
+pub fn fd_of_glyph(cff: &[u8], gid: u16) -> std::result::Result<Option<u16>, CffReadError> {
+    let font = Cff::parse(cff)?;
+    if gid as usize >= font.charstrings.len() {
+        return Err(CffReadError::GlyphOutOfRange { gid, num_glyphs: font.charstrings.len() });
+    }
+    Ok(font.fd_select.as_ref().map(|s| s[gid as usize] as u16))
+}
+
+/// FD index of every glyph for a CID-keyed font (one parse for many look-ups), `None` for a
+/// name-keyed font.
+pub fn fd_select(cff: &[u8]) -> std::result::Result<Option<Vec<u16>>, CffReadError> {
+    let font = Cff::parse(cff)?;
+    Ok(font.fd_select.map(|s| s.into_iter().map(u16::from).collect()))
+}
+
+/// Number of glyphs of a CFF table (the count of its CharStrings INDEX), after a full parse: the
+/// table must be one the writer can extend.
+pub(crate) fn num_glyphs(cff: &[u8]) -> Result<u16> {
+    Ok(Cff::parse(cff)?.charstrings.len() as u16)
+}

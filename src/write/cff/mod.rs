@@ -1,0 +1,172 @@
+//! Writing `CFF ` (version 1) tables: the source table with new glyphs appended.
+//!
+//! write-fonts cannot write CFF, so the table is parsed (`font::cff`, shared with the reader that
+//! validates the source) and laid out again here: Header, Name INDEX, Top DICT INDEX, String
+//! INDEX, Global Subr INDEX, then Encoding (custom only), charset, FDSelect, CharStrings, FDArray,
+//! and every Private DICT followed by its local Subrs. Existing charstrings, subroutines and DICT
+//! operands are copied as bytes; only offsets are re-encoded, always in the 5-byte integer form so
+//! that the layout is computed in one pass. New glyphs become plain Type 2 charstrings
+//! (rmoveto/rlineto/rrcurveto/endchar, no hints, no subroutines).
+//!
+//! - `layout`: the steps of writing a table (new glyphs, charset, Top DICT, offsets, bytes);
+//! - `index`, `dict`, `charset`: encoding INDEXes, DICT operands, charset and FDSelect;
+//! - `charstring`: the Type 2 charstring encoder for new outlines.
+//!
+//! Both name-keyed and CID-keyed fonts are handled. Everything is `bytes → bytes`; malformed
+//! input gives `Err(CffError)`, never a panic. CFF2 is not handled (the caller refuses it).
+
+mod charset;
+mod charstring;
+mod dict;
+mod index;
+mod layout;
+
+use kurbo::BezPath;
+
+use crate::font::cff::{Cff, CffReadError, Charset};
+
+pub use charstring::CharstringError;
+
+/// Why a CFF table could not be extended. The messages are one line, prefixed with `CFF` like
+/// the reader's.
+#[derive(Debug, thiserror::Error)]
+pub enum CffError {
+    /// The source table could not be read.
+    #[error(transparent)]
+    Read(#[from] CffReadError),
+    #[error("CFF: {old} + {new} glyphs is more than the 65535 a font can hold")]
+    TooManyGlyphs { old: usize, new: usize },
+    #[error("CFF: new glyph {index} ({name}): FD {fd} out of range (FDArray has {num_fds})")]
+    NewGlyphFd { index: usize, name: String, fd: u16, num_fds: usize },
+    #[error("CFF: new glyph {index} ({name}): {source}")]
+    NewGlyphOutline { index: usize, name: String, source: CharstringError },
+    #[error("CFF: cannot extend predefined charset {charset} with {num_glyphs} glyphs")]
+    PredefinedCharset { charset: usize, num_glyphs: usize },
+    #[error("CFF: no free CID left")]
+    NoFreeCid,
+    #[error("CFF: invalid glyph name {0:?}")]
+    InvalidName(String),
+    #[error("CFF: glyph name {0:?} is already used")]
+    DuplicateName(String),
+    #[error("CFF: String INDEX full")]
+    StringIndexFull,
+    #[error("CFF: INDEX of {0} items (at most 65535)")]
+    IndexTooManyItems(usize),
+    #[error("CFF: INDEX data too large")]
+    IndexDataTooLarge,
+    #[error("CFF: table of {0} bytes is too large")]
+    TableTooLarge(usize),
+    #[error("CFF: internal layout error (missing target)")]
+    LayoutMissingTarget,
+    #[error("CFF: internal layout error ({written} bytes written, {planned} planned)")]
+    LayoutSize { written: usize, planned: usize },
+}
+
+/// A glyph to append to a CFF font.
+#[derive(Clone, Copy, Debug)]
+pub struct NewCffGlyph<'a> {
+    /// Glyph name; used by name-keyed fonts (charset SID, added to the String INDEX if needed),
+    /// ignored by CID-keyed fonts.
+    pub name: &'a str,
+    /// Outline in font units (y up). Quadratic segments are converted exactly to cubics.
+    pub outline: &'a BezPath,
+    /// Advance width, encoded relative to the Private DICT's nominalWidthX (omitted when it
+    /// equals defaultWidthX).
+    pub advance: u16,
+    /// CID-keyed fonts: FD index of the new glyph; `None` uses the FD of glyph 0. Ignored by
+    /// name-keyed fonts.
+    pub fd: Option<u16>,
+}
+
+/// Returns a new CFF table: `cff` with `new` appended, in order, as glyphs `num_glyphs..`.
+///
+/// CID-keyed fonts: the new glyphs get CIDs `max CID + 1, + 2, …` (or, if that passes 65535, the
+/// lowest unused CIDs), FDSelect is extended and CIDCount raised to cover them. Name-keyed fonts:
+/// the charset gets the glyphs' names (new strings appended to the String INDEX); the Encoding
+/// is kept as is.
+pub fn extend_cff(cff: &[u8], new: &[NewCffGlyph]) -> Result<Vec<u8>, CffError> {
+    let font = Cff::parse(cff)?;
+    layout::write(&font, new)
+}
+
+/// Like `extend_cff`, but keeps only the first `keep` glyphs of `cff` (at least .notdef): the
+/// companion font of `--split-output` is glyph 0 plus the new glyphs. Subroutines, Private DICTs
+/// and FDs are kept whole (unused ones are harmless).
+pub fn extend_cff_keeping(cff: &[u8], keep: usize, new: &[NewCffGlyph]) -> Result<Vec<u8>, CffError> {
+    let mut font = Cff::parse(cff)?;
+    let keep = keep.max(1).min(font.charstrings.len());
+    font.charstrings.truncate(keep);
+    if let Charset::Ids(ids) = &mut font.charset {
+        ids.truncate(keep);
+    }
+    if let Some(sel) = &mut font.fd_select {
+        sel.truncate(keep);
+    }
+    layout::write(&font, new)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::font::cff::fd_of_glyph;
+
+    fn fixture_cffs() -> Vec<Vec<u8>> {
+        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("fonts-fixtures");
+        ["NotoSansSC-subset.otf", "NotoSansSC-namekeyed-subset.otf"]
+            .iter()
+            .map(|name| {
+                let data = std::fs::read(dir.join(name)).unwrap();
+                let font = read_fonts::FontRef::new(&data).unwrap();
+                font.table_data(read_fonts::types::Tag::new(b"CFF ")).unwrap().as_bytes().to_vec()
+            })
+            .collect()
+    }
+
+    /// Truncated and corrupted tables give errors (or some table), never a panic.
+    #[test]
+    fn malformed_tables_do_not_panic() {
+        let mut p = BezPath::new();
+        p.move_to((0.0, 0.0));
+        p.line_to((100.0, 0.0));
+        let new = [NewCffGlyph { name: "n.e.w", outline: &p, advance: 500, fd: Some(0) }];
+        for cff in fixture_cffs() {
+            assert!(extend_cff(&cff, &new).is_ok());
+            // Every truncation inside the header/DICT/charset area, then a sample of the rest.
+            let mut lens: Vec<usize> = (0..cff.len().min(4000)).collect();
+            lens.extend((4000..cff.len()).step_by(97));
+            for len in lens {
+                let _ = extend_cff(&cff[..len], &new);
+                let _ = fd_of_glyph(&cff[..len], 1);
+            }
+            let mut seed = 0x2545_f491_4f6c_dd1du64;
+            let mut rand = move || {
+                seed ^= seed << 13;
+                seed ^= seed >> 7;
+                seed ^= seed << 17;
+                seed
+            };
+            let iters = std::env::var("CFF_FUZZ_ITERS").ok().and_then(|v| v.parse().ok()).unwrap_or(3000);
+            for _ in 0..iters {
+                let mut bad = cff.clone();
+                for _ in 0..1 + rand() % 4 {
+                    // Mostly the structural start of the table, where offsets and counts live.
+                    let span = if rand() % 4 == 0 { bad.len() } else { bad.len().min(1500) };
+                    let at = (rand() as usize) % span;
+                    bad[at] = rand() as u8;
+                }
+                let _ = extend_cff(&bad, &new);
+                let _ = extend_cff(&bad, &[]);
+            }
+        }
+    }
+
+    #[test]
+    fn messages() {
+        let cff = &fixture_cffs()[0];
+        let p = BezPath::new();
+        let err = extend_cff(cff, &[NewCffGlyph { name: "x", outline: &p, advance: 0, fd: Some(200) }]).unwrap_err();
+        assert!(err.to_string().starts_with("CFF: new glyph 0 (x): FD 200 out of range (FDArray has "), "{err}");
+        let err = extend_cff(&cff[..2], &[]).unwrap_err();
+        assert_eq!(err.to_string(), "CFF header: truncated (need 1 bytes at offset 2, table has 2)");
+    }
+}
