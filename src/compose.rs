@@ -154,7 +154,8 @@ pub fn compose_with(font: &SourceFont, plan: &Plan, placer: &dyn Placer, em: Rec
             .collect();
         missing.sort_unstable();
         missing.dedup();
-        let loaded: Vec<(GlyphId, Result<(BezPath, Rect, StrokeStats)>)> = missing
+        type Loaded = (GlyphId, Result<(BezPath, Rect, StrokeStats)>);
+        let loaded: Vec<Loaded> = missing
             .into_par_iter()
             .map(|g| {
                 let r = font.outline(g).map(|o| {
@@ -343,11 +344,10 @@ pub(crate) fn counters(path: &BezPath, em: Rect) -> (f64, f64) {
                 wind += d;
                 match (was, wind != 0) {
                     (false, true) => {
-                        if let Some(e) = ink_end {
-                            if u - e >= 1.0 {
+                        if let Some(e) = ink_end
+                            && u - e >= 1.0 {
                                 gaps.push(u - e);
                             }
-                        }
                     }
                     (true, false) => ink_end = Some(u),
                     _ => {}

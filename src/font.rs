@@ -15,6 +15,11 @@ use skrifa::{
 
 use crate::error::{Error, Result};
 
+/// The CFF table reader. It lives here, not under `write`, because reading comes first: opening a
+/// font parses its CFF table (`check_structure`), and `write::cff` lays out the same parsed
+/// structure again with new glyphs. `write` builds on `font`, never the other way round.
+pub mod cff;
+
 /// The outline format of the source face.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
 pub enum Flavor {
@@ -146,14 +151,13 @@ impl SourceFont {
             let bad = |m: &str| Error::bad_font(&self.path, format!("glyph {g}: {m}"));
             // read-fonts reads a simple glyph's arrays lazily: a contour count larger than the data
             // gives a short array (and an empty outline) instead of an error.
-            if let Some((Ok(loca), Ok(glyf))) = &glyf {
-                if let Ok(Some(read_fonts::tables::glyf::Glyph::Simple(s))) = loca.get_glyf(gid, glyf) {
+            if let Some((Ok(loca), Ok(glyf))) = &glyf
+                && let Ok(Some(read_fonts::tables::glyf::Glyph::Simple(s))) = loca.get_glyf(gid, glyf) {
                     let ends = s.end_pts_of_contours();
                     if ends.len() != s.number_of_contours().max(0) as usize || ends.windows(2).any(|w| w[1].get() <= w[0].get()) {
                         return Err(bad(&format!("{} contours declared, end points truncated or not increasing", s.number_of_contours())));
                     }
                 }
-            }
             let glyph = outlines.get(gid).ok_or_else(|| bad("outline data cannot be read (malformed glyph, composite cycle or component out of range)"))?;
             glyph
                 .draw(DrawSettings::unhinted(Size::unscaled(), LocationRef::default()), &mut NullPen)
@@ -222,13 +226,12 @@ impl SourceFont {
             if let Some(a) = metrics.advance_width(*gid) {
                 advances.push(a as f64);
             }
-            if let Ok(p) = self.outline(*gid) {
-                if !p.elements().is_empty() {
+            if let Ok(p) = self.outline(*gid)
+                && !p.elements().is_empty() {
                     let b = p.bounding_box();
                     centres.push((b.y0 + b.y1) / 2.0);
                     heights.push(b.height());
                 }
-            }
         }
         let width = median(&mut advances).unwrap_or(self.upem as f64);
         let centre = median(&mut centres).unwrap_or_else(|| {
@@ -266,11 +269,10 @@ fn check_structure(font: &FontRef<'_>, flavor: Flavor, num_glyphs: u16) -> std::
         (_, v) => return Err(format!("bad 'maxp' table: version {:#010x} with {} bytes", v.unwrap_or(0), maxp.len())),
     }
     for (tag, versions) in [(b"hhea", &[0x0001_0000u32][..]), (b"vhea", &[0x0001_0000, 0x0001_1000][..])] {
-        if let Some(d) = raw(tag) {
-            if d.len() < 36 || !be32(d, 0).is_some_and(|v| versions.contains(&v)) {
+        if let Some(d) = raw(tag)
+            && (d.len() < 36 || !be32(d, 0).is_some_and(|v| versions.contains(&v))) {
                 return Err(format!("bad '{}' table: version or length", Tag::new(tag)));
             }
-        }
     }
     match flavor {
         Flavor::TrueType => {
@@ -291,7 +293,7 @@ fn check_structure(font: &FontRef<'_>, flavor: Flavor, num_glyphs: u16) -> std::
         }
         Flavor::Cff => {
             let cff = font.table_data(Tag::new(b"CFF ")).map_or(&[][..], |d| d.as_bytes());
-            let count = crate::write::cff::num_glyphs(cff)?;
+            let count = self::cff::num_glyphs(cff).map_err(|e| e.to_string())?;
             if count != num_glyphs {
                 return Err(format!("'CFF ' has {count} charstrings, maxp.numGlyphs is {n}"));
             }

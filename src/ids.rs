@@ -10,6 +10,8 @@
 //! Each `^…$` is one sequence, followed by the regional sources it holds for. `{n}` is an unencoded
 //! component (replaced when the table defines a fragment for it with a line `{n}<TAB>IDS`), `？` an
 //! unrepresentable one, and `〾` marks a sequence that only describes a variant of the character.
+// The example above shows the table's real tab separators.
+#![allow(clippy::tabs_in_doc_comments)]
 
 use std::collections::HashMap;
 use std::fmt;
@@ -139,7 +141,7 @@ impl IdsTable {
                 .and_then(char::from_u32)
                 .ok_or_else(|| err(lineno, format!("expected 'U+XXXX' at line start, found '{first}'")))?;
             let ch_field = fields.next().ok_or_else(|| err(lineno, "missing character column".into()))?;
-            if ch_field.chars().next() != Some(cp) {
+            if !ch_field.starts_with(cp) {
                 return Err(err(lineno, format!("character column '{ch_field}' does not match {first}")));
             }
             let mut decs = Vec::new();
@@ -338,7 +340,7 @@ mod tests {
         assert!(parse_sequence("⿰亻").is_err());
         assert!(parse_sequence("⿰亻木木").is_err());
         assert_eq!(parse_sequence("⿱{12}口").unwrap().0.to_string(), "⿱{12}口");
-        assert_eq!(parse_sequence("〾⿱鄕向").unwrap().1, true);
+        assert!(parse_sequence("〾⿱鄕向").unwrap().1);
     }
 
     #[test]

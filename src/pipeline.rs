@@ -129,8 +129,11 @@ pub struct Pipeline<'a> {
     /// The compositions placers are fitted on: the font's own, or eval's training split.
     comps: OnceLock<Vec<Composition>>,
     geometric: OnceLock<GeometricPlacer>,
-    placers: Mutex<HashMap<(String, Vec<PathBuf>), Arc<dyn Placer>>>,
+    placers: Mutex<HashMap<PlacerKey, Arc<dyn Placer>>>,
 }
+
+/// A built placer's name and CAR model files.
+type PlacerKey = (String, Vec<PathBuf>);
 
 impl<'a> Pipeline<'a> {
     /// A pipeline over everything the font has.

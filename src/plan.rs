@@ -372,11 +372,10 @@ pub fn plan_with(have: &BTreeMap<char, GlyphId>, num_glyphs: usize, table: &IdsT
             }
             stack.push((e, true));
             for (_, _, p) in res.arena[e].parts.iter().rev() {
-                if let Resolved::Build(d) = p {
-                    if !emitted.contains_key(d) && !seen.contains(d) {
+                if let Resolved::Build(d) = p
+                    && !emitted.contains_key(d) && !seen.contains(d) {
                         stack.push((*d, false));
                     }
-                }
             }
         }
         // Only encoded items cost a glyph: intermediates are composed inline (see compose).

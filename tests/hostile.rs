@@ -159,14 +159,14 @@ fn corpus_is_small_and_complete() {
 pub struct Rng(u64);
 
 impl Rng {
-    pub fn next(&mut self) -> u64 {
+    pub fn next_u64(&mut self) -> u64 {
         self.0 ^= self.0 >> 12;
         self.0 ^= self.0 << 25;
         self.0 ^= self.0 >> 27;
         self.0.wrapping_mul(0x2545_F491_4F6C_DD1D)
     }
     pub fn below(&mut self, n: usize) -> usize {
-        (self.next() % n.max(1) as u64) as usize
+        (self.next_u64() % n.max(1) as u64) as usize
     }
 }
 
@@ -202,7 +202,7 @@ pub fn mutate(rng: &mut Rng, data: &mut Vec<u8>) {
         let pos = pos.min(data.len() - 1);
         match rng.below(7) {
             0 => data[pos] ^= 1 << rng.below(8),
-            1 => data[pos] = rng.next() as u8,
+            1 => data[pos] = rng.next_u64() as u8,
             2 | 3 => {
                 let v: [u8; 2] = [[0, 0], [0xFF, 0xFF], [0x7F, 0xFF], [0x80, 0x00], [0, 1]][rng.below(5)];
                 let end = (pos + 2).min(data.len());

@@ -286,7 +286,9 @@ impl CarPlacer {
                 chunks.push((m, c.to_vec()));
             }
         }
-        let results: Vec<Result<(Vec<usize>, Vec<Vec<Affine>>)>> = chunks
+        // Per chunk: its job indices and their placements.
+        type ChunkResult = Result<(Vec<usize>, Vec<Vec<Affine>>)>;
+        let results: Vec<ChunkResult> = chunks
             .into_par_iter()
             .map(|(m, idx)| {
                 let js: Vec<&Job> = idx.iter().map(|&i| &jobs[i]).collect();

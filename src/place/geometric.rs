@@ -219,19 +219,19 @@ impl GeometricPlacer {
             }
             Layout::Enclosed(_) => {
                 if let Some(outer) = parts.first().copied().flatten() {
-                    for slot in 0..2 {
+                    for (slot, bs) in b.iter_mut().enumerate().take(2) {
                         if let Some((ob, _)) = self.parts.get(&(layout, slot, outer)) {
-                            b[slot] = *ob;
+                            *bs = *ob;
                         }
                     }
                 }
             }
             _ => {
                 for (slot, ch) in parts.iter().enumerate() {
-                    if let Some((ob, _)) = own(slot, *ch) {
-                        if slot < b.len() {
-                            b[slot] = *ob;
-                        }
+                    if let Some((ob, _)) = own(slot, *ch)
+                        && slot < b.len()
+                    {
+                        b[slot] = *ob;
                     }
                 }
             }
