@@ -5,26 +5,41 @@
 //! ```text
 //! font (read the source) ─┐
 //! ids (decomposition table) ─→ plan (what is missing and buildable, in dependency order, within
-//!                               the glyph budget) ─→ place (a Placer: CAR, geometric, naive)
-//!                               ─→ compose (transform outlines) ─→ write (font tables)
+//!                               the glyph budget) ─→ place (a Placer: harvest, CAR, geometric,
+//!                               naive) ─→ compose (transform outlines) ─→ write (font tables)
 //! ```
 //!
-//! `raster` turns outlines into images for the CAR model (`car`) and for `eval`.
+//! [`pipeline`] runs that chain: [`pipeline::complete`] (or a [`pipeline::Pipeline`] for several
+//! passes over one font) is the one function the CLI, `eval`, the fuzz target and the tests call;
+//! it also decides which placer a name means ([`pipeline::PLACERS`]). Below it:
+//!
+//! * [`font`] reads the source face (skrifa / read-fonts; `font::cff` parses CFF for the reader
+//!   and the writer alike), [`ids`] the decomposition table, [`layout`] the IDCs and layouts.
+//! * [`plan`], [`place`] (the `Placer` trait and the harvest, geometric and naive placers),
+//!   [`car`] (the CAR model: training, and `car::placer::CarPlacer`), [`compose`], [`write`]
+//!   (one file per table; `write::cff` and `write::truetype` for the outlines).
+//! * [`raster`] turns outlines into images for the model and for [`metrics`]; [`eval`] rebuilds
+//!   held-out characters through the pipeline and measures them; [`report`] and [`proof`] describe
+//!   a completion.
+//!
+//! The command line (clap types, logging, the thread pool) is in the binary (`src/main.rs`,
+//! `src/cli/`); the library prints nothing to stdout and reports progress through `log`.
+//! `python3 scripts/module_cycles.py` checks that no module imports another that imports it back.
 
 pub mod error;
 pub mod font;
 pub mod ids;
 pub mod layout;
-pub mod place;
 pub mod plan;
 pub mod raster;
+pub mod place;
 pub mod car;
 pub mod compose;
 pub mod write;
 pub mod pipeline;
+pub mod metrics;
 pub mod report;
 pub mod proof;
-pub mod metrics;
 pub mod eval;
 
 pub use error::{Error, Result};

@@ -136,38 +136,37 @@ struct PlanArgs {
     json: bool,
 }
 
-struct Log {
-    level: u8,
+/// The logger of the whole process, set up once in `main`: the library reports progress through
+/// the `log` macros (training epochs), the CLI its plan summary and warnings.
+struct StderrLog;
+
+impl log::Log for StderrLog {
+    fn enabled(&self, m: &log::Metadata<'_>) -> bool {
+        m.level() <= log::max_level()
+    }
+    fn log(&self, r: &log::Record<'_>) {
+        if self.enabled(r.metadata()) {
+            match r.level() {
+                log::Level::Warn => eprintln!("warning: {}", r.args()),
+                log::Level::Error => eprintln!("error: {}", r.args()),
+                _ => eprintln!("{}", r.args()),
+            }
+        }
+    }
+    fn flush(&self) {}
 }
 
-impl Log {
-    fn new(a: &InputArgs) -> Log {
-        let level = if a.verbose {
-            3
-        } else {
-            match a.log.to_ascii_lowercase().as_str() {
-                "error" => 0,
-                "warn" | "warning" => 1,
-                "debug" | "trace" => 3,
-                _ => 2,
-            }
-        };
-        Log { level }
+/// `--log LEVEL` / `--verbose` (commands without them log at info level).
+fn log_level(a: Option<&InputArgs>) -> log::LevelFilter {
+    let Some(a) = a else { return log::LevelFilter::Info };
+    if a.verbose {
+        return log::LevelFilter::Debug;
     }
-    fn warn(&self, m: impl AsRef<str>) {
-        if self.level >= 1 {
-            eprintln!("warning: {}", m.as_ref());
-        }
-    }
-    fn info(&self, m: impl AsRef<str>) {
-        if self.level >= 2 {
-            eprintln!("{}", m.as_ref());
-        }
-    }
-    fn debug(&self, m: impl AsRef<str>) {
-        if self.level >= 3 {
-            eprintln!("{}", m.as_ref());
-        }
+    match a.log.to_ascii_lowercase().as_str() {
+        "error" => log::LevelFilter::Error,
+        "warn" | "warning" => log::LevelFilter::Warn,
+        "debug" | "trace" => log::LevelFilter::Debug,
+        _ => log::LevelFilter::Info,
     }
 }
 
@@ -180,7 +179,15 @@ fn main() -> ExitCode {
             return ExitCode::from(code);
         }
     };
-    // The thread pool is set up once, here, for every command.
+    // Logging and the thread pool are set up once, here, for every command.
+    let input = match &cli.cmd {
+        Some(Cmd::Complete(a)) => a.input.as_ref(),
+        None => cli.complete.input.as_ref(),
+        Some(Cmd::Plan(a)) => Some(&a.input),
+        Some(Cmd::Eval(_) | Cmd::Train(_)) => None,
+    };
+    log::set_max_level(log_level(input));
+    let _ = log::set_logger(&StderrLog);
     let threads = match &cli.cmd {
         Some(Cmd::Complete(a)) => a.threads,
         None => cli.complete.threads,
@@ -263,27 +270,26 @@ fn load(a: &InputArgs) -> Result<Loaded, Error> {
     Ok(Loaded { font, table_owned, plan })
 }
 
-fn print_summary(plan: &Plan, font: &SourceFont, log: &Log) {
+fn print_summary(plan: &Plan, font: &SourceFont) {
     let s = plan.summary();
-    log.info(format!(
+    log::info!(
         "{}: {} glyphs, {} characters with outlines; room for {} more glyphs",
         font.path.display(),
         font.num_glyphs,
         s.existing_chars,
         s.budget
-    ));
-    log.info(format!("plan: {} new characters, using {} unencoded intermediate parts (composed inline, no glyph of their own; max depth {})", s.new_chars, s.intermediates, s.max_depth));
+    );
+    log::info!("plan: {} new characters, using {} unencoded intermediate parts (composed inline, no glyph of their own; max depth {})", s.new_chars, s.intermediates, s.max_depth);
     let layouts: Vec<String> = s.per_layout.iter().map(|(k, v)| format!("{k} {v}")).collect();
-    log.info(format!("  per layout: {}", layouts.join(", ")));
+    log::info!("  per layout: {}", layouts.join(", "));
     let blocks: Vec<String> = s.per_block.iter().map(|(k, v)| format!("{k} {v}")).collect();
-    log.info(format!("  per block: {}", blocks.join(", ")));
+    log::info!("  per block: {}", blocks.join(", "));
     if s.left_out > 0 {
-        log.warn(format!("{} buildable characters left out: the glyph budget (or --max-new) is exhausted", s.left_out));
+        log::warn!("{} buildable characters left out: the glyph budget (or --max-new) is exhausted", s.left_out);
     }
 }
 
 fn run_plan(a: PlanArgs) -> Result<u8, Error> {
-    let log = Log::new(&a.input);
     let l = load(&a.input)?;
     let p = plan::plan(&l.font, l.table(), &l.plan)?;
     use std::fmt::Write as _;
@@ -307,7 +313,7 @@ fn run_plan(a: PlanArgs) -> Result<u8, Error> {
         }
     }
     print_stdout(&out);
-    log.debug(format!("{} characters skipped", p.skipped.len()));
+    log::debug!("{} characters skipped", p.skipped.len());
     Ok(requested_status(&l.plan, &p))
 }
 
@@ -342,7 +348,6 @@ fn run_complete(a: CompleteArgs) -> Result<u8, Error> {
     let Some(input) = a.input.clone() else {
         return Err(Error::Usage("no input font given (see --help)".into()));
     };
-    let log = Log::new(&input);
     if a.output.is_none() && a.split_output.is_none() && !a.dry_run {
         return Err(Error::Usage("no output given: use -o OUT, --split-output EXT (or --dry-run)".into()));
     }
@@ -359,7 +364,7 @@ fn run_complete(a: CompleteArgs) -> Result<u8, Error> {
     let mut status = 0;
     let mut left_out = None;
     if a.output.is_some() || a.dry_run {
-        let (st, plan) = run_pass(&a, &l, &pipe, &log, stages, a.output.clone(), false, l.plan.chars.clone())?;
+        let (st, plan) = run_pass(&a, &l, &pipe, stages, a.output.clone(), false, l.plan.chars.clone())?;
         status = st;
         left_out = Some(plan.left_out);
         stages = Stages::start();
@@ -367,13 +372,13 @@ fn run_complete(a: CompleteArgs) -> Result<u8, Error> {
     if let Some(ext) = &a.split_output {
         let chars = match left_out {
             Some(v) if v.is_empty() => {
-                log.info(format!("{}: everything fits in the main output; no companion font written", ext.display()));
+                log::info!("{}: everything fits in the main output; no companion font written", ext.display());
                 return Ok(status);
             }
             Some(v) => Some(v),
             None => l.plan.chars.clone(),
         };
-        let (st, _) = run_pass(&a, &l, &pipe, &log, stages, Some(ext.clone()), true, chars)?;
+        let (st, _) = run_pass(&a, &l, &pipe, stages, Some(ext.clone()), true, chars)?;
         status = status.max(st);
     }
     Ok(status)
@@ -381,7 +386,6 @@ fn run_complete(a: CompleteArgs) -> Result<u8, Error> {
 
 /// What the CLI shows while the pipeline runs: the plan summary and warnings, a progress bar.
 struct CliObserver<'a> {
-    log: &'a Log,
     font: &'a SourceFont,
     /// Requested characters the plan cannot build are warned about (--chars).
     requested: bool,
@@ -392,14 +396,14 @@ struct CliObserver<'a> {
 
 impl Observer for CliObserver<'_> {
     fn planned(&self, plan: &Plan) {
-        print_summary(plan, self.font, self.log);
+        print_summary(plan, self.font);
         if self.requested {
             for s in &plan.skipped {
-                self.log.warn(format!("cannot build {} (U+{:04X}): {}", s.ch, s.ch as u32, s.reason));
+                log::warn!("cannot build {} (U+{:04X}): {}", s.ch, s.ch as u32, s.reason);
             }
             if self.warn_left_out {
                 for c in &plan.left_out {
-                    self.log.warn(format!("{c} (U+{:04X}) does not fit in the glyph budget", *c as u32));
+                    log::warn!("{c} (U+{:04X}) does not fit in the glyph budget", *c as u32);
                 }
             }
         }
@@ -417,7 +421,6 @@ fn run_pass(
     a: &CompleteArgs,
     l: &Loaded,
     pipe: &Pipeline<'_>,
-    log: &Log,
     mut stages: Stages,
     output: Option<PathBuf>,
     companion: bool,
@@ -425,7 +428,7 @@ fn run_pass(
 ) -> Result<(u8, Plan), Error> {
     let font = &l.font;
     let opts = pass_options(a, &l.plan, companion, chars)?;
-    let observer = CliObserver { log, font, requested: opts.plan.chars.is_some(), warn_left_out: !companion || a.output.is_none(), bar: OnceLock::new() };
+    let observer = CliObserver { font, requested: opts.plan.chars.is_some(), warn_left_out: !companion || a.output.is_none(), bar: OnceLock::new() };
     let done = pipe.complete(&opts, &observer)?;
     if let Some(Some(b)) = observer.bar.get() {
         b.finish_and_clear();
@@ -453,16 +456,16 @@ fn run_pass(
     let (Some(out), Some((bytes, summary))) = (output.clone(), done.font.as_ref()) else {
         if done.plan.items.is_empty() {
             if done.plan.budget == 0 {
-                log.info(format!("{}: the font already has 65,535 glyphs: nothing can be added; no output written (--split-output writes a companion font)", font.path.display()));
+                log::info!("{}: the font already has 65,535 glyphs: nothing can be added; no output written (--split-output writes a companion font)", font.path.display());
             } else {
-                log.info("nothing to build; no output written");
+                log::info!("nothing to build; no output written");
             }
         }
         save_report(None, &stages)?;
         return Ok((status, done.plan));
     };
     for w in &summary.warnings {
-        log.warn(w);
+        log::warn!("{w}");
     }
     write::write_atomically(&font.path, &out, bytes)?;
     stages.lap("write");
@@ -470,10 +473,10 @@ fn run_pass(
         let written = SourceFont::from_bytes(out.clone(), bytes.clone(), 0)?;
         proof::write_proof(dir, &written, &done.plan, &done.glyphs, pipe.compositions(), &done.placer)?;
         stages.lap("proof");
-        log.info(format!("proof: {}", dir.join("index.html").display()));
+        log::info!("proof: {}", dir.join("index.html").display());
     }
     save_report(Some(summary), &stages)?;
-    log.info(format!(
+    log::info!(
         "wrote {}{}: {} → {} glyphs ({} composites), placer {}, in {}",
         if companion { "companion font " } else { "" },
         out.display(),
@@ -482,7 +485,7 @@ fn run_pass(
         summary.composites,
         done.placer,
         stages.line()
-    ));
+    );
     Ok((status, done.plan))
 }
 

@@ -332,7 +332,7 @@ fn mutated_fixtures_never_panic() {
     assert!(completed > 0 && rejected > 0, "the mutations should hit both outcomes ({completed} completed, {rejected} rejected)");
 }
 
-/// Regression for the one-pass post name read in `write::extend_post` (it used
+/// Regression for the one-pass post name read in `write::post::extend` (it used
 /// `Post::glyph_name` per glyph, quadratic): every original glyph keeps its name.
 #[test]
 fn post_names_of_original_glyphs_are_kept() {

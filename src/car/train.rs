@@ -619,7 +619,7 @@ fn resumed(ckpt: &std::path::Path) -> Result<Start> {
             t.insert(k, v);
         }
     }
-    eprintln!("resuming from {} at epoch {}", ckpt.display(), first_epoch + 1);
+    log::info!("resuming from {} at epoch {}", ckpt.display(), first_epoch + 1);
     Ok(Start { config: mf.config, tensors: Some(t), first_epoch, history, momentum })
 }
 
@@ -735,7 +735,7 @@ fn train_epoch(e: &Epoch<'_>, car: &Car, opt: &mut SgdMomentum, rng: &mut Rng, e
         bar.set_message(format!("loss {r:.4}"));
         bar.inc(1);
         if bar.is_hidden() && last_log.elapsed().as_secs() >= 60 {
-            eprintln!(
+            log::info!(
                 "epoch {} step {}/{} running loss {r:.4} ({:.3}s/step)",
                 epoch + 1,
                 k + 1,
@@ -760,7 +760,7 @@ fn train_epoch(e: &Epoch<'_>, car: &Car, opt: &mut SgdMomentum, rng: &mut Rng, e
 fn log_epoch(cfg: &TrainConfig, rec: &EpochRecord) {
     let all = rec.val.get("all").copied().unwrap_or_default();
     let mean = &rec.train_loss;
-    eprintln!(
+    log::info!(
         "epoch {}/{} lr {:.2e} loss {:.4} (pixel {:.4} overlap {:.4} centroid {:.4} inertia {:.5}) | val MAE {:.4} RMSE {:.4} IoU {:.4} | {:.0}s",
         rec.epoch,
         cfg.epochs,
@@ -817,7 +817,7 @@ pub fn train(cfg: &TrainConfig) -> Result<TrainReport> {
     let ckpt = ckpt_path(&out);
     let mut start = starting_model(cfg, &ckpt)?;
     let (ds, train_idx, val_idx) = layout_data(cfg, &font, start.config.frame)?;
-    eprintln!(
+    log::info!(
         "{} {}: {} training / {} validation samples, {} part images, {:?} frame ({:.1}s)",
         cfg.font.display(),
         cfg.layout,
@@ -852,7 +852,7 @@ pub fn train(cfg: &TrainConfig) -> Result<TrainReport> {
             && t0.elapsed().as_secs_f64() > m * 60.0
             && epoch + 1 < cfg.epochs
         {
-            eprintln!("stopping after epoch {}: --max-minutes {m} reached", epoch + 1);
+            log::info!("stopping after epoch {}: --max-minutes {m} reached", epoch + 1);
             break;
         }
     }
