@@ -33,6 +33,13 @@
 //! nor leave a gap. Enclosures: the inner part goes into the inner box of the outer form's source
 //! (or of the fallback's placement), scaled with a limited aspect change.
 //!
+//! **Every part present.** A harvested form must be its whole component: a source is also rejected
+//! when a group's contour count differs from its stand-alone component's ([`CONTOUR_RATIO`]: a cut
+//! at the wrong gap leaves 刂 of 则 in 铡 and puts 贝 with 钅; the other checks pass such pieces,
+//! a piece stretched onto its own box looks much like the squeezed whole). And a form whose fit
+//! would need a scale well beyond its limit ([`CLAMP_EVIDENCE`]) is refused for that character:
+//! the slot is chosen again among the other sources' forms, then falls back.
+//!
 //! **Fallback.** Slot by slot: parts without a character (unencoded intermediates), components
 //! with no harvested form in that slot, and NL00 are placed by the fallback placer (CAR when
 //! available, else geometric), then moved along the layout axis to meet the harvested neighbours.
@@ -64,6 +71,24 @@ pub const MIN_FORM_IOU_ENCLOSED: f64 = 0.5;
 pub const INK_RATIO: (f64, f64) = (0.4, 2.5);
 /// Scale along the layout axis when a part is moved to meet its neighbour.
 pub const AXIS_SCALE: (f64, f64) = (0.8, 1.15);
+/// Allowed ratio (contours + 1) / (stand-alone contours + 1) of a harvested group: a group with a
+/// stroke group too few is a piece of its component (刂 of 则 cut out of 铡, 女 of 婁 out of 瘻), one
+/// with too many carries a piece of its neighbour (钅 with 贝 of 铡). Positional forms are drawn
+/// with the component's strokes, so the count rarely changes: on Noto Serif CJK SC and TW-Kai (all
+/// ~40,000 groups of both, good and bad splits alike) half of the groups have exactly the
+/// stand-alone count and 90 % are within [0.56, 1.5]. The bounds let one stroke split off or merge
+/// in small components (1 → 2 contours is 1.5) but not two (1 → 3 is 2.0), and a third of the
+/// contours of large ones (9 → 6 is 0.7; 4 → 2, 则 reduced to 刂, is 0.6).
+pub const CONTOUR_RATIO: (f64, f64) = (0.65, 1.6);
+/// A fit that needs more than this factor beyond [`AXIS_SCALE`] along the layout axis is evidence
+/// against the form: its extent disagrees with what its neighbours' sources say the slot is (a
+/// piece of the component, or a source drawn in other proportions). The form is then not used; the
+/// next candidate (another source) or the fallback takes the slot. Chosen on Noto Serif CJK SC
+/// and TW-Kai held-out characters (share with chamfer > 2 % of the em, contour check on): no
+/// refusal 5.45 % / 22.20 %, 1.0 (every clamped fit) 5.61 % / 22.97 %, 1.3 5.40 % / 22.02 %.
+pub const CLAMP_EVIDENCE: f64 = 1.3;
+/// Re-choices per request after forms were refused for their fit.
+const MAX_RECHOICE: usize = 4;
 /// Partner distance for a different component (the same one is 0).
 const PARTNER_BASE: f64 = 0.3;
 const IOU_WEIGHT: f64 = 0.3;
@@ -170,6 +195,18 @@ fn feat(p: &BezPath, bbox: Rect) -> Feat {
     Feat { bbox, ink: p.area().abs(), contours: n }
 }
 
+/// Contours with ink (a zero-area contour is no stroke; `split_contour_groups` drops them).
+fn inked_contours(p: &BezPath) -> usize {
+    contours(p).iter().filter(|c| c.area().abs() > 0.0).count()
+}
+
+/// Whether a group with `group` inked contours can be the whole of a component with `standalone`
+/// ([`CONTOUR_RATIO`]).
+pub fn contours_agree(group: usize, standalone: usize) -> bool {
+    let r = (group as f64 + 1.0) / (standalone as f64 + 1.0);
+    (CONTOUR_RATIO.0..=CONTOUR_RATIO.1).contains(&r)
+}
+
 fn ln_aspect(b: Rect) -> f64 {
     (b.width().max(1.0) / b.height().max(1.0)).ln()
 }
@@ -216,6 +253,9 @@ pub struct HarvestStats {
     pub per_layout: BTreeMap<String, (usize, usize, usize)>,
     /// Per layout code: sources rejected for their ink, for their shape.
     pub rejected: BTreeMap<String, (usize, usize)>,
+    /// Per layout code: sources rejected for their contour count (a piece of a component, or a
+    /// component with a piece of its neighbour).
+    pub rejected_contours: BTreeMap<String, usize>,
     /// Accepted sources by their lowest slot IoU, in tenths (0.3–0.4 → bin 3).
     pub iou_histogram: [usize; 10],
     pub seconds: f64,
@@ -248,6 +288,8 @@ enum Harvest {
     NoSplit,
     /// Implausible group: its ink (true) or its shape (false) differs from the component's.
     Rejected(bool),
+    /// A group's contour count differs from the component's ([`CONTOUR_RATIO`]).
+    RejectedContours,
     Ok(SourceChar),
 }
 
@@ -266,7 +308,7 @@ impl HarvestPlacer {
         let mut comp_gids: Vec<(char, skrifa::GlyphId)> = comps.iter().flat_map(|c| c.parts.iter().copied()).collect();
         comp_gids.sort_unstable_by_key(|x| x.0);
         comp_gids.dedup_by_key(|x| x.0);
-        let standalone: HashMap<char, (Arc<BezPath>, Feat, Vec<f32>)> = comp_gids
+        let standalone: HashMap<char, (Arc<BezPath>, Feat, Vec<f32>, usize)> = comp_gids
             .par_iter()
             .filter_map(|&(c, g)| {
                 let p = font.outline(g).ok()?;
@@ -276,7 +318,8 @@ impl HarvestPlacer {
                 let b = p.bounding_box();
                 let f = feat(&p, b);
                 let img = raster::rasterize(&p, rect_to_pixels(b, RASTER), RASTER);
-                Some((c, (Arc::new(p), f, img)))
+                let n = inked_contours(&p);
+                Some((c, (Arc::new(p), f, img, n)))
             })
             .collect();
         let results: Vec<(Layout, Harvest)> = comps
@@ -297,6 +340,10 @@ impl HarvestPlacer {
                     let r = stats.rejected.entry(layout.code()).or_default();
                     if ink { r.0 += 1 } else { r.1 += 1 }
                 }
+                Harvest::RejectedContours => {
+                    e.1 += 1;
+                    *stats.rejected_contours.entry(layout.code()).or_default() += 1;
+                }
                 Harvest::Ok(s) => {
                     e.1 += 1;
                     let lo = s.ious.iter().copied().fold(1.0, f64::min);
@@ -310,7 +357,7 @@ impl HarvestPlacer {
                 }
             }
         }
-        let feats = standalone.into_iter().map(|(c, (_, f, _))| (c, f)).collect();
+        let feats = standalone.into_iter().map(|(c, (_, f, _, _))| (c, f)).collect();
         stats.seconds = t0.elapsed().as_secs_f64();
         HarvestPlacer { sources, index, feats, em, fallback, stats }
     }
@@ -337,8 +384,9 @@ impl HarvestPlacer {
         self.fallback.as_ref()
     }
 
-    /// The chosen source (index into `sources`) for every slot of a request, `None` to fall back.
-    fn choose(&self, em: Rect, r: &PlaceRequest<'_>) -> Vec<Option<u32>> {
+    /// The chosen source (index into `sources`) for every slot of a request, `None` to fall back;
+    /// `excluded` (slot, source) pairs are not candidates.
+    fn choose(&self, em: Rect, r: &PlaceRequest<'_>, excluded: &[(usize, u32)]) -> Vec<Option<u32>> {
         let n = r.parts.len();
         let mut out = vec![None; n];
         if r.layout == Layout::Single {
@@ -364,21 +412,23 @@ impl HarvestPlacer {
             let Some(cands) = self.index.get(&(r.layout, slot, c)) else { continue };
             out[slot] = cands
                 .iter()
+                .filter(|&&k| !excluded.contains(&(slot, k)))
                 .map(|&k| (score(k, slot), self.sources[k as usize].ch, k))
                 .min_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)))
                 .map(|x| x.2);
         }
         if let (Layout::Enclosed(_), Some(inner)) = (r.layout, out.get(1).copied().flatten()) {
             let s = &self.sources[inner as usize];
-            if r.parts[0].ch == Some(s.parts[0]) {
+            if r.parts[0].ch == Some(s.parts[0]) && !excluded.contains(&(0, inner)) {
                 out[0] = Some(inner);
             }
         }
         out
     }
 
-    /// Fits the chosen forms (and the fallback's placements) together.
-    fn fit(&self, em: Rect, r: &PlaceRequest<'_>, choice: &[Option<u32>], fb: Option<Vec<Placed>>) -> Vec<Placed> {
+    /// Fits the chosen forms (and the fallback's placements) together. Also returns the slots whose
+    /// harvested form needed a fit beyond its limits ([`CLAMP_EVIDENCE`]).
+    fn fit(&self, em: Rect, r: &PlaceRequest<'_>, choice: &[Option<u32>], fb: Option<Vec<Placed>>) -> (Vec<Placed>, Vec<usize>) {
         let m = if (self.em.x0 - em.x0).abs() < 1e-6 && (self.em.y1 - em.y1).abs() < 1e-6 && (self.em.width() - em.width()).abs() < 1e-6 {
             Affine::IDENTITY
         } else {
@@ -403,8 +453,9 @@ impl HarvestPlacer {
                 }
             }
         }
+        let mut strained = Vec::new();
         if choice.iter().all(|c| c.is_none()) {
-            return placed;
+            return (placed, strained);
         }
         let src_box = |k: u32, slot: usize| m.transform_rect_bbox(self.sources[k as usize].boxes[slot]);
         match r.layout {
@@ -437,6 +488,9 @@ impl HarvestPlacer {
                     if (l1 - l0).abs() < 0.01 * extent && (h1 - h0).abs() < 0.01 * extent {
                         continue; // the sources agree: keep the form where the designer drew it
                     }
+                    if choice[slot].is_some() && strained_fit(l0, h0, l1, h1, extent) {
+                        strained.push(slot);
+                    }
                     let (s, t) = axis_map(l0, h0, l1, h1, extent);
                     let a = if horizontal { Affine::new([s, 0.0, 0.0, 1.0, t, 0.0]) } else { Affine::new([1.0, 0.0, 0.0, s, 0.0, -t]) };
                     placed[slot].transform = a * placed[slot].transform;
@@ -450,6 +504,9 @@ impl HarvestPlacer {
                     None => Some(boxes[1]),
                 };
                 if let Some(t) = target {
+                    if choice[1].is_some_and(|k| strained_box(src_box(k, 1), t)) {
+                        strained.push(1);
+                    }
                     placed[1] = match choice[1] {
                         Some(k) => Placed { transform: fit_limited(src_box(k, 1), t) * m, outline: placed[1].outline.clone(), from: placed[1].from },
                         None => Placed { transform: fit_limited(r.parts[1].bbox, t), outline: None, from: None },
@@ -458,8 +515,57 @@ impl HarvestPlacer {
             }
             Layout::Single => {}
         }
-        placed
+        (placed, strained)
     }
+
+    /// Chooses and fits one request: a form whose fit is strained is refused and the slot chosen
+    /// again without it (another source's form, or the fallback once none is left).
+    fn place_one(&self, em: Rect, r: &PlaceRequest<'_>, fb: Option<Vec<Placed>>) -> Vec<Placed> {
+        let mut excluded: Vec<(usize, u32)> = Vec::new();
+        let mut choice = self.choose(em, r, &excluded);
+        for round in 0..=MAX_RECHOICE {
+            let (placed, strained) = self.fit(em, r, &choice, fb.clone());
+            if strained.is_empty() {
+                return placed;
+            }
+            for &s in &strained {
+                if let Some(k) = choice[s] {
+                    excluded.push((s, k));
+                }
+            }
+            if round == MAX_RECHOICE {
+                for &s in &strained {
+                    choice[s] = None;
+                }
+                break;
+            }
+            choice = self.choose(em, r, &excluded);
+        }
+        self.fit(em, r, &choice, fb).0
+    }
+}
+
+/// Whether moving [l0, h0] to [l1, h1] needs a scale beyond [`AXIS_SCALE`] by more than
+/// [`CLAMP_EVIDENCE`] (flat parts are only moved: never strained).
+fn strained_fit(l0: f64, h0: f64, l1: f64, h1: f64, extent: f64) -> bool {
+    let (w0, w1) = (h0 - l0, h1 - l1);
+    if w0 < 0.12 * extent {
+        return false;
+    }
+    let e = CLAMP_EVIDENCE;
+    w1 <= 0.0 || w1 / w0 > AXIS_SCALE.1 * e + 1e-9 || w1 / w0 < AXIS_SCALE.0 / e - 1e-9
+}
+
+/// Whether fitting an inner form `from` into `to` needs an aspect change or an enlargement beyond
+/// the limits of [`fit_limited`] by more than [`CLAMP_EVIDENCE`] (× 1.25: inner parts change most).
+fn strained_box(from: Rect, to: Rect) -> bool {
+    if from.width() <= 1e-6 || from.height() <= 1e-6 {
+        return false;
+    }
+    let (sx, sy) = (to.width() / from.width(), to.height() / from.height());
+    let e = CLAMP_EVIDENCE * 1.25;
+    let aspect = (sx / sy).max(sy / sx);
+    aspect > 1.25 * e || sx.min(sy) > MAX_ENLARGE * e
 }
 
 /// The 1-D map (scale, translation) taking [l0, h0] to [l1, h1]: scale clamped to `AXIS_SCALE`
@@ -518,13 +624,14 @@ pub fn shape_iou(a: &[f32], b: &[f32], size: usize) -> f64 {
     cov(&ma, &db).min(cov(&mb, &da))
 }
 
-fn harvest_one(font: &SourceFont, c: &Composition, standalone: &HashMap<char, (Arc<BezPath>, Feat, Vec<f32>)>) -> Harvest {
+fn harvest_one(font: &SourceFont, c: &Composition, standalone: &HashMap<char, (Arc<BezPath>, Feat, Vec<f32>, usize)>) -> Harvest {
     let Ok(outline) = font.outline(c.gid) else { return Harvest::NoSplit };
     let Some(groups) = split_contour_groups(&outline, c.layout) else { return Harvest::NoSplit };
     let mut boxes = Vec::with_capacity(groups.len());
     let mut ious = Vec::with_capacity(groups.len());
+    let mut counts = Vec::with_capacity(groups.len());
     for (g, (pc, _)) in groups.iter().zip(&c.parts) {
-        let Some((_, sf, b)) = standalone.get(pc) else { return Harvest::Rejected(false) };
+        let Some((_, sf, b, sn)) = standalone.get(pc) else { return Harvest::Rejected(false) };
         let gb = g.bounding_box();
         if gb.width() <= 0.0 || gb.height() <= 0.0 {
             return Harvest::Rejected(false);
@@ -540,6 +647,13 @@ fn harvest_one(font: &SourceFont, c: &Composition, standalone: &HashMap<char, (A
         let iou = shape_iou(&a, b, RASTER);
         boxes.push(gb);
         ious.push(iou);
+        counts.push((inked_contours(g), *sn));
+    }
+    // The whole component and nothing else: a stroke group too few or too many (a wrong cut; the
+    // ink and the stretched shape above do not see it, a piece stretched onto its own box looks
+    // much like the squeezed whole).
+    if counts.iter().any(|&(g, s)| !contours_agree(g, s)) {
+        return Harvest::RejectedContours;
     }
     let min_iou = if matches!(c.layout, Layout::Enclosed(_)) { MIN_FORM_IOU_ENCLOSED } else { MIN_FORM_IOU };
     if ious.iter().any(|&x| x < min_iou) {
@@ -560,8 +674,8 @@ impl Placer for HarvestPlacer {
     }
 
     fn place_forms(&self, em: Rect, requests: &[PlaceRequest<'_>]) -> Result<Vec<Vec<Placed>>> {
-        let choices: Vec<Vec<Option<u32>>> = requests.par_iter().map(|r| self.choose(em, r)).collect();
-        let need: Vec<usize> = (0..requests.len()).filter(|&i| choices[i].iter().any(|c| c.is_none())).collect();
+        // Every request may need the fallback (a slot without forms, or forms refused for their fit).
+        let need: Vec<usize> = (0..requests.len()).collect();
         let mut fb: Vec<Option<Vec<Placed>>> = vec![None; requests.len()];
         if !need.is_empty() {
             let sub: Vec<PlaceRequest<'_>> = need.iter().map(|&i| requests[i].clone()).collect();
@@ -576,7 +690,7 @@ impl Placer for HarvestPlacer {
                 fb[i] = Some(p);
             }
         }
-        Ok(requests.par_iter().zip(choices.par_iter()).zip(fb.into_par_iter()).map(|((r, c), f)| self.fit(em, r, c, f)).collect())
+        Ok(requests.par_iter().zip(fb.into_par_iter()).map(|(r, f)| self.place_one(em, r, f)).collect())
     }
 }
 
