@@ -154,3 +154,34 @@ fn held_out_characters_keep_every_part() {
     assert!(n > 40, "{n} harvested parts");
     assert!(bad.is_empty(), "{} of {n} harvested parts are not whole:\n{}", bad.len(), bad.join("\n"));
 }
+
+/// 辶 keeps its dot: in ⿺ sources where the dot does not reach the left side (LXGW WenKai and
+/// Smiley Sans draw it so in 边 辽 达 近 …), the cut gives it to the inner part; such a source is
+/// not harvested, so no 辶 form lacks it (Noto Sans SC, which draws the dot at the left edge, still
+/// gives 辶 forms).
+#[test]
+fn walk_radical_keeps_its_dot() {
+    let walk = '辶';
+    let mut n = 0;
+    for name in FIXTURES {
+        let path = common::fixture(name);
+        let font = SourceFont::open(&path, 0).unwrap();
+        let comps = compositions_in(&inked_chars(&font), IdsTable::builtin(), Region::default());
+        let h = harvest(&path, &comps, &font);
+        let gid = font.cmap()[&(walk as u32)];
+        let sn = inked(&font.outline(gid).unwrap());
+        let layout = Layout::from_code("NL03-LowerLeft").unwrap();
+        for f in h.forms(layout, 0, walk) {
+            n += 1;
+            assert_eq!(inked(f.outline), sn, "{name}: 辶 from {} lacks a stroke", f.source);
+        }
+        // and the inner part of such a source is not harvested with the dot
+        for c in ['边', '辽', '达', '近', '连', '迷', '速'] {
+            let inner = comps.iter().find(|x| x.ch == c).map(|x| x.parts[1].0);
+            if let Some(p) = inner {
+                assert!(h.forms(layout, 1, p).iter().all(|f| f.source != c || inked(f.outline) <= inked(&font.outline(comps.iter().find(|x| x.ch == c).unwrap().parts[1].1).unwrap()) + 0), "{name}: {p} from {c} carries the dot of 辶");
+            }
+        }
+    }
+    assert!(n > 5, "{n} 辶 forms");
+}

@@ -76,10 +76,14 @@ pub const AXIS_SCALE: (f64, f64) = (0.8, 1.15);
 /// with too many carries a piece of its neighbour (钅 with 贝 of 铡). Positional forms are drawn
 /// with the component's strokes, so the count rarely changes: on Noto Serif CJK SC and TW-Kai (all
 /// ~40,000 groups of both, good and bad splits alike) half of the groups have exactly the
-/// stand-alone count and 90 % are within [0.56, 1.5]. The bounds let one stroke split off or merge
-/// in small components (1 → 2 contours is 1.5) but not two (1 → 3 is 2.0), and a third of the
-/// contours of large ones (9 → 6 is 0.7; 4 → 2, 则 reduced to 刂, is 0.6).
-pub const CONTOUR_RATIO: (f64, f64) = (0.65, 1.6);
+/// stand-alone count and 90 % are within [0.56, 1.5]. The bounds let a stroke of a small component
+/// split in two (1 → 2 contours is 1.5) but not in three (1 → 3 is 2.0); a part may lose no
+/// contour of two (2 → 1 is 0.67: 辶 without its dot, which a ⿺ cut gives the inner part when the
+/// dot does not reach the left side) and up to a third of many (9 → 6 is 0.7; 4 → 2, 则 reduced
+/// to 刂, is 0.6). Lower bound 0.65 against 0.7 on the development fonts (share of held-out
+/// characters with chamfer > 2 % of the em, all rows): Noto Serif CJK SC 5.40 % / 5.13 %, TW-Kai
+/// 22.02 % / 21.49 % (⿺ rows 19.3 % / 12.3 % and 53.0 % / 45.3 %).
+pub const CONTOUR_RATIO: (f64, f64) = (0.7, 1.6);
 /// A fit that needs more than this factor beyond [`AXIS_SCALE`] along the layout axis is evidence
 /// against the form: its extent disagrees with what its neighbours' sources say the slot is (a
 /// piece of the component, or a source drawn in other proportions). The form is then not used; the
