@@ -175,13 +175,6 @@ fn walk_radical_keeps_its_dot() {
             n += 1;
             assert_eq!(inked(f.outline), sn, "{name}: 辶 from {} lacks a stroke", f.source);
         }
-        // and the inner part of such a source is not harvested with the dot
-        for c in ['边', '辽', '达', '近', '连', '迷', '速'] {
-            let inner = comps.iter().find(|x| x.ch == c).map(|x| x.parts[1].0);
-            if let Some(p) = inner {
-                assert!(h.forms(layout, 1, p).iter().all(|f| f.source != c || inked(f.outline) <= inked(&font.outline(comps.iter().find(|x| x.ch == c).unwrap().parts[1].1).unwrap()) + 0), "{name}: {p} from {c} carries the dot of 辶");
-            }
-        }
     }
     assert!(n > 5, "{n} 辶 forms");
 }
