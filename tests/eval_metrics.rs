@@ -160,9 +160,26 @@ fn end_to_end_on_the_wenkai_fixture() {
     assert!(g.mae < n.mae, "geometric MAE {} vs naive {}", g.mae, n.mae);
     assert!(g.chamfer < n.chamfer, "geometric chamfer {} vs naive {}", g.chamfer, n.chamfer);
 
+    // The tail: per row and placer, the characters over 2 % / 4 % of the em (1.28 / 2.56 px at
+    // 64 px), counted from the per-character figures; the list holds the 2 % ones, worst first.
+    assert_eq!(r.tail_px, [0.02 * r.size as f64, 0.04 * r.size as f64]);
+    for (k, name) in r.placers.iter().enumerate() {
+        let all: Vec<f64> = r.chars.iter().filter_map(|c| c.metrics[k]).map(|m| m.chamfer).collect();
+        let t = row("all").tail[name];
+        assert_eq!(t.n, all.len());
+        assert_eq!(t.over_2pct, all.iter().filter(|&&c| c > r.tail_px[0]).count());
+        assert_eq!(t.over_4pct, all.iter().filter(|&&c| c > r.tail_px[1]).count());
+        assert!(t.over_4pct <= t.over_2pct && (t.share_2pct - t.over_2pct as f64 / t.n as f64).abs() < 1e-12);
+        let list = &r.tail[name];
+        assert_eq!(list.len(), t.over_2pct);
+        assert!(list.windows(2).all(|w| w[0].chamfer >= w[1].chamfer));
+    }
+    assert!(row("all").tail["naive"].over_2pct > row("all").tail["geometric"].over_2pct, "naive has the longer tail");
+
     // Proofs: one sheet per strip, an index page that shows them.
     let html = std::fs::read_to_string(dir.path().join("index.html")).unwrap();
     assert!(html.contains("NL01-0.png") && html.contains("worst for naive"));
+    assert!(html.contains("worst 48 per placer") && dir.path().join("all-0.png").exists(), "the tail sheet comes first");
     assert!(dir.path().join("NL01-0.png").exists());
 
     // max-per-layout: a deterministic prefix of the same split.

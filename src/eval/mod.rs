@@ -36,4 +36,4 @@ mod tables;
 
 pub use crate::metrics::{Metrics, Summary};
 pub use protocol::{EvalRequest, evaluate, evaluate_font, holdout_split};
-pub use report::{CharResult, EvalOptions, EvalPlacer, EvalReport, LayoutRow};
+pub use report::{CharResult, EvalOptions, EvalPlacer, EvalReport, LayoutRow, Tail, TailChar};

@@ -80,24 +80,41 @@ pub(crate) fn write_proofs(dir: &Path, d: &ProofData<'_>, columns: usize) -> Res
     }
     html.push_str("</table>\n");
 
-    for row in r.rows.iter().filter(|row| row.layout != "all" && row.layout != "NL03") {
-        let rs: Vec<&CharResult> = r.chars.iter().filter(|c| c.layout == row.layout && c.planned.is_some()).collect();
+    // The tail first: the worst 48 of each placer over all layouts (largest chamfer), in strips of
+    // 16; then per layout a sample, the best (IoU) and the worst (chamfer) of each placer.
+    let tail_first = r.rows.iter().filter(|row| row.layout == "all");
+    for row in tail_first.chain(r.rows.iter().filter(|row| row.layout != "all" && row.layout != "NL03")) {
+        let all = row.layout == "all";
+        let rs: Vec<&CharResult> = r.chars.iter().filter(|c| (all || c.layout == row.layout) && c.planned.is_some()).collect();
         if rs.is_empty() {
             continue;
         }
-        html.push_str(&format!("<h2 id={0}>{0}</h2>\n", row.layout));
-        let mut groups: Vec<(String, Vec<char>)> = vec![("sample (split order)".into(), rs.iter().take(columns).map(|c| c.ch).collect())];
+        let mut groups: Vec<(String, Vec<char>)> = Vec::new();
+        if all {
+            html.push_str("<h2 id=tail>worst 48 per placer, all layouts (chamfer)</h2>\n");
+        } else {
+            html.push_str(&format!("<h2 id={0}>{0}</h2>\n", row.layout));
+            groups.push(("sample (split order)".into(), rs.iter().take(columns).map(|c| c.ch).collect()));
+        }
         for (k, name) in r.placers.iter().enumerate() {
             let mut scored: Vec<(&CharResult, Metrics)> = rs.iter().filter_map(|c| c.metrics[k].map(|m| (*c, m))).collect();
             if scored.is_empty() {
                 continue;
             }
+            if all {
+                scored.sort_by(|a, b| b.1.chamfer.total_cmp(&a.1.chamfer).then(a.0.ch.cmp(&b.0.ch)));
+                for (s, strip) in scored.chunks(16).take(3).enumerate() {
+                    groups.push((format!("worst for {name} (chamfer) {}–{}", 16 * s + 1, 16 * s + strip.len()), strip.iter().map(|x| x.0.ch).collect()));
+                }
+                continue;
+            }
             scored.sort_by(|a, b| b.1.iou.total_cmp(&a.1.iou).then(a.1.mae.total_cmp(&b.1.mae)));
             groups.push((format!("best for {name} (IoU)"), scored.iter().take(columns).map(|x| x.0.ch).collect()));
-            let worst: Vec<char> = scored.iter().rev().take(columns).map(|x| x.0.ch).collect();
-            groups.push((format!("worst for {name} (IoU)"), worst));
+            scored.sort_by(|a, b| b.1.chamfer.total_cmp(&a.1.chamfer).then(a.0.ch.cmp(&b.0.ch)));
+            let worst: Vec<char> = scored.iter().take(columns).map(|x| x.0.ch).collect();
+            groups.push((format!("worst for {name} (chamfer)"), worst));
         }
-        let arity = d.held.get(idx[&rs[0].ch]).map(|h| h.comp.parts.len()).unwrap_or(2);
+        let arity = if all { 3 } else { d.held.get(idx[&rs[0].ch]).map(|h| h.comp.parts.len()).unwrap_or(2) };
         let np = r.placers.len();
         let nrows = arity + np + 1 + np;
         let mut labels: Vec<String> = (0..arity).map(|i| format!("part {}", i + 1)).collect();
@@ -131,7 +148,7 @@ pub(crate) fn write_proofs(dir: &Path, d: &ProofData<'_>, columns: usize) -> Res
             html.push_str(&format!("</div><div><img src=\"{file}\" width={} height={}><table class=chars><tr>", sheet.width(), sheet.height()));
             for ch in chars {
                 let c = r.chars.iter().find(|c| c.ch == *ch).unwrap();
-                let figs: Vec<String> = c.metrics.iter().map(|m| m.map(|m| format!("{:.2}", m.iou)).unwrap_or_else(|| "–".into())).collect();
+                let figs: Vec<String> = c.metrics.iter().map(|m| m.map(|m| format!("{:.2}/{:.1}px", m.iou, m.chamfer)).unwrap_or_else(|| "–".into())).collect();
                 let mark = if c.different { format!("<br>plan {}", html_escape(c.planned.as_deref().unwrap_or(""))) } else { String::new() };
                 html.push_str(&format!(
                     "<td style=\"width:{step}px;max-width:{step}px\" title=\"U+{:04X} {}\">{} {}<br>{}{}</td>",
@@ -139,13 +156,13 @@ pub(crate) fn write_proofs(dir: &Path, d: &ProofData<'_>, columns: usize) -> Res
                     html_escape(&c.held_out),
                     ch,
                     html_escape(&c.held_out),
-                    figs.join("/"),
+                    figs.join("<br>"),
                     mark
                 ));
             }
             html.push_str("</tr></table></div></div>\n");
         }
-        html.push_str(&format!("<p style=font-size:12px>IoU under each column: {}</p>\n", r.placers.join(" / ")));
+        html.push_str(&format!("<p style=font-size:12px>IoU/chamfer under each column: {}</p>\n", r.placers.join(" ; ")));
     }
     let p = dir.join("index.html");
     std::fs::write(&p, html).map_err(|e| Error::Io { path: p.clone(), source: e })?;

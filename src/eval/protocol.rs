@@ -189,7 +189,9 @@ pub fn evaluate(
         .collect();
 
     let names: Vec<String> = placers.iter().map(|p| p.name.clone()).collect();
-    let rows = tables::summarise(&results, &names);
+    let px = tables::tail_px(size);
+    let rows = tables::summarise(&results, &names, px);
+    let tail = tables::tail_chars(&results, &names, px);
     let report = EvalReport {
         font: font.path.clone(),
         index: font.index,
@@ -205,6 +207,8 @@ pub fn evaluate(
         nested,
         evaluated: held.len(),
         rows,
+        tail_px: px,
+        tail,
         chars: results,
         seconds: 0.0,
         notes: Vec::new(),

@@ -67,6 +67,31 @@ pub struct LayoutRow {
     pub unbuilt: usize,
     /// Placer name → figures.
     pub placers: BTreeMap<String, Summary>,
+    /// Placer name → the tail: characters whose chamfer is over 2 % / 4 % of the em.
+    pub tail: BTreeMap<String, Tail>,
+}
+
+/// The tail of one placer in one row: how many of its characters are far off (a part missing or
+/// foreign lands here, however well the rest is placed), as counts and shares of `n`.
+#[derive(Debug, Clone, Copy, Default, Serialize)]
+pub struct Tail {
+    pub n: usize,
+    /// Chamfer over 2 % of the em (1.28 px at 64 px).
+    pub over_2pct: usize,
+    /// Chamfer over 4 % of the em (2.56 px at 64 px).
+    pub over_4pct: usize,
+    pub share_2pct: f64,
+    pub share_4pct: f64,
+}
+
+/// A held-out character in a placer's tail (`EvalReport::tail`).
+#[derive(Debug, Clone, Serialize)]
+pub struct TailChar {
+    pub ch: char,
+    pub layout: String,
+    pub held_out: String,
+    pub chamfer: f64,
+    pub iou: f64,
 }
 
 #[derive(Debug, Clone, Serialize)]
@@ -91,6 +116,10 @@ pub struct EvalReport {
     /// Characters evaluated (after the layout filter and --max-per-layout).
     pub evaluated: usize,
     pub rows: Vec<LayoutRow>,
+    /// Chamfer thresholds of the tail in px: 2 % and 4 % of the em at `size`.
+    pub tail_px: [f64; 2],
+    /// Placer name → its characters over 2 % of the em, worst first.
+    pub tail: BTreeMap<String, Vec<TailChar>>,
     pub chars: Vec<CharResult>,
     pub seconds: f64,
     /// Remarks for the user about how the run was set up (e.g. a placer left out), not part of
