@@ -139,12 +139,24 @@ impl GeometricPlacer {
     pub fn from_compositions(font: &SourceFont, comps: &[Composition], em: Rect) -> GeometricPlacer {
         let mut samples: HashMap<Layout, Vec<Vec<UnitBox>>> = HashMap::new();
         let mut per_part: HashMap<(Layout, usize, char), Vec<(UnitBox, f64)>> = HashMap::new();
+        // Contours of each stand-alone component, counted as `split_contours` counts them.
+        let mut standalone: HashMap<skrifa::GlyphId, usize> = HashMap::new();
         for c in comps {
             if c.layout == Layout::Single {
                 continue;
             }
             let Ok(outline) = font.outline(c.gid) else { continue };
-            let Some(rects) = split_contours(&outline, c.layout) else { continue };
+            let Some(groups) = split_contours_counted(&outline, c.layout) else { continue };
+            // Every part present: in a side-by-side layout, a group whose contour count is not its
+            // component's is a cut at the wrong gap (秋 of 愀 reduced to the top of 火 in Smiley
+            // Sans: its box, a quarter of the slot, then shrinks 秋 in every ⿰X秋). Such a
+            // character says nothing reliable about its slots.
+            if !matches!(c.layout, Layout::Enclosed(_))
+                && c.parts.iter().zip(&groups).any(|((_, gid), (_, n))| !contours_agree(*n, *standalone.entry(*gid).or_insert_with(|| font.outline(*gid).map(|o| box_contours(&o)).unwrap_or(0))))
+            {
+                continue;
+            }
+            let rects: Vec<Rect> = groups.into_iter().map(|(r, _)| r).collect();
             let unit: Vec<UnitBox> = rects
                 .iter()
                 .map(|r| [(r.x0 - em.x0) / em.width(), (r.y0 - em.y0) / em.height(), (r.x1 - em.x0) / em.width(), (r.y1 - em.y0) / em.height()])
@@ -326,6 +338,33 @@ pub fn contours(path: &BezPath) -> Vec<BezPath> {
     out
 }
 
+/// Allowed ratio (contours + 1) / (stand-alone contours + 1) of a part cut out of a composed
+/// character: a part with a stroke group too few is a piece of its component (刂 of 则 cut out of
+/// 铡, 女 of 婁 out of 瘻), one with too many carries a piece of its neighbour (钅 with 贝 of 铡).
+/// Positional forms are drawn with the component's strokes, so the count rarely changes: on Noto
+/// Serif CJK SC and TW-Kai (all ~40,000 groups of both, good and bad splits alike) half of the
+/// groups have exactly the stand-alone count and 90 % are within [0.56, 1.5]. The bounds let a
+/// stroke of a small component split in two (1 → 2 contours is 1.5) but not in three (1 → 3 is
+/// 2.0); a part may lose no contour of two (2 → 1 is 0.67: 辶 without its dot, which a ⿺ cut gives
+/// the inner part when the dot does not reach the left side) and up to a third of many (9 → 6 is
+/// 0.7; 4 → 2, 则 reduced to 刂, is 0.6). Lower bound 0.65 against 0.7 on the development fonts
+/// (share of held-out characters with chamfer > 2 % of the em, all rows, harvest forms): Noto
+/// Serif CJK SC 5.40 % / 5.13 %, TW-Kai 22.02 % / 21.49 % (⿺ rows 19.3 % / 12.3 % and 53.0 % /
+/// 45.3 %). Used for harvested forms and for the geometric placer's statistics alike.
+pub const CONTOUR_RATIO: (f64, f64) = (0.7, 1.6);
+
+/// Whether a part with `group` contours can be the whole of a component with `standalone`
+/// ([`CONTOUR_RATIO`]).
+pub fn contours_agree(group: usize, standalone: usize) -> bool {
+    let r = (group as f64 + 1.0) / (standalone as f64 + 1.0);
+    (CONTOUR_RATIO.0..=CONTOUR_RATIO.1).contains(&r)
+}
+
+/// Contours of an outline as [`split_contours`] counts them (a non-empty box).
+fn box_contours(p: &BezPath) -> usize {
+    contours(p).iter().filter(|c| c.bounding_box().area() > 0.0).count()
+}
+
 /// The ink boxes of a composed character's parts, found by grouping its contours, or `None` when the
 /// character does not split cleanly.
 ///
@@ -333,7 +372,14 @@ pub fn contours(path: &BezPath) -> Vec<BezPath> {
 /// between consecutive groups is widest (two cuts for three parts). Enclosures: a contour belongs to
 /// the outer part when it reaches the sides the outer part surrounds; counters (holes) go with the
 /// contour that contains them.
+#[cfg(test)]
 pub(crate) fn split_contours(outline: &BezPath, layout: Layout) -> Option<Vec<Rect>> {
+    split_contours_counted(outline, layout).map(|v| v.into_iter().map(|(r, _)| r).collect())
+}
+
+/// Like [`split_contours`], with the number of contours in each part (for side-by-side layouts;
+/// for an enclosure, its filled contours).
+pub(crate) fn split_contours_counted(outline: &BezPath, layout: Layout) -> Option<Vec<(Rect, usize)>> {
     let cs: Vec<(Rect, f64)> = contours(outline).iter().map(|c| (c.bounding_box(), c.area())).filter(|(b, _)| b.area() > 0.0).collect();
     if cs.len() < 2 {
         return None;
@@ -352,7 +398,7 @@ pub(crate) fn split_contours(outline: &BezPath, layout: Layout) -> Option<Vec<Re
             let mut out = Vec::new();
             let mut start = 0;
             for &k in cuts.iter().chain(std::iter::once(&(n - 1))) {
-                out.push(union(&v[start..=k]));
+                out.push((union(&v[start..=k]), k + 1 - start));
                 start = k + 1;
             }
             Some(out)
@@ -374,7 +420,7 @@ pub(crate) fn split_contours(outline: &BezPath, layout: Layout) -> Option<Vec<Re
             if outer.is_empty() || inner.is_empty() {
                 return None;
             }
-            Some(vec![union(&outer), union(&inner)])
+            Some(vec![(union(&outer), outer.len()), (union(&inner), inner.len())])
         }
         Layout::Single => None,
     }

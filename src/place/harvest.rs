@@ -52,6 +52,7 @@ use kurbo::{Affine, BezPath, PathEl, Rect, Shape};
 use rayon::prelude::*;
 
 use super::geometric::{MAX_ENLARGE, axis_cuts, axis_key, contours};
+pub use super::geometric::contours_agree;
 use super::placer::{PlaceRequest, Placed, Placer, box_to_box};
 use crate::error::{Error, Result};
 use crate::font::SourceFont;
@@ -71,19 +72,9 @@ pub const MIN_FORM_IOU_ENCLOSED: f64 = 0.5;
 pub const INK_RATIO: (f64, f64) = (0.4, 2.5);
 /// Scale along the layout axis when a part is moved to meet its neighbour.
 pub const AXIS_SCALE: (f64, f64) = (0.8, 1.15);
-/// Allowed ratio (contours + 1) / (stand-alone contours + 1) of a harvested group: a group with a
-/// stroke group too few is a piece of its component (刂 of 则 cut out of 铡, 女 of 婁 out of 瘻), one
-/// with too many carries a piece of its neighbour (钅 with 贝 of 铡). Positional forms are drawn
-/// with the component's strokes, so the count rarely changes: on Noto Serif CJK SC and TW-Kai (all
-/// ~40,000 groups of both, good and bad splits alike) half of the groups have exactly the
-/// stand-alone count and 90 % are within [0.56, 1.5]. The bounds let a stroke of a small component
-/// split in two (1 → 2 contours is 1.5) but not in three (1 → 3 is 2.0); a part may lose no
-/// contour of two (2 → 1 is 0.67: 辶 without its dot, which a ⿺ cut gives the inner part when the
-/// dot does not reach the left side) and up to a third of many (9 → 6 is 0.7; 4 → 2, 则 reduced
-/// to 刂, is 0.6). Lower bound 0.65 against 0.7 on the development fonts (share of held-out
-/// characters with chamfer > 2 % of the em, all rows): Noto Serif CJK SC 5.40 % / 5.13 %, TW-Kai
-/// 22.02 % / 21.49 % (⿺ rows 19.3 % / 12.3 % and 53.0 % / 45.3 %).
-pub const CONTOUR_RATIO: (f64, f64) = (0.7, 1.6);
+/// The contour check of harvested forms is [`CONTOUR_RATIO`] (in `geometric`, shared with the
+/// geometric placer's statistics).
+pub use super::geometric::CONTOUR_RATIO;
 /// A fit that needs more than this factor beyond [`AXIS_SCALE`] along the layout axis is evidence
 /// against the form: its extent disagrees with what its neighbours' sources say the slot is (a
 /// piece of the component, or a source drawn in other proportions). The form is then not used; the
@@ -202,13 +193,6 @@ fn feat(p: &BezPath, bbox: Rect) -> Feat {
 /// Contours with ink (a zero-area contour is no stroke; `split_contour_groups` drops them).
 fn inked_contours(p: &BezPath) -> usize {
     contours(p).iter().filter(|c| c.area().abs() > 0.0).count()
-}
-
-/// Whether a group with `group` inked contours can be the whole of a component with `standalone`
-/// ([`CONTOUR_RATIO`]).
-pub fn contours_agree(group: usize, standalone: usize) -> bool {
-    let r = (group as f64 + 1.0) / (standalone as f64 + 1.0);
-    (CONTOUR_RATIO.0..=CONTOUR_RATIO.1).contains(&r)
 }
 
 fn ln_aspect(b: Rect) -> f64 {
