@@ -198,6 +198,22 @@ struct Resolver<'a> {
     intermediates: HashMap<String, Option<Resolved>>,
 }
 
+/// Single strokes as components (the CJK Strokes block and the dot/hook radicals 丶 丿 乀 乁 亅):
+/// a sequence such as 由 ⿱㇒田 or 卞 ⿱丶下 is valid IDS but names strokes, not the parts the
+/// character is drawn with; composed, the stroke lands where no designer puts it. 一 and 丨 are
+/// real components (百 ⿱一白) and are not counted.
+fn is_stroke(c: char) -> bool {
+    matches!(c as u32, 0x31C0..=0x31EF) || matches!(c, '丶' | '丿' | '乀' | '乁' | '亅')
+}
+
+/// Whether a top-level sequence has a single-stroke part.
+fn has_stroke_part(node: &Node) -> bool {
+    match node {
+        Node::Op(_, kids) => kids.iter().any(|k| matches!(k, Node::Char(x) if is_stroke(*x))),
+        _ => false,
+    }
+}
+
 impl Resolver<'_> {
     fn resolve_char(&mut self, c: char) -> (Option<Resolved>, Option<String>) {
         if let Some(&g) = self.have.get(&c) {
@@ -209,7 +225,19 @@ impl Resolver<'_> {
             None => {}
         }
         self.states.insert(c, State::InProgress);
-        let candidates: Vec<Node> = self.table.candidates(c, self.region).into_iter().cloned().collect();
+        let mut candidates: Vec<Node> = self.table.candidates(c, self.region).into_iter().cloned().collect();
+        // A sequence with a single-stroke part is not used ([`is_stroke`]): a character that has
+        // only such sequences is skipped and counted, since a wrong glyph is worse than none.
+        // Chosen on the development fonts (held-out, default placer, share over 4 % / 2 % of the
+        // em): Noto Serif CJK SC 0.64 → 0.32 % / 4.99 → 4.53 % (26 of 4,350 skipped), TW-Kai
+        // 0.48 → 0.43 % / 21.34 → 21.25 % (7 of 3,932); docs/results.md, "The tail".
+        let stroke_only = !candidates.is_empty() && candidates.iter().all(has_stroke_part);
+        candidates.retain(|n| !has_stroke_part(n));
+        if stroke_only {
+            let why = format!("{}: a single-stroke part (the sequence names strokes, not the parts the character is drawn with)", self.table.candidates(c, self.region)[0]);
+            self.states.insert(c, State::Done(None, Some(why.clone())));
+            return (None, Some(why));
+        }
         let mut reason = if candidates.is_empty() {
             if self.table.get(c).is_empty() { "no decomposition in the table".to_string() } else { "atomic or variant-only decomposition".to_string() }
         } else {

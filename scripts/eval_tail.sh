@@ -1,0 +1,27 @@
+#!/usr/bin/env bash
+# The tail measurement (docs/results.md, "The tail"): one `fontcomplete eval` run per font on the
+# seven fonts of issue 13 — the two development fonts first (Noto Serif CJK SC, TW-Kai: every
+# choice is made on these), then the five acceptance fonts — with the default placer and CAR, per
+# character figures (--json) and proof sheets that open with each placer's worst 48. Then
+# `python3 scripts/tail_share.py OUT/*.json` prints the shares over 2 % and 4 % of the em.
+#
+#   scripts/eval_tail.sh [BIN] [OUT]        # default target/release/fontcomplete, work-data/tail
+set -euo pipefail
+BIN=${1:-target/release/fontcomplete}
+OUT=${2:-work-data/tail}
+mkdir -p "$OUT"
+fonts=(
+  "noto-serif-sc|/usr/share/fonts/opentype/noto/NotoSerifCJK-Regular.ttc|2"
+  "tw-kai|/usr/share/fonts/truetype/cns11643/TW-Kai-98_1.ttf|0"
+  "noto-sans-sc|/usr/share/fonts/opentype/noto/NotoSansCJK-Regular.ttc|2"
+  "lxgw-wenkai|/usr/share/fonts/truetype/lxgw-wenkai/LXGWWenKai-Regular.ttf|0"
+  "smiley-sans|/usr/share/fonts/truetype/smiley-sans/SmileySans-Oblique.ttf|0"
+  "wqy-zenhei|/usr/share/fonts/truetype/wqy/wqy-zenhei.ttc|0"
+  "arphic-ukai|/usr/share/fonts/truetype/arphic/ukai.ttc|0"
+)
+for f in "${fonts[@]}"; do
+  IFS='|' read -r name path index <<< "$f"
+  "$BIN" eval "$path" --index "$index" --placer "${PLACERS:-auto,car}" --json \
+    --proof "$OUT/$name" --proof-columns 16 > "$OUT/$name.json"
+  echo "$name done"
+done
