@@ -334,6 +334,34 @@ fn split_output_writes_a_valid_companion_font() {
     }
 }
 
+/// A companion font from a source with Macintosh name records in an encoding the name writer
+/// cannot write (LXGW WenKai has platform 1, encoding 25, Simplified Chinese): `-o` with
+/// `--split-output` completes both fonts (the companion panicked in write-fonts' name writer), the
+/// companion drops those records with a warning, keeps the others, and writes them sorted (the
+/// order of unsorted sources is covered by the unit test in write/name.rs: fontTools sorts).
+#[test]
+fn companion_from_a_font_with_mac_chinese_and_unsorted_names() {
+    let dir = tempfile::tempdir().unwrap();
+    let input = dir.path().join("macnames.ttf");
+    let script = "import sys\nfrom fontTools.ttLib import TTFont\nf=TTFont(sys.argv[1])\nn=f['name']\nn.setName('霞鹜文楷', 1, 1, 25, 33)\nn.setName('Mac Roman Family', 1, 1, 0, 0)\nf.save(sys.argv[2], reorderTables=False)\n";
+    let o = std::process::Command::new("python3").arg("-c").arg(script).arg(fixture("LXGWWenKai-subset.ttf")).arg(&input).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let (main, ext) = (dir.path().join("main.ttf"), dir.path().join("ext.ttf"));
+    let o = run(&[input.to_str().unwrap(), "-o", main.to_str().unwrap(), "--max-new", "50", "--split-output", ext.to_str().unwrap(), "--log", "warn"]);
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{stderr}");
+    assert!(stderr.contains("platform 1, encoding 25"), "{stderr}");
+    ots_ok(&main).unwrap();
+    ots_ok(&ext).unwrap();
+    fonttools_load(&ext).unwrap();
+    let e = SourceFont::open(&ext, 0).unwrap();
+    let name = e.font_ref().name().unwrap();
+    let recs: Vec<(u16, u16, u16, u16)> = name.name_record().iter().map(|r| (r.platform_id(), r.encoding_id(), r.language_id(), r.name_id().to_u16())).collect();
+    assert!(recs.windows(2).all(|w| w[0] <= w[1]), "sorted: {recs:?}");
+    assert!(!recs.iter().any(|r| r.0 == 1 && r.1 == 25), "{recs:?}");
+    assert!(recs.iter().any(|r| r.0 == 1 && r.1 == 0 && r.3 == 1), "the Mac Roman family is kept: {recs:?}");
+}
+
 #[test]
 fn user_ids_table_and_region() {
     let dir = tempfile::tempdir().unwrap();

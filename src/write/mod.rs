@@ -197,7 +197,7 @@ pub fn build_font(font: &SourceFont, plan: &Plan, glyphs: &[ComposedGlyph], opts
     }
 
     if opts.companion && font.table(b"name").is_some() {
-        builder.add_raw(Tag::new(b"name"), name::companion(&f).map_err(werr)?);
+        builder.add_raw(Tag::new(b"name"), name::companion(&f, &mut summary.warnings).map_err(werr)?);
         replaced.insert(Tag::new(b"name"));
     }
 
