@@ -186,15 +186,27 @@ impl<'a> Pipeline<'a> {
         Ok(p)
     }
 
+    /// The placer `name`; every one but `naive` is fitted on [`Pipeline::compositions`] (found
+    /// only when needed: it draws every glyph).
     fn build_placer(&self, name: &str, models: &[PathBuf]) -> Result<Box<dyn Placer>> {
-        if !PLACERS.contains(&name) {
-            return Err(unknown_placer(name));
-        }
-        if name == "naive" {
-            // Fitted on nothing: no compositions needed.
-            return Ok(Box::new(NaivePlacer));
-        }
-        fitted_placer(name, self.font, self.compositions(), self.geometric(), models)
+        let (font, em) = (self.font, self.font.em_box());
+        Ok(match name {
+            "naive" => Box::new(NaivePlacer),
+            "geometric" => Box::new(self.geometric().clone()),
+            "harvest" => Box::new(HarvestPlacer::from_compositions(font, self.compositions(), em, Box::new(self.geometric().clone()))),
+            // The default: positional forms harvested from the font's own characters beat every
+            // affine placer on NL01, NL02 and NL03 on all fonts measured (docs/results.md), so
+            // `auto` is harvest; the parts it has no form for go to CAR, which beats the geometric
+            // placer.
+            "auto" => {
+                let geometric = self.geometric();
+                let fallback = car_or_geometric(car_placer(models, geometric.clone())?, geometric.clone());
+                let h = HarvestPlacer::from_compositions(font, self.compositions(), em, fallback);
+                Box::new(PerLayout::new("auto (harvest, car fallback)".to_string(), vec![Box::new(h)], |_| 0))
+            }
+            "car" => car_or_geometric(car_placer(models, self.geometric().clone())?, self.geometric().clone()),
+            other => return Err(unknown_placer(other)),
+        })
     }
 
     /// Places and composes every item of `plan` with `placer`.
@@ -223,26 +235,6 @@ impl<'a> Pipeline<'a> {
         }
         Ok(done)
     }
-}
-
-/// The placer `name` for `font`, fitted on `comps`, with `geometric` already fitted on them.
-pub(crate) fn fitted_placer(name: &str, font: &SourceFont, comps: &[Composition], geometric: &GeometricPlacer, models: &[PathBuf]) -> Result<Box<dyn Placer>> {
-    let em = font.em_box();
-    Ok(match name {
-        "naive" => Box::new(NaivePlacer),
-        "geometric" => Box::new(geometric.clone()),
-        "harvest" => Box::new(HarvestPlacer::from_compositions(font, comps, em, Box::new(geometric.clone()))),
-        // The default: positional forms harvested from the font's own characters beat every
-        // affine placer on NL01, NL02 and NL03 on all fonts measured (docs/results.md), so `auto`
-        // is harvest; the parts it has no form for go to CAR, which beats the geometric placer.
-        "auto" => {
-            let fallback = car_or_geometric(car_placer(models, geometric.clone())?, geometric.clone());
-            let h = HarvestPlacer::from_compositions(font, comps, em, fallback);
-            Box::new(PerLayout::new("auto (harvest, car fallback)".to_string(), vec![Box::new(h)], |_| 0))
-        }
-        "car" => car_or_geometric(car_placer(models, geometric.clone())?, geometric.clone()),
-        other => return Err(unknown_placer(other)),
-    })
 }
 
 fn unknown_placer(name: &str) -> Error {

@@ -101,18 +101,19 @@ pub(crate) fn write_proofs(dir: &Path, d: &ProofData<'_>, columns: usize) -> Res
             if scored.is_empty() {
                 continue;
             }
+            if !all {
+                scored.sort_by(|a, b| b.1.iou.total_cmp(&a.1.iou).then(a.1.mae.total_cmp(&b.1.mae)));
+                groups.push((format!("best for {name} (IoU)"), scored.iter().take(columns).map(|x| x.0.ch).collect()));
+            }
+            // Worst first by chamfer, ties by code point: the order of the report's tail lists.
+            scored.sort_by(|a, b| b.1.chamfer.total_cmp(&a.1.chamfer).then(a.0.ch.cmp(&b.0.ch)));
             if all {
-                scored.sort_by(|a, b| b.1.chamfer.total_cmp(&a.1.chamfer).then(a.0.ch.cmp(&b.0.ch)));
                 for (s, strip) in scored.chunks(16).take(3).enumerate() {
                     groups.push((format!("worst for {name} (chamfer) {}–{}", 16 * s + 1, 16 * s + strip.len()), strip.iter().map(|x| x.0.ch).collect()));
                 }
-                continue;
+            } else {
+                groups.push((format!("worst for {name} (chamfer)"), scored.iter().take(columns).map(|x| x.0.ch).collect()));
             }
-            scored.sort_by(|a, b| b.1.iou.total_cmp(&a.1.iou).then(a.1.mae.total_cmp(&b.1.mae)));
-            groups.push((format!("best for {name} (IoU)"), scored.iter().take(columns).map(|x| x.0.ch).collect()));
-            scored.sort_by(|a, b| b.1.chamfer.total_cmp(&a.1.chamfer).then(a.0.ch.cmp(&b.0.ch)));
-            let worst: Vec<char> = scored.iter().take(columns).map(|x| x.0.ch).collect();
-            groups.push((format!("worst for {name} (chamfer)"), worst));
         }
         let arity = if all { 3 } else { d.held.get(idx[&rs[0].ch]).map(|h| h.comp.parts.len()).unwrap_or(2) };
         let np = r.placers.len();

@@ -146,13 +146,13 @@ impl GeometricPlacer {
                 continue;
             }
             let Ok(outline) = font.outline(c.gid) else { continue };
-            let Some(groups) = split_contours_counted(&outline, c.layout) else { continue };
+            let Some(groups) = split_contours(&outline, c.layout) else { continue };
             // Every part present: in a side-by-side layout, a group whose contour count is not its
             // component's is a cut at the wrong gap (秋 of 愀 reduced to the top of 火 in Smiley
             // Sans: its box, a quarter of the slot, then shrinks 秋 in every ⿰X秋). Such a
             // character says nothing reliable about its slots.
             if !matches!(c.layout, Layout::Enclosed(_))
-                && c.parts.iter().zip(&groups).any(|((_, gid), (_, n))| !contours_agree(*n, *standalone.entry(*gid).or_insert_with(|| font.outline(*gid).map(|o| box_contours(&o)).unwrap_or(0))))
+                && c.parts.iter().zip(&groups).any(|((_, gid), (_, n))| !contours_agree(*n, *standalone.entry(*gid).or_insert_with(|| font.outline(*gid).map(|o| boxed_contours(&o).len()).unwrap_or(0))))
             {
                 continue;
             }
@@ -360,27 +360,22 @@ pub fn contours_agree(group: usize, standalone: usize) -> bool {
     (CONTOUR_RATIO.0..=CONTOUR_RATIO.1).contains(&r)
 }
 
-/// Contours of an outline as [`split_contours`] counts them (a non-empty box).
-fn box_contours(p: &BezPath) -> usize {
-    contours(p).iter().filter(|c| c.bounding_box().area() > 0.0).count()
+/// The contours [`split_contours`] works on: box and signed area of each contour with a non-empty
+/// box.
+fn boxed_contours(p: &BezPath) -> Vec<(Rect, f64)> {
+    contours(p).iter().map(|c| (c.bounding_box(), c.area())).filter(|(b, _)| b.area() > 0.0).collect()
 }
 
-/// The ink boxes of a composed character's parts, found by grouping its contours, or `None` when the
-/// character does not split cleanly.
+/// The ink boxes of a composed character's parts, with the number of contours in each (for an
+/// enclosure, its filled contours), found by grouping its contours, or `None` when the character
+/// does not split cleanly.
 ///
 /// Side-by-side layouts: contours sorted by centre along the split axis are cut where the gap
 /// between consecutive groups is widest (two cuts for three parts). Enclosures: a contour belongs to
 /// the outer part when it reaches the sides the outer part surrounds; counters (holes) go with the
 /// contour that contains them.
-#[cfg(test)]
-pub(crate) fn split_contours(outline: &BezPath, layout: Layout) -> Option<Vec<Rect>> {
-    split_contours_counted(outline, layout).map(|v| v.into_iter().map(|(r, _)| r).collect())
-}
-
-/// Like [`split_contours`], with the number of contours in each part (for side-by-side layouts;
-/// for an enclosure, its filled contours).
-pub(crate) fn split_contours_counted(outline: &BezPath, layout: Layout) -> Option<Vec<(Rect, usize)>> {
-    let cs: Vec<(Rect, f64)> = contours(outline).iter().map(|c| (c.bounding_box(), c.area())).filter(|(b, _)| b.area() > 0.0).collect();
+pub(crate) fn split_contours(outline: &BezPath, layout: Layout) -> Option<Vec<(Rect, usize)>> {
+    let cs = boxed_contours(outline);
     if cs.len() < 2 {
         return None;
     }
@@ -446,9 +441,10 @@ mod tests {
         p.extend(rect_path(150.0, 0.0, 300.0, 400.0));
         p.extend(rect_path(400.0, 100.0, 900.0, 800.0));
         p.extend(rect_path(420.0, 0.0, 880.0, 50.0));
-        let s = split_contours(&p, Layout::LeftRight).unwrap();
+        let boxes = |v: Vec<(Rect, usize)>| v.into_iter().map(|(r, _)| r).collect::<Vec<_>>();
+        let s = boxes(split_contours(&p, Layout::LeftRight).unwrap());
         assert_eq!(s, vec![Rect::new(0.0, 0.0, 300.0, 800.0), Rect::new(400.0, 0.0, 900.0, 800.0)]);
-        let s = split_contours(&p, Layout::LeftMiddleRight).unwrap();
+        let s = boxes(split_contours(&p, Layout::LeftMiddleRight).unwrap());
         assert_eq!(s.len(), 3);
         assert_eq!(s[1], Rect::new(150.0, 0.0, 300.0, 400.0));
         // ⿴: a frame (outer contour + counter) around a small square.
@@ -461,7 +457,7 @@ mod tests {
         hole.close_path();
         f.extend(hole);
         f.extend(rect_path(300.0, 300.0, 700.0, 700.0));
-        let s = split_contours(&f, Layout::Enclosed(Enclosure::Full)).unwrap();
+        let s = boxes(split_contours(&f, Layout::Enclosed(Enclosure::Full)).unwrap());
         assert_eq!(s, vec![Rect::new(0.0, 0.0, 1000.0, 1000.0), Rect::new(300.0, 300.0, 700.0, 700.0)]);
     }
 

@@ -416,7 +416,7 @@ impl HarvestPlacer {
 
     /// Fits the chosen forms (and the fallback's placements) together. Also returns the slots whose
     /// harvested form needed a fit beyond its limits ([`CLAMP_EVIDENCE`]).
-    fn fit(&self, em: Rect, r: &PlaceRequest<'_>, choice: &[Option<u32>], fb: Option<Vec<Placed>>) -> (Vec<Placed>, Vec<usize>) {
+    fn fit(&self, em: Rect, r: &PlaceRequest<'_>, choice: &[Option<u32>], fb: &[Placed]) -> (Vec<Placed>, Vec<usize>) {
         let m = if (self.em.x0 - em.x0).abs() < 1e-6 && (self.em.y1 - em.y1).abs() < 1e-6 && (self.em.width() - em.width()).abs() < 1e-6 {
             Affine::IDENTITY
         } else {
@@ -434,7 +434,7 @@ impl HarvestPlacer {
                     boxes.push(m.transform_rect_bbox(s.boxes[slot]));
                 }
                 None => {
-                    let p = fb.as_ref().map(|v| v[slot].clone()).unwrap_or_else(|| Placed::from(Affine::IDENTITY));
+                    let p = fb[slot].clone();
                     let b = p.outline.as_deref().map(|o| o.bounding_box()).unwrap_or(r.parts[slot].bbox);
                     boxes.push(p.transform.transform_rect_bbox(b));
                     placed.push(p);
@@ -508,11 +508,11 @@ impl HarvestPlacer {
 
     /// Chooses and fits one request: a form whose fit is strained is refused and the slot chosen
     /// again without it (another source's form, or the fallback once none is left).
-    fn place_one(&self, em: Rect, r: &PlaceRequest<'_>, fb: Option<Vec<Placed>>) -> Vec<Placed> {
+    fn place_one(&self, em: Rect, r: &PlaceRequest<'_>, fb: &[Placed]) -> Vec<Placed> {
         let mut excluded: Vec<(usize, u32)> = Vec::new();
         let mut choice = self.choose(em, r, &excluded);
         for round in 0..=MAX_RECHOICE {
-            let (placed, strained) = self.fit(em, r, &choice, fb.clone());
+            let (placed, strained) = self.fit(em, r, &choice, fb);
             if strained.is_empty() {
                 return placed;
             }
@@ -666,22 +666,14 @@ impl Placer for HarvestPlacer {
 
     fn place_forms(&self, em: Rect, requests: &[PlaceRequest<'_>]) -> Result<Vec<Vec<Placed>>> {
         // Every request may need the fallback (a slot without forms, or forms refused for their fit).
-        let need: Vec<usize> = (0..requests.len()).collect();
-        let mut fb: Vec<Option<Vec<Placed>>> = vec![None; requests.len()];
-        if !need.is_empty() {
-            let sub: Vec<PlaceRequest<'_>> = need.iter().map(|&i| requests[i].clone()).collect();
-            let res = self.fallback.place_forms(em, &sub)?;
-            if res.len() != sub.len() {
-                return Err(Error::Internal(format!("fallback placer '{}' returned {} placements for {} requests", self.fallback.name(), res.len(), sub.len())));
-            }
-            for (i, p) in need.into_iter().zip(res) {
-                if p.len() != requests[i].parts.len() {
-                    return Err(Error::Internal(format!("fallback placer '{}' returned the wrong number of placements", self.fallback.name())));
-                }
-                fb[i] = Some(p);
-            }
+        let fb = self.fallback.place_forms(em, requests)?;
+        if fb.len() != requests.len() {
+            return Err(Error::Internal(format!("fallback placer '{}' returned {} placements for {} requests", self.fallback.name(), fb.len(), requests.len())));
         }
-        Ok(requests.par_iter().zip(fb.into_par_iter()).map(|(r, f)| self.place_one(em, r, f)).collect())
+        if fb.iter().zip(requests).any(|(p, r)| p.len() != r.parts.len()) {
+            return Err(Error::Internal(format!("fallback placer '{}' returned the wrong number of placements", self.fallback.name())));
+        }
+        Ok(requests.par_iter().zip(fb.par_iter()).map(|(r, f)| self.place_one(em, r, f)).collect())
     }
 }
 
