@@ -21,6 +21,7 @@ use kurbo::{Affine, BezPath, Rect, Shape};
 use rayon::prelude::*;
 use skrifa::GlyphId;
 
+use crate::check::{self, Check, CheckPart};
 use crate::error::{Error, Result};
 use crate::font::SourceFont;
 use crate::place::{Part, PlaceRequest, Placer};
@@ -48,6 +49,8 @@ pub struct ComposedGlyph {
     /// Whether `components` describe the outline exactly (a TrueType composite can be written).
     /// False when the placer replaced a part's outline or a part was emboldened.
     pub composable: bool,
+    /// The self-check of the glyph (`crate::check`), when composition was given a reference placer.
+    pub check: Option<Check>,
 }
 
 impl ComposedGlyph {
@@ -106,7 +109,7 @@ const MIN_EMBOLDEN: f64 = 0.5;
 
 /// Places and composes every item of the plan, with the default [`ComposeOptions`].
 pub fn compose(font: &SourceFont, plan: &Plan, placer: &dyn Placer, em: Rect, progress: Progress<'_>) -> Result<Vec<ComposedGlyph>> {
-    compose_with(font, plan, placer, em, &ComposeOptions::default(), progress)
+    compose_with(font, plan, placer, None, em, &ComposeOptions::default(), progress)
 }
 
 /// Share of a moved part's counter that emboldening may fill.
@@ -130,8 +133,9 @@ fn place_part(own: &BezPath, t: Affine, stats: StrokeStats, k: f64) -> (BezPath,
     (embolden(&moved, dx, dy), true)
 }
 
-/// Places and composes every item of the plan.
-pub fn compose_with(font: &SourceFont, plan: &Plan, placer: &dyn Placer, em: Rect, opts: &ComposeOptions, progress: Progress<'_>) -> Result<Vec<ComposedGlyph>> {
+/// Places and composes every item of the plan; with a `reference` placer, every glyph is also
+/// self-checked against that placer's placement of the same parts (`crate::check`).
+pub fn compose_with(font: &SourceFont, plan: &Plan, placer: &dyn Placer, reference: Option<&dyn Placer>, em: Rect, opts: &ComposeOptions, progress: Progress<'_>) -> Result<Vec<ComposedGlyph>> {
     let n = plan.items.len();
     let mut out: Vec<Option<ComposedGlyph>> = vec![None; n];
     // Existing parts: outline, bounding box, stroke statistics.
@@ -212,16 +216,32 @@ pub fn compose_with(font: &SourceFont, plan: &Plan, placer: &dyn Placer, em: Rec
             if transforms.iter().zip(&requests).any(|(ts, r)| ts.len() != r.parts.len()) {
                 return Err(Error::Internal(format!("placer '{}' returned the wrong number of transforms", placer.name())));
             }
+            // The self-check's second opinion: the reference placer's affines for the same parts.
+            // The placer's own second opinions when it has them for every part (harvest: its
+            // fallback's), else the reference placer is asked.
+            let own: Option<Vec<Vec<Affine>>> = transforms.iter().map(|ts| ts.iter().map(|t| t.reference).collect()).collect();
+            let references = match (reference, own) {
+                (None, _) => None,
+                (Some(_), Some(own)) => Some(own),
+                (Some(r), None) => {
+                    let refs = r.place(em, &requests)?;
+                    if refs.len() != requests.len() || refs.iter().zip(&requests).any(|(ts, r)| ts.len() != r.parts.len()) {
+                        return Err(Error::Internal(format!("reference placer '{}' returned the wrong number of transforms", r.name())));
+                    }
+                    Some(refs)
+                }
+            };
             let composed: Vec<ComposedGlyph> = chunk
                 .par_iter()
                 .zip(requests.par_iter().zip(transforms.par_iter()))
-                .map(|(&i, (req, ts))| {
-                    let mut outline = BezPath::new();
+                .enumerate()
+                .map(|(k, (&i, (req, ts)))| {
                     let mut emboldened = false;
+                    let mut drawn: Vec<BezPath> = Vec::with_capacity(ts.len());
                     for ((p, t), src) in req.parts.iter().zip(ts).zip(&plan.items[i].parts) {
                         match &t.outline {
                             // A harvested positional form: drawn at its weight already.
-                            Some(own) => outline.extend(transform_path(own, t.transform)),
+                            Some(own) => drawn.push(transform_path(own, t.transform)),
                             None => {
                                 let stats = match src.source {
                                     Source::Existing(g) => existing[&g].2,
@@ -229,9 +249,23 @@ pub fn compose_with(font: &SourceFont, plan: &Plan, placer: &dyn Placer, em: Rec
                                 };
                                 let (moved, bold) = place_part(p.outline, t.transform, stats, opts.stroke_compensation);
                                 emboldened |= bold;
-                                outline.extend(moved);
+                                drawn.push(moved);
                             }
                         }
+                    }
+                    let check = references.as_ref().map(|refs| {
+                        let parts: Vec<CheckPart<'_>> = drawn
+                            .iter()
+                            .zip(&req.parts)
+                            .zip(&refs[k])
+                            .zip(ts.iter())
+                            .map(|(((d, p), r), t)| CheckPart { placed: d, own: p.outline, reference: *r, harvested: t.outline.is_some() })
+                            .collect();
+                        check::check(em, req.layout, &parts)
+                    });
+                    let mut outline = BezPath::new();
+                    for d in drawn {
+                        outline.extend(d);
                     }
                     let mut components = Vec::with_capacity(ts.len());
                     let mut composable = !emboldened && ts.iter().all(|t| t.outline.is_none());
@@ -248,7 +282,7 @@ pub fn compose_with(font: &SourceFont, plan: &Plan, placer: &dyn Placer, em: Rec
                             },
                         }
                     }
-                    ComposedGlyph { item: i, gid: gids[i], outline, components, transforms: ts.iter().map(|t| t.transform).collect(), harvested_from: ts.iter().map(|t| t.from).collect(), composable }
+                    ComposedGlyph { item: i, gid: gids[i], outline, components, transforms: ts.iter().map(|t| t.transform).collect(), harvested_from: ts.iter().map(|t| t.from).collect(), composable, check }
                 })
                 .collect();
             drop(requests);

@@ -34,6 +34,7 @@ pub mod plan;
 pub mod raster;
 pub mod place;
 pub mod car;
+pub mod check;
 pub mod compose;
 pub mod write;
 pub mod pipeline;

@@ -122,9 +122,17 @@ struct CompleteArgs {
     /// For fonts that are full (Noto Sans CJK has 65,535 glyphs) and font fallback stacks.
     #[arg(long, value_name = "EXT.otf")]
     split_output: Option<PathBuf>,
-    /// Write proof sheets (PNG pages and index.html) of the new glyphs into DIR.
+    /// Write proof sheets (PNG pages and index.html) of the new glyphs into DIR; glyphs the
+    /// self-check flags come first.
     #[arg(long, value_name = "DIR")]
     proof: Option<PathBuf>,
+    /// Leave out new characters whose self-check score (0–1, higher is better; in --report) is
+    /// below S: they are reported as skipped, and with --chars the exit status is 3.
+    #[arg(long, value_name = "S")]
+    min_score: Option<f64>,
+    /// Do not self-check the new glyphs (no scores in the report, no flagged glyphs in the proof).
+    #[arg(long, conflicts_with = "min_score")]
+    no_check: bool,
 }
 
 #[derive(Args, Clone)]
@@ -341,6 +349,8 @@ fn pass_options(a: &CompleteArgs, plan: &PlanOptions, companion: bool, chars: Op
         compose: compose::ComposeOptions::new(a.stroke_compensation)?,
         write: Some(WriteOptions { flatten: a.flatten, modified, companion }),
         plan_only: a.dry_run,
+        check: !a.no_check,
+        min_score: a.min_score,
     })
 }
 
@@ -353,6 +363,9 @@ fn run_complete(a: CompleteArgs) -> Result<u8, Error> {
     }
     // Checked before any work, so a bad value leaves no output.
     compose::ComposeOptions::new(a.stroke_compensation)?;
+    if let Some(s) = a.min_score.filter(|s| !(0.0..=1.0).contains(s)) {
+        return Err(Error::Usage(format!("--min-score {s}: expected a score from 0 to 1")));
+    }
     let mut stages = Stages::start();
     let l = load(&input)?;
     // One pipeline for both passes: the compositions, the fitted placers and the CAR feature
@@ -466,6 +479,11 @@ fn run_pass(
     };
     for w in &summary.warnings {
         log::warn!("{w}");
+    }
+    let checked: Vec<f64> = done.glyphs.iter().filter(|g| g.gid.is_some()).filter_map(|g| g.check.map(|k| k.score)).collect();
+    if !checked.is_empty() {
+        let flagged = checked.iter().filter(|&&s| s < fontcomplete::check::FLAG_BELOW).count();
+        log::info!("self-check: {flagged} of {} new glyphs flagged for review (score below {}; --report lists them, --proof shows them first)", checked.len(), fontcomplete::check::FLAG_BELOW);
     }
     write::write_atomically(&font.path, &out, bytes)?;
     stages.lap("write");

@@ -17,6 +17,7 @@ use std::time::{Duration, Instant};
 use skrifa::GlyphId;
 
 use crate::car::CarPlacer;
+use crate::check;
 use crate::compose::{self, ComposeOptions, ComposedGlyph};
 use crate::error::{Error, Result};
 use crate::font::SourceFont;
@@ -44,11 +45,15 @@ pub struct Options {
     pub write: Option<WriteOptions>,
     /// Stop after the plan (`--dry-run`).
     pub plan_only: bool,
+    /// Self-check every new glyph (`crate::check`; the report's scores).
+    pub check: bool,
+    /// Leave out new characters whose self-check score is below this (`--min-score`).
+    pub min_score: Option<f64>,
 }
 
 impl Default for Options {
     fn default() -> Self {
-        Options { plan: PlanOptions::default(), placer: "auto".into(), models: Vec::new(), compose: ComposeOptions::default(), write: Some(WriteOptions::default()), plan_only: false }
+        Options { plan: PlanOptions::default(), placer: "auto".into(), models: Vec::new(), compose: ComposeOptions::default(), write: Some(WriteOptions::default()), plan_only: false, check: true, min_score: None }
     }
 }
 
@@ -199,8 +204,9 @@ impl<'a> Pipeline<'a> {
             // `auto` is harvest; the parts it has no form for go to CAR, which beats the geometric
             // placer.
             "auto" => {
-                let geometric = self.geometric();
-                let fallback = car_or_geometric(car_placer(models, geometric.clone())?, geometric.clone());
+                // The CAR placer `--placer car` means, shared: the self-check's reference is the
+                // same instance, so its feature cache is warm when the check asks.
+                let fallback = Box::new(Shared(self.placer("car", models)?));
                 let h = HarvestPlacer::from_compositions(font, self.compositions(), em, fallback);
                 Box::new(PerLayout::new("auto (harvest, car fallback)".to_string(), vec![Box::new(h)], |_| 0))
             }
@@ -209,9 +215,22 @@ impl<'a> Pipeline<'a> {
         })
     }
 
-    /// Places and composes every item of `plan` with `placer`.
-    pub fn compose(&self, plan: &Plan, placer: &dyn Placer, opts: &ComposeOptions, observer: &dyn Observer) -> Result<Vec<ComposedGlyph>> {
-        compose::compose_with(self.font, plan, placer, self.font.em_box(), opts, &|done, total| observer.composing(done, total))
+    /// The self-check's reference for placer `name` (`crate::check`): a second opinion built from
+    /// other evidence — the fallback of the harvest placers (CAR for `auto`, geometric for
+    /// `harvest`: they hand its placements over themselves), the geometric placer for CAR, CAR for
+    /// geometric; none for `naive`.
+    pub fn reference(&self, name: &str, models: &[PathBuf]) -> Result<Option<Arc<dyn Placer>>> {
+        Ok(match name {
+            "auto" | "geometric" => Some(self.placer("car", models)?),
+            "car" | "harvest" => Some(self.placer("geometric", models)?),
+            _ => None,
+        })
+    }
+
+    /// Places and composes every item of `plan` with `placer`; with a `reference`, every glyph is
+    /// self-checked against it.
+    pub fn compose(&self, plan: &Plan, placer: &dyn Placer, reference: Option<&dyn Placer>, opts: &ComposeOptions, observer: &dyn Observer) -> Result<Vec<ComposedGlyph>> {
+        compose::compose_with(self.font, plan, placer, reference, self.font.em_box(), opts, &|done, total| observer.composing(done, total))
     }
 
     /// Plan, build (or reuse) the placer, compose, build the font's tables.
@@ -227,8 +246,15 @@ impl<'a> Pipeline<'a> {
         let placer = self.placer(&opts.placer, &opts.models)?;
         done.stages.lap("placer");
         done.placer = placer.name().to_string();
-        done.glyphs = self.compose(&done.plan, placer.as_ref(), &opts.compose, observer)?;
+        let reference = if opts.check { self.reference(&opts.placer, &opts.models)? } else { None };
+        done.glyphs = self.compose(&done.plan, placer.as_ref(), reference.as_deref(), &opts.compose, observer)?;
         done.stages.lap("place+compose");
+        if let Some(min) = opts.min_score {
+            if reference.is_none() {
+                return Err(Error::Usage(format!("--min-score: the '{}' placer has no self-check", opts.placer)));
+            }
+            check::leave_out_below(&mut done.plan, &mut done.glyphs, self.font.num_glyphs, min);
+        }
         if let Some(w) = &opts.write {
             done.font = Some(write::build_font(self.font, &done.plan, &done.glyphs, w)?);
             done.stages.lap("build");
@@ -255,6 +281,21 @@ pub fn car_coverage(models: &[PathBuf]) -> Result<Option<(HashSet<Layout>, Vec<S
     let covers: HashSet<Layout> = Layout::all().into_iter().filter(|&l| car.has_layout(l)).collect();
     let any = covers.iter().any(|&l| l != Layout::Single);
     Ok(any.then(|| (covers, car.sources().to_vec())))
+}
+
+/// A placer shared with the pipeline's cache, used inside another placer.
+struct Shared(Arc<dyn Placer>);
+
+impl Placer for Shared {
+    fn name(&self) -> &str {
+        self.0.name()
+    }
+    fn place(&self, em: kurbo::Rect, requests: &[crate::place::PlaceRequest<'_>]) -> Result<Vec<Vec<kurbo::Affine>>> {
+        self.0.place(em, requests)
+    }
+    fn place_forms(&self, em: kurbo::Rect, requests: &[crate::place::PlaceRequest<'_>]) -> Result<Vec<Vec<crate::place::Placed>>> {
+        self.0.place_forms(em, requests)
+    }
 }
 
 /// CAR where a model exists for the layout class, geometric elsewhere.

@@ -73,6 +73,33 @@ pub fn write_proof(dir: &Path, out_font: &SourceFont, plan: &Plan, glyphs: &[Com
     }
     html.push_str("</table>");
 
+    // The self-check's flagged glyphs first, worst score first: what a reviewer must look at.
+    let mut flagged: Vec<(&ComposedGlyph, crate::check::Check)> = encoded.iter().filter_map(|g| g.check.filter(|k| k.flagged()).map(|k| (*g, k))).collect();
+    flagged.sort_by(|a, b| a.1.score.total_cmp(&b.1.score).then(a.0.item.cmp(&b.0.item)));
+    let checked = encoded.iter().filter(|g| g.check.is_some()).count();
+    if checked > 0 {
+        let shown = flagged.len().min(GRID_COLS * GRID_ROWS);
+        let _ = write!(
+            html,
+            "<h2>Flagged by the self-check</h2><p>{} of {checked} new glyphs score below {} (the worst {shown} shown, worst first): look at these before shipping; <code>--min-score</code> leaves such glyphs out.</p>",
+            flagged.len(),
+            crate::check::FLAG_BELOW
+        );
+        if shown > 0 {
+            let mut sheet = Sheet::new(GRID_COLS, shown.div_ceil(GRID_COLS), CELL);
+            let mut listing = String::new();
+            for (k, (g, c)) in flagged.iter().take(shown).enumerate() {
+                sheet.put(k % GRID_COLS, k / GRID_COLS, &cell(out_font, g.gid(), em));
+                sheet.frame(k % GRID_COLS, k / GRID_COLS);
+                let item = &plan.items[g.item];
+                let target = item.target.map(|c| c.to_string()).unwrap_or_default();
+                let _ = writeln!(listing, "<li><b>{target}</b> {} score {:.2}: {}</li>", html_escape(&item.sequence), c.score, html_escape(&c.reasons().join("; ")));
+            }
+            sheet.save(&dir.join("flagged-1.png"))?;
+            let _ = write!(html, "<img src=flagged-1.png><ol>{listing}</ol>");
+        }
+    }
+
     // Context rows: a sample spread over the plan.
     let rows = 24.min(encoded.len());
     if rows > 0 {

@@ -6,6 +6,7 @@ use std::collections::BTreeMap;
 
 use serde::Serialize;
 
+use crate::check::Check;
 use crate::compose::ComposedGlyph;
 use crate::plan::{Plan, Source};
 use crate::write::WriteSummary;
@@ -24,6 +25,8 @@ pub struct Report {
     pub intermediates: usize,
     pub per_layout: BTreeMap<String, usize>,
     pub per_block: BTreeMap<String, usize>,
+    /// Of the generated characters, how many the self-check flags for review.
+    pub flagged: usize,
     pub generated: Vec<Generated>,
     pub skipped: Vec<SkippedEntry>,
     /// Buildable but left out because the glyph budget (or --max-new) ran out.
@@ -48,6 +51,20 @@ pub struct Generated {
     pub components: Vec<(u32, [f64; 6])>,
     /// Whether a part's outline was replaced by the placer (e.g. a harvested positional form).
     pub replaced_outlines: bool,
+    /// The self-check (`check` module): score, whether flagged for review, and why.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub check: Option<CheckEntry>,
+}
+
+#[derive(Serialize)]
+pub struct CheckEntry {
+    /// 1 − the estimated chance that the glyph is far off (higher is better).
+    pub score: f64,
+    /// Below the flag threshold: look at this glyph before shipping it.
+    pub flagged: bool,
+    pub reasons: Vec<String>,
+    /// The figures behind the score.
+    pub figures: Check,
 }
 
 #[derive(Serialize)]
@@ -117,10 +134,12 @@ pub fn build(
                 transforms: g.transforms.iter().map(coeffs).collect(),
                 components: g.components.iter().map(|(gid, a)| (gid.to_u32(), coeffs(a))).collect(),
                 replaced_outlines: !g.composable,
+                check: g.check.map(|k| CheckEntry { score: (k.score * 1e4).round() / 1e4, flagged: k.flagged(), reasons: k.reasons(), figures: k }),
             })
         })
-        .collect();
+        .collect::<Vec<Generated>>();
     Report {
+        flagged: generated.iter().filter(|g| g.check.as_ref().is_some_and(|k| k.flagged)).count(),
         tool: format!("fontcomplete {}", env!("CARGO_PKG_VERSION")),
         input: input.to_string(),
         face_index,

@@ -10,6 +10,7 @@ use rayon::prelude::*;
 use super::report::{CharResult, EvalOptions, EvalPlacer, EvalReport, Held};
 use super::{proofs, tables};
 use crate::car;
+use crate::check::Check;
 use crate::error::{Error, Result};
 use crate::font::SourceFont;
 use crate::ids::IdsTable;
@@ -146,13 +147,20 @@ pub fn evaluate(
 
     // Compose with each placer; keep the outlines of the held-out characters.
     let mut generated: Vec<HashMap<char, BezPath>> = Vec::new();
+    let mut checks: Vec<HashMap<char, Check>> = Vec::new();
     for p in &placers {
-        let glyphs = pipe.compose(&the_plan, p.placer.as_ref(), &opts.compose, &Quiet)?;
+        let reference = p.reference.clone();
+        let glyphs = pipe.compose(&the_plan, p.placer.as_ref(), reference.as_deref(), &opts.compose, &Quiet)?;
         let mut m = HashMap::new();
+        let mut ch = HashMap::new();
         for (c, &i) in &item_of {
             m.insert(*c, glyphs[i].outline.clone());
+            if let Some(k) = glyphs[i].check {
+                ch.insert(*c, k);
+            }
         }
         generated.push(m);
+        checks.push(ch);
     }
 
     let results: Vec<CharResult> = held
@@ -184,6 +192,7 @@ pub fn evaluate(
                 planned: item.map(|it| it.sequence.clone()),
                 different,
                 metrics,
+                checks: checks.iter().map(|m| m.get(&h.comp.ch).copied()).collect(),
             }
         })
         .collect();
@@ -251,10 +260,10 @@ pub fn evaluate_font(req: &EvalRequest) -> Result<EvalReport> {
             if n == "car" {
                 // Layouts CAR has no model for go to geometric and are not measured for car.
                 if let Some((covers, _)) = &car {
-                    v.push(EvalPlacer { name: n.clone(), placer: pipe.placer(n, &req.models)?, covers: Some(covers.clone()) });
+                    v.push(EvalPlacer { name: n.clone(), placer: pipe.placer(n, &req.models)?, reference: pipe.reference(n, &req.models)?, covers: Some(covers.clone()) });
                 }
             } else {
-                v.push(EvalPlacer { name: n.clone(), placer: pipe.placer(n, &req.models)?, covers: None });
+                v.push(EvalPlacer { name: n.clone(), placer: pipe.placer(n, &req.models)?, reference: pipe.reference(n, &req.models)?, covers: None });
             }
         }
         Ok(v)

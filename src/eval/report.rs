@@ -6,6 +6,7 @@ use std::sync::Arc;
 
 use serde::Serialize;
 
+use crate::check::Check;
 use crate::compose;
 use crate::ids::Region;
 use crate::layout::Layout;
@@ -36,6 +37,8 @@ impl Default for EvalOptions {
 pub struct EvalPlacer {
     pub name: String,
     pub placer: Arc<dyn Placer>,
+    /// The self-check's reference for this placer (`Pipeline::reference`).
+    pub reference: Option<Arc<dyn Placer>>,
     /// Layouts the placer has a method for; `None`: all.
     pub covers: Option<HashSet<Layout>>,
 }
@@ -53,6 +56,8 @@ pub struct CharResult {
     pub different: bool,
     /// Per placer (same order as `EvalReport::placers`): `None` when not built or not covered.
     pub metrics: Vec<Option<Metrics>>,
+    /// Per placer: the self-check of the glyph it built (`crate::check`), `None` when unchecked.
+    pub checks: Vec<Option<Check>>,
 }
 
 #[derive(Debug, Clone, Serialize)]

@@ -430,7 +430,7 @@ impl HarvestPlacer {
             match choice[slot] {
                 Some(k) => {
                     let s = &self.sources[k as usize];
-                    placed.push(Placed { transform: m, outline: Some(s.outlines[slot].clone()), from: Some(s.ch) });
+                    placed.push(Placed { transform: m, outline: Some(s.outlines[slot].clone()), from: Some(s.ch), reference: None });
                     boxes.push(m.transform_rect_bbox(s.boxes[slot]));
                 }
                 None => {
@@ -496,8 +496,8 @@ impl HarvestPlacer {
                         strained.push(1);
                     }
                     placed[1] = match choice[1] {
-                        Some(k) => Placed { transform: fit_limited(src_box(k, 1), t) * m, outline: placed[1].outline.clone(), from: placed[1].from },
-                        None => Placed { transform: fit_limited(r.parts[1].bbox, t), outline: None, from: None },
+                        Some(k) => Placed { transform: fit_limited(src_box(k, 1), t) * m, outline: placed[1].outline.clone(), from: placed[1].from, reference: None },
+                        None => Placed { transform: fit_limited(r.parts[1].bbox, t), outline: None, from: None, reference: None },
                     };
                 }
             }
@@ -673,7 +673,18 @@ impl Placer for HarvestPlacer {
         if fb.iter().zip(requests).any(|(p, r)| p.len() != r.parts.len()) {
             return Err(Error::Internal(format!("fallback placer '{}' returned the wrong number of placements", self.fallback.name())));
         }
-        Ok(requests.par_iter().zip(fb.par_iter()).map(|(r, f)| self.place_one(em, r, f)).collect())
+        // The fallback's placements go along as the self-check's second opinion.
+        Ok(requests
+            .par_iter()
+            .zip(fb.par_iter())
+            .map(|(r, f)| {
+                let mut placed = self.place_one(em, r, f);
+                for (p, f) in placed.iter_mut().zip(f) {
+                    p.reference = Some(f.transform);
+                }
+                placed
+            })
+            .collect())
     }
 }
 

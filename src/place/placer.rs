@@ -37,11 +37,15 @@ pub struct Placed {
     pub outline: Option<std::sync::Arc<BezPath>>,
     /// The character the replacement outline was taken from (for the report).
     pub from: Option<char>,
+    /// A second opinion the placer already has: where its fallback placer puts the part's own
+    /// outline (`harvest` asks its fallback for every part). The self-check compares with it
+    /// instead of asking the reference placer again (`compose::compose_with`).
+    pub reference: Option<Affine>,
 }
 
 impl From<Affine> for Placed {
     fn from(transform: Affine) -> Placed {
-        Placed { transform, outline: None, from: None }
+        Placed { transform, outline: None, from: None, reference: None }
     }
 }
 

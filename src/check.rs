@@ -1,0 +1,191 @@
+//! The self-check: a score for every new glyph from what the tool knows without the designer's
+//! glyph, so that a release engineer can find the few glyphs that are far off among thousands
+//! (and a CI step can leave them out: `--min-score`).
+//!
+//! A glyph is measured on small rasters of its parts as placed ([`CHECK_SIZE`] px per em):
+//!
+//! * **disagreement** with a second placer, the *reference* (CAR for the default and the harvest
+//!   placer, the geometric placer for CAR: `Pipeline::reference`): the glyph is also drawn with
+//!   every part's own outline where the reference puts it, and the chamfer distance between the
+//!   two drawings is taken (% of the em). Two placements built from different evidence that
+//!   disagree by a lot mean one of them is off; a harvested form that is a piece of its component
+//!   or brings a foreign part disagrees with any placement of the whole component;
+//! * **overlap**: the largest share of one part's ink that another part covers (the parts of a
+//!   composed character meet but do not lie on each other);
+//! * **harvested**: the share of the parts that are positional forms drawn by the designer (fewer
+//!   far-off glyphs than affine-moved parts);
+//! * the **layout**: stacked (⿱) and three-part (⿲ ⿳) characters are far off more often than
+//!   side-by-side ones with the same figures;
+//! * **outside**: how far the ink reaches beyond the em box (reported, not scored: too rare on
+//!   the development fonts to weigh).
+//!
+//! [`Check::score`] is one minus a logistic model's estimate that the glyph is more than 2 % of
+//! the em (chamfer) from what the designer would draw, fitted on the held-out characters of the
+//! two development fonts (Noto Serif CJK SC, TW-Kai) with `scripts/check_calibration.py --fit`;
+//! [`FLAG_BELOW`] is the score under which 10 % of their glyphs under that line fall. How much of
+//! the tail it catches on the acceptance fonts is in docs/results.md, "The self-check".
+
+use std::collections::HashMap;
+
+use kurbo::{BezPath, Rect, Shape};
+use serde::Serialize;
+use skrifa::GlyphId;
+
+use crate::compose::{ComposedGlyph, output_gids};
+use crate::plan::{Plan, Skipped};
+
+use crate::layout::Layout;
+use crate::metrics::chamfer;
+use crate::raster;
+
+/// Raster size of the check (px per em side): small enough to cost little per glyph, large enough
+/// that a stroke is a pixel or two wide.
+pub const CHECK_SIZE: usize = 40;
+
+/// The logistic model (module docs): weights of glyph disagreement (% of the em), overlap (share),
+/// harvested share, stacked (⿱), three-part (⿲ ⿳), and the bias. Fitted on the development fonts.
+const WEIGHTS: [f64; 5] = [1.3891, 7.2854, -1.7487, 0.3423, 1.0100];
+const BIAS: f64 = -2.9474;
+
+/// Glyphs scoring below this are flagged (module docs).
+pub const FLAG_BELOW: f64 = 0.786;
+
+/// What the check measured on one glyph (module docs).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
+pub struct Check {
+    /// Chamfer between the glyph and the glyph the reference placement draws, in % of the em.
+    pub disagree: f64,
+    /// Largest share of a part's ink that another part covers.
+    pub overlap: f64,
+    /// Share of the parts that are harvested positional forms.
+    pub harvested: f64,
+    /// How far the ink reaches beyond the em box, in % of the em.
+    pub outside: f64,
+    /// 1 − the estimated chance that the glyph is far off (module docs); higher is better.
+    pub score: f64,
+}
+
+/// One part of a glyph to check.
+pub struct CheckPart<'a> {
+    /// The outline as placed in the glyph.
+    pub placed: &'a BezPath,
+    /// The part's own outline, and the reference placer's affine for it.
+    pub own: &'a BezPath,
+    pub reference: kurbo::Affine,
+    /// The part is a harvested positional form (not its own outline moved).
+    pub harvested: bool,
+}
+
+/// Measures one glyph of layout `layout` (module docs). `em` is the font's em box.
+pub fn check(em: Rect, layout: Layout, parts: &[CheckPart<'_>]) -> Check {
+    let size = CHECK_SIZE;
+    let to_px = raster::em_to_pixels(em, size);
+    let placed: Vec<Vec<f32>> = parts.iter().map(|p| raster::rasterize(p.placed, to_px, size)).collect();
+    let mut whole = vec![0f32; size * size];
+    for img in &placed {
+        for (w, &v) in whole.iter_mut().zip(img) {
+            *w = (*w + v).min(1.0);
+        }
+    }
+    let mut reference = BezPath::new();
+    for p in parts {
+        let mut own = p.own.clone();
+        own.apply_affine(p.reference);
+        reference.extend(own);
+    }
+    let mut c = Check { disagree: chamfer(&whole, &raster::rasterize(&reference, to_px, size), size) * 100.0 / size as f64, ..Check::default() };
+    for (i, a) in placed.iter().enumerate() {
+        let total: f64 = a.iter().map(|&v| v as f64).sum();
+        if total <= 0.0 {
+            continue;
+        }
+        for (j, b) in placed.iter().enumerate() {
+            if i != j {
+                let shared: f64 = a.iter().zip(b).map(|(&x, &y)| x.min(y) as f64).sum();
+                c.overlap = c.overlap.max(shared / total);
+            }
+        }
+    }
+    c.harvested = parts.iter().filter(|p| p.harvested).count() as f64 / parts.len().max(1) as f64;
+    if let Some(b) = parts.iter().map(|p| p.placed.bounding_box()).reduce(|a, b| a.union(b)) {
+        let over = (em.x0 - b.x0).max(b.x1 - em.x1).max(em.y0 - b.y0).max(b.y1 - em.y1).max(0.0);
+        c.outside = 100.0 * over / em.width().max(1.0);
+    }
+    let stacked = matches!(layout, Layout::TopBottom) as u8 as f64;
+    let three = matches!(layout, Layout::LeftMiddleRight | Layout::TopMiddleBottom) as u8 as f64;
+    let x = [c.disagree, c.overlap, c.harvested, stacked, three];
+    let logit = BIAS + WEIGHTS.iter().zip(&x).map(|(w, v)| w * v).sum::<f64>();
+    c.score = 1.0 - 1.0 / (1.0 + (-logit).exp());
+    c
+}
+
+impl Check {
+    /// Whether the glyph is flagged for review ([`FLAG_BELOW`]).
+    pub fn flagged(&self) -> bool {
+        self.score < FLAG_BELOW
+    }
+
+    /// Why the glyph scores as it does, worst figure first ("" when nothing stands out).
+    pub fn reasons(&self) -> Vec<String> {
+        let mut r = Vec::new();
+        if self.disagree >= 2.0 {
+            r.push(format!("placers disagree by {:.1} % of the em", self.disagree));
+        }
+        if self.overlap >= 0.05 {
+            r.push(format!("parts overlap ({:.0} % of a part's ink under another)", 100.0 * self.overlap));
+        }
+        if self.outside >= 1.0 {
+            r.push(format!("ink {:.1} % of the em beyond the em box", self.outside));
+        }
+        if r.is_empty() && self.flagged() {
+            r.push("no single figure stands out: its layout and figures together are often far off".into());
+        }
+        r
+    }
+}
+
+/// Leaves out of the font every new character whose glyph scores below `min` (`--min-score`):
+/// its item becomes an unencoded intermediate (still composed, so characters built on it keep
+/// their part, drawn inline), the remaining new glyphs are renumbered, and each left-out character
+/// is added to the plan's skipped list with its score. Returns how many were left out.
+pub fn leave_out_below(plan: &mut Plan, glyphs: &mut [ComposedGlyph], num_glyphs: u16, min: f64) -> usize {
+    let mut left = 0;
+    for g in glyphs.iter() {
+        let (Some(k), Some(ch)) = (g.check, plan.items[g.item].target) else { continue };
+        if k.score < min {
+            plan.items[g.item].target = None;
+            plan.skipped.push(Skipped { ch, reason: format!("self-check score {:.3} below --min-score {min}", k.score) });
+            left += 1;
+        }
+    }
+    if left == 0 {
+        return 0;
+    }
+    // Old new-glyph id → item; every id at or above `num_glyphs` in a component list is one.
+    let item_of_gid: HashMap<GlyphId, usize> = glyphs.iter().filter_map(|g| g.gid.map(|id| (id, g.item))).collect();
+    let new_gids = output_gids(plan, num_glyphs);
+    let mut order: Vec<usize> = (0..glyphs.len()).collect();
+    order.sort_by_key(|&i| plan.items[glyphs[i].item].depth);
+    for i in order {
+        let mut components = Vec::with_capacity(glyphs[i].components.len());
+        let mut composable = glyphs[i].composable;
+        for &(gid, t) in &glyphs[i].components {
+            match item_of_gid.get(&gid) {
+                None => components.push((gid, t)),
+                Some(&j) => match new_gids[j] {
+                    Some(n) => components.push((n, t)),
+                    // Left out: drawn inline from its own (already renumbered: lower depth) parts.
+                    None => {
+                        composable &= glyphs[j].composable;
+                        components.extend(glyphs[j].components.iter().map(|(g2, t2)| (*g2, t * *t2)));
+                    }
+                },
+            }
+        }
+        let g = &mut glyphs[i];
+        g.components = components;
+        g.composable = composable;
+        g.gid = new_gids[g.item];
+    }
+    left
+}
