@@ -44,11 +44,17 @@ pub const CHECK_SIZE: usize = 40;
 
 /// The logistic model (module docs): weights of glyph disagreement (% of the em), overlap (share),
 /// harvested share, stacked (⿱), three-part (⿲ ⿳), and the bias. Fitted on the development fonts.
-const WEIGHTS: [f64; 5] = [1.3891, 7.2854, -1.7487, 0.3423, 1.0100];
-const BIAS: f64 = -2.9474;
+const WEIGHTS: [f64; 5] = [1.3923, 6.3832, -1.7525, 0.3534, 1.0209];
+const BIAS: f64 = -2.9545;
+
+/// A glyph whose parts overlap more than this (share of a part's ink) is composed again with the
+/// placement of the placer's own fallback (the harvest placers hand it over), which is kept when
+/// its parts overlap less by [`RETRY_MARGIN`] (`compose::compose_with`).
+pub const RETRY_OVERLAP: f64 = 0.05;
+pub const RETRY_MARGIN: f64 = 0.02;
 
 /// Glyphs scoring below this are flagged (module docs).
-pub const FLAG_BELOW: f64 = 0.786;
+pub const FLAG_BELOW: f64 = 0.784;
 
 /// What the check measured on one glyph (module docs).
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
@@ -69,9 +75,10 @@ pub struct Check {
 pub struct CheckPart<'a> {
     /// The outline as placed in the glyph.
     pub placed: &'a BezPath,
-    /// The part's own outline, and the reference placer's affine for it.
-    pub own: &'a BezPath,
-    pub reference: kurbo::Affine,
+    /// The part as the other placement draws it: this outline moved by `moved` (the reference
+    /// placer's affine on the part's own outline; drawn moved, never copied).
+    pub reference: &'a BezPath,
+    pub moved: kurbo::Affine,
     /// The part is a harvested positional form (not its own outline moved).
     pub harvested: bool,
 }
@@ -87,13 +94,13 @@ pub fn check(em: Rect, layout: Layout, parts: &[CheckPart<'_>]) -> Check {
             *w = (*w + v).min(1.0);
         }
     }
-    let mut reference = BezPath::new();
+    let mut reference = vec![0f32; size * size];
     for p in parts {
-        let mut own = p.own.clone();
-        own.apply_affine(p.reference);
-        reference.extend(own);
+        for (w, v) in reference.iter_mut().zip(raster::rasterize(p.reference, to_px * p.moved, size)) {
+            *w = (*w + v).min(1.0);
+        }
     }
-    let mut c = Check { disagree: chamfer(&whole, &raster::rasterize(&reference, to_px, size), size) * 100.0 / size as f64, ..Check::default() };
+    let mut c = Check { disagree: chamfer(&whole, &reference, size) * 100.0 / size as f64, ..Check::default() };
     for (i, a) in placed.iter().enumerate() {
         let total: f64 = a.iter().map(|&v| v as f64).sum();
         if total <= 0.0 {

@@ -14,7 +14,13 @@
 //! drawn at their weight already and are left alone. An emboldened part is no longer an affine
 //! copy of its glyph, so its character is written as a simple glyph, not a composite; `0`
 //! keeps pure affine copies (and composites).
+//!
+//! **Self-check.** Given a reference placer, every glyph is scored (`crate::check`) against the
+//! reference's placement of the same parts. A glyph whose parts lie on each other is composed
+//! again with the placer's own fallback placement (handed over in `Placed::reference`), which is
+//! kept when its parts overlap less.
 
+use std::borrow::Cow;
 use std::collections::HashMap;
 
 use kurbo::{Affine, BezPath, Rect, Shape};
@@ -24,7 +30,7 @@ use skrifa::GlyphId;
 use crate::check::{self, Check, CheckPart};
 use crate::error::{Error, Result};
 use crate::font::SourceFont;
-use crate::place::{Part, PlaceRequest, Placer};
+use crate::place::{Part, PlaceRequest, Placed, Placer};
 use crate::plan::{Plan, Source};
 
 /// A composed glyph, ready for the writer.
@@ -216,10 +222,11 @@ pub fn compose_with(font: &SourceFont, plan: &Plan, placer: &dyn Placer, referen
             if transforms.iter().zip(&requests).any(|(ts, r)| ts.len() != r.parts.len()) {
                 return Err(Error::Internal(format!("placer '{}' returned the wrong number of transforms", placer.name())));
             }
-            // The self-check's second opinion: the reference placer's affines for the same parts.
-            // The placer's own second opinions when it has them for every part (harvest: its
-            // fallback's), else the reference placer is asked.
+            // The self-check's second opinion for the same parts: the placer's own when it has them for every part (harvest: its
+            // fallback's), else the reference placer is asked. Only the placer's own may replace
+            // its placement (the overlap retry below): `--placer geometric` stays geometric.
             let own: Option<Vec<Vec<Affine>>> = transforms.iter().map(|ts| ts.iter().map(|t| t.reference).collect()).collect();
+            let retry = own.is_some();
             let references = match (reference, own) {
                 (None, _) => None,
                 (Some(_), Some(own)) => Some(own),
@@ -236,32 +243,46 @@ pub fn compose_with(font: &SourceFont, plan: &Plan, placer: &dyn Placer, referen
                 .zip(requests.par_iter().zip(transforms.par_iter()))
                 .enumerate()
                 .map(|(k, (&i, (req, ts)))| {
-                    let mut emboldened = false;
-                    let mut drawn: Vec<BezPath> = Vec::with_capacity(ts.len());
-                    for ((p, t), src) in req.parts.iter().zip(ts).zip(&plan.items[i].parts) {
-                        match &t.outline {
-                            // A harvested positional form: drawn at its weight already.
-                            Some(own) => drawn.push(transform_path(own, t.transform)),
-                            None => {
-                                let stats = match src.source {
-                                    Source::Existing(g) => existing[&g].2,
-                                    Source::Planned(j) => planned_bbox[&j].1,
-                                };
-                                let (moved, bold) = place_part(p.outline, t.transform, stats, opts.stroke_compensation);
-                                emboldened |= bold;
-                                drawn.push(moved);
+                    // The parts drawn with placements `ts`: (outlines, whether one was emboldened).
+                    let draw = |ts: &[Placed]| -> (Vec<BezPath>, bool) {
+                        let mut emboldened = false;
+                        let mut drawn: Vec<BezPath> = Vec::with_capacity(ts.len());
+                        for ((p, t), src) in req.parts.iter().zip(ts).zip(&plan.items[i].parts) {
+                            match &t.outline {
+                                // A harvested positional form: drawn at its weight already.
+                                Some(own) => drawn.push(transform_path(own, t.transform)),
+                                None => {
+                                    let stats = match src.source {
+                                        Source::Existing(g) => existing[&g].2,
+                                        Source::Planned(j) => planned_bbox[&j].1,
+                                    };
+                                    let (moved, bold) = place_part(p.outline, t.transform, stats, opts.stroke_compensation);
+                                    emboldened |= bold;
+                                    drawn.push(moved);
+                                }
                             }
                         }
-                    }
+                        (drawn, emboldened)
+                    };
+                    let (mut drawn, mut emboldened) = draw(ts);
+                    let mut ts: Cow<'_, [Placed]> = Cow::Borrowed(ts.as_slice());
                     let check = references.as_ref().map(|refs| {
-                        let parts: Vec<CheckPart<'_>> = drawn
-                            .iter()
-                            .zip(&req.parts)
-                            .zip(&refs[k])
-                            .zip(ts.iter())
-                            .map(|(((d, p), r), t)| CheckPart { placed: d, own: p.outline, reference: *r, harvested: t.outline.is_some() })
-                            .collect();
-                        check::check(em, req.layout, &parts)
+                        let own: Vec<(&BezPath, Affine)> = req.parts.iter().zip(&refs[k]).map(|(p, r)| (p.outline, *r)).collect();
+                        let mut c = check::check(em, req.layout, &check_parts(&drawn, &own, &ts));
+                        // Parts lying on each other are a defect the check sees directly (unlike a
+                        // disagreement, which does not say which placement is off): the placer's
+                        // fallback placement is tried, and kept when its parts overlap less.
+                        if retry && c.overlap > check::RETRY_OVERLAP {
+                            let alt: Vec<Placed> = refs[k].iter().map(|&r| Placed::from(r)).collect();
+                            let (alt_drawn, alt_bold) = draw(&alt);
+                            let first: Vec<(&BezPath, Affine)> = drawn.iter().map(|d| (d, Affine::IDENTITY)).collect();
+                            let a = check::check(em, req.layout, &check_parts(&alt_drawn, &first, &alt));
+                            if a.overlap < c.overlap - check::RETRY_MARGIN {
+                                (drawn, emboldened, c) = (alt_drawn, alt_bold, a);
+                                ts = Cow::Owned(alt);
+                            }
+                        }
+                        c
                     });
                     let mut outline = BezPath::new();
                     for d in drawn {
@@ -269,7 +290,7 @@ pub fn compose_with(font: &SourceFont, plan: &Plan, placer: &dyn Placer, referen
                     }
                     let mut components = Vec::with_capacity(ts.len());
                     let mut composable = !emboldened && ts.iter().all(|t| t.outline.is_none());
-                    for (p, t) in plan.items[i].parts.iter().zip(ts) {
+                    for (p, t) in plan.items[i].parts.iter().zip(ts.iter()) {
                         match p.source {
                             Source::Existing(g) => components.push((g, t.transform)),
                             Source::Planned(j) => match (gids[j], out[j].as_ref()) {
@@ -295,6 +316,12 @@ pub fn compose_with(font: &SourceFont, plan: &Plan, placer: &dyn Placer, referen
         }
     }
     out.into_iter().enumerate().map(|(i, g)| g.ok_or_else(|| Error::Internal(format!("plan item {i} was never composed")))).collect()
+}
+
+/// The check's view of one glyph: each part as drawn, as the other placement draws it, and
+/// whether it is a harvested form.
+fn check_parts<'a>(drawn: &'a [BezPath], other: &[(&'a BezPath, Affine)], ts: &[Placed]) -> Vec<CheckPart<'a>> {
+    drawn.iter().zip(other).zip(ts).map(|((d, &(o, moved)), t)| CheckPart { placed: d, reference: o, moved, harvested: t.outline.is_some() }).collect()
 }
 
 /// Applies an affine to every control point (the outline stays exactly as drawn, only moved).

@@ -16,13 +16,16 @@ fn ncontours(p: &BezPath) -> usize {
 
 /// `HARVEST_FONT=path [HARVEST_INDEX=n] [HARVEST_CHARS=铡瘻] cargo test --release --test harvest_whole groups -- --ignored --nocapture`:
 /// per group of the named characters (all when unset: percentiles only), contours, aspect and ink
-/// against the stand-alone component; PNGs of the groups in /tmp/whole-*.png.
+/// against the stand-alone component; PNGs of the groups in /tmp/whole-*.png. HARVEST_ENCLOSED=1:
+/// the outer parts of enclosures only.
 #[test]
 #[ignore]
 fn groups() {
     let path = std::env::var("HARVEST_FONT").unwrap();
     let index: u32 = std::env::var("HARVEST_INDEX").map(|s| s.parse().unwrap()).unwrap_or(0);
     let chars: Vec<char> = std::env::var("HARVEST_CHARS").unwrap_or_default().chars().collect();
+    // HARVEST_ENCLOSED=1: enclosures only, outer parts only.
+    let enclosed_only = std::env::var("HARVEST_ENCLOSED").is_ok();
     let font = SourceFont::open(&path, index).unwrap();
     let em = font.em_box();
     let have = inked_chars(&font);
@@ -37,6 +40,9 @@ fn groups() {
             continue;
         };
         for (k, (p, (pc, pg))) in g.iter().zip(&c.parts).enumerate() {
+            if enclosed_only && !(matches!(c.layout, Layout::Enclosed(_)) && k == 0) {
+                continue;
+            }
             let s = font.outline(*pg).unwrap();
             let (gb, sb) = (p.bounding_box(), s.bounding_box());
             let cr = (ncontours(p) as f64 + 1.0) / (ncontours(&s) as f64 + 1.0);

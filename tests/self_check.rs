@@ -9,21 +9,43 @@ use fontcomplete::check;
 use fontcomplete::font::SourceFont;
 use fontcomplete::ids::{IdsTable, Region};
 use fontcomplete::pipeline::{Options, Pipeline, Quiet};
-use fontcomplete::place::{PlaceRequest, Placer, box_to_box};
+use fontcomplete::place::{PlaceRequest, Placed, Placer, box_to_box};
 use fontcomplete::plan::{PlanOptions, Source};
 use fontcomplete::write;
-use kurbo::{Affine, Rect};
+use kurbo::{Affine, BezPath, Rect, Shape};
 
-/// A broken placer: every part fills the whole em box, so the parts lie on each other.
-struct Piled;
+/// A broken placer: every part fills the whole em box, so the parts lie on each other. Like the
+/// harvest placer, it hands over its fallback's placement (`Placed::reference`) when it has one.
+struct Piled<'a>(Option<&'a dyn Placer>);
 
-impl Placer for Piled {
+impl Placer for Piled<'_> {
     fn name(&self) -> &str {
         "piled"
     }
     fn place(&self, em: Rect, requests: &[PlaceRequest<'_>]) -> fontcomplete::error::Result<Vec<Vec<Affine>>> {
         Ok(requests.iter().map(|r| r.parts.iter().map(|p| box_to_box(p.bbox, em)).collect()).collect())
     }
+    fn place_forms(&self, em: Rect, requests: &[PlaceRequest<'_>]) -> fontcomplete::error::Result<Vec<Vec<Placed>>> {
+        let fb = self.0.map(|f| f.place(em, requests)).transpose()?;
+        Ok(self
+            .place(em, requests)?
+            .into_iter()
+            .enumerate()
+            .map(|(k, ts)| ts.into_iter().enumerate().map(|(m, t)| Placed { reference: fb.as_ref().map(|fb| fb[k][m]), ..Placed::from(t) }).collect())
+            .collect())
+    }
+}
+
+/// The parts of plan item `i` as drawn in their own glyphs (or as composed, for new parts).
+fn own_parts(font: &SourceFont, done: &fontcomplete::pipeline::Completed, i: usize) -> Vec<BezPath> {
+    done.plan.items[i]
+        .parts
+        .iter()
+        .map(|p| match p.source {
+            Source::Existing(gid) => font.outline(gid).unwrap(),
+            Source::Planned(j) => done.glyphs[j].outline.clone(),
+        })
+        .collect()
 }
 
 const CHARS: &str = "仂付们件位住何主京亭";
@@ -35,24 +57,61 @@ fn options(chars: &str) -> Options {
 #[test]
 fn every_new_glyph_is_scored_and_piled_parts_are_flagged() {
     let font = SourceFont::open(fixture("LXGWWenKai-subset.ttf"), 0).unwrap();
+    let em = font.em_box();
     let pipe = Pipeline::new(&font, IdsTable::builtin(), Region::default());
     let opts = options(CHARS);
     let done = pipe.complete(&opts, &Quiet).unwrap();
     let built: Vec<_> = done.glyphs.iter().filter(|g| g.gid.is_some()).collect();
     assert!(built.len() >= 5, "only {} of {CHARS} built", built.len());
-    let reference = pipe.reference("auto", &[]).unwrap().expect("the default has a reference");
-    let piled = pipe.compose(&done.plan, &Piled, Some(reference.as_ref()), &opts.compose, &Quiet).unwrap();
-    for (good, bad) in built.iter().zip(piled.iter().filter(|g| g.gid.is_some())) {
-        let (g, b) = (good.check.expect("checked"), bad.check.expect("checked"));
-        let ch = done.plan.items[good.item].target.unwrap();
-        assert!((0.0..=1.0).contains(&g.score), "{ch}: score {}", g.score);
+    for g in &built {
+        let ch = done.plan.items[g.item].target.unwrap();
+        let k = g.check.expect("checked");
+        assert!((0.0..=1.0).contains(&k.score), "{ch}: score {}", k.score);
+        // The same parts piled on each other (each filling the em box), against the glyph as
+        // built: the check flags them and scores them below the glyph.
+        let item = &done.plan.items[g.item];
+        let piled: Vec<BezPath> = own_parts(&font, &done, g.item)
+            .into_iter()
+            .map(|mut o| {
+                o.apply_affine(box_to_box(o.bounding_box(), em));
+                o
+            })
+            .collect();
+        // The glyph as built is the other drawing (all of it on the first part).
+        let mut reference: Vec<BezPath> = vec![BezPath::new(); piled.len()];
+        reference[0] = g.outline.clone();
+        let parts: Vec<check::CheckPart<'_>> = piled.iter().zip(&reference).map(|(p, r)| check::CheckPart { placed: p, reference: r, moved: Affine::IDENTITY, harvested: false }).collect();
+        let b = check::check(em, item.layout, &parts);
         assert!(b.overlap > 0.1, "{ch}: piled parts overlap only {:.2}", b.overlap);
         assert!(b.flagged(), "{ch}: piled parts not flagged (score {:.3})", b.score);
-        assert!(b.score < g.score, "{ch}: piled {:.3} not below the default's {:.3}", b.score, g.score);
+        assert!(b.score < k.score, "{ch}: piled {:.3} not below the glyph's {:.3}", b.score, k.score);
         assert!(!b.reasons().is_empty());
     }
-    // Without a reference nothing is checked.
-    let unchecked = pipe.compose(&done.plan, &Piled, None, &opts.compose, &Quiet).unwrap();
+    // A placer that piles the parts but has a fallback: the check sees the overlap and the glyph
+    // is composed again with the fallback's placement, which is kept.
+    let geometric = pipe.geometric();
+    let recomposed = pipe.compose(&done.plan, &Piled(Some(geometric)), Some(geometric), &opts.compose, &Quiet).unwrap();
+    let by_geometric = pipe.compose(&done.plan, geometric, None, &opts.compose, &Quiet).unwrap();
+    for (g, want) in recomposed.iter().zip(&by_geometric).filter(|(g, _)| g.gid.is_some()) {
+        let ch = done.plan.items[g.item].target.unwrap();
+        let k = g.check.expect("checked");
+        assert!(k.overlap < 0.1, "{ch}: piled parts kept (overlap {:.2})", k.overlap);
+        assert_eq!(g.transforms, want.transforms, "{ch}: not the fallback's placement");
+        assert_eq!(g.outline, want.outline, "{ch}");
+    }
+    // Without a fallback of its own the placement stays (`--placer geometric` stays geometric),
+    // and is flagged.
+    let reference = pipe.reference("auto", &[]).unwrap().expect("the default has a reference");
+    let kept = pipe.compose(&done.plan, &Piled(None), Some(reference.as_ref()), &opts.compose, &Quiet).unwrap();
+    // (Parts that are new glyphs are piled glyphs themselves here: only existing parts compared.)
+    let existing_parts = |i: usize| done.plan.items[i].parts.iter().all(|p| matches!(p.source, Source::Existing(_)));
+    for g in kept.iter().filter(|g| g.gid.is_some() && existing_parts(g.item)) {
+        let piled: Vec<Affine> = own_parts(&font, &done, g.item).iter().map(|o| box_to_box(o.bounding_box(), em)).collect();
+        assert_eq!(g.transforms, piled);
+        assert!(g.check.unwrap().flagged(), "piled glyph not flagged: {:?}", g.check);
+    }
+    // Without a reference nothing is checked (and nothing retried).
+    let unchecked = pipe.compose(&done.plan, &Piled(None), None, &opts.compose, &Quiet).unwrap();
     assert!(unchecked.iter().all(|g| g.check.is_none()));
 }
 

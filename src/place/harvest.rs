@@ -13,7 +13,7 @@
 //! (a bad split spoils every slot) when one of its groups is not a plausible drawing of its
 //! component: the stand-alone component stretched onto the group's box must overlap the group's
 //! ink ([`shape_iou`] ≥ [`MIN_FORM_IOU`], enclosures [`MIN_FORM_IOU_ENCLOSED`]) and have a similar amount of ink
-//! ([`INK_RATIO`]).
+//! ([`INK_RATIO`]; an enclosure's outer part at most [`INK_RATIO_OUTER`]).
 //!
 //! **Choice rule.** For a planned character, each part that is an encoded character takes, among
 //! the harvested forms of that component in that slot of that layout, the form whose source
@@ -70,6 +70,12 @@ pub const MIN_FORM_IOU: f64 = 0.75;
 pub const MIN_FORM_IOU_ENCLOSED: f64 = 0.5;
 /// Allowed ratio of a group's ink to its stand-alone component's ink stretched onto the group's box.
 pub const INK_RATIO: (f64, f64) = (0.4, 2.5);
+/// The upper ink ratio for the outer part of an enclosure. Its box is the whole surrounded side
+/// whatever the cut, so a cut that gives it a piece of the inner part (Smiley Sans: 逦's 辶 with a
+/// leg of 丽, 1.99× the ink, was the 辶 of 655 flagged glyphs of the full completion) shows only
+/// in its ink. Development fonts: outer groups' ink ratio p95 1.35 (Noto Serif CJK SC) and 1.26
+/// (TW-Kai); held-out figures the same at 1.25, 1.4, 1.6 and 2.5 (chamfer 0.707–0.708 px, 1.074).
+pub const INK_RATIO_OUTER: f64 = 1.4;
 /// Scale along the layout axis when a part is moved to meet its neighbour.
 pub const AXIS_SCALE: (f64, f64) = (0.8, 1.15);
 /// The contour check of harvested forms is [`CONTOUR_RATIO`] (in `geometric`, shared with the
@@ -631,7 +637,9 @@ fn harvest_one(font: &SourceFont, c: &Composition, standalone: &HashMap<char, St
         let stretch = (gb.area() / sf.bbox.area().max(1.0)).max(1e-6);
         let ratio = g.area().abs() / (sf.ink * stretch).max(1e-6);
         let flat = sf.bbox.width() < 1.0 || sf.bbox.height() < 1.0;
-        if !flat && !(INK_RATIO.0..=INK_RATIO.1).contains(&ratio) {
+        let outer = matches!(c.layout, Layout::Enclosed(_)) && boxes.is_empty();
+        let hi = if outer { INK_RATIO_OUTER } else { INK_RATIO.1 };
+        if !flat && !(INK_RATIO.0..=hi).contains(&ratio) {
             return Harvest::Rejected(true);
         }
         let a = raster::rasterize(g, rect_to_pixels(gb, RASTER), RASTER);
