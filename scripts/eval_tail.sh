@@ -6,6 +6,7 @@
 # `python3 scripts/tail_share.py OUT/*.json` prints the shares over 2 % and 4 % of the em.
 #
 #   scripts/eval_tail.sh [BIN] [OUT]        # default target/release/fontcomplete, work-data/tail
+#   PLACERS=auto EVAL_ARGS=--nested scripts/eval_tail.sh BIN OUT   # other placers, more eval flags
 set -euo pipefail
 BIN=${1:-target/release/fontcomplete}
 OUT=${2:-work-data/tail}
@@ -21,7 +22,8 @@ fonts=(
 )
 for f in "${fonts[@]}"; do
   IFS='|' read -r name path index <<< "$f"
-  "$BIN" eval "$path" --index "$index" --placer "${PLACERS:-auto,car}" --json \
+  # shellcheck disable=SC2086 # EVAL_ARGS is a list of flags
+  "$BIN" eval "$path" --index "$index" --placer "${PLACERS:-auto,car}" --json ${EVAL_ARGS:-} \
     --proof "$OUT/$name" --proof-columns 16 > "$OUT/$name.json"
   echo "$name done"
 done

@@ -31,7 +31,7 @@ use crate::check::{self, Check, CheckPart};
 use crate::error::{Error, Result};
 use crate::font::SourceFont;
 use crate::place::{Part, PlaceRequest, Placed, Placer};
-use crate::plan::{Plan, Source};
+use crate::plan::{Plan, Skipped, Source};
 
 /// A composed glyph, ready for the writer.
 #[derive(Debug, Clone)]
@@ -509,6 +509,52 @@ pub(crate) fn embolden(path: &BezPath, dx: f64, dy: f64) -> BezPath {
         }
     }
     out
+}
+
+/// Leaves out of the font every new character whose glyph scores below `min` (`--min-score`):
+/// its item becomes an unencoded intermediate (still composed, so characters built on it keep
+/// their part, drawn inline), the remaining new glyphs are renumbered, and each left-out character
+/// is added to the plan's skipped list with its score. Returns how many were left out.
+pub fn leave_out_below(plan: &mut Plan, glyphs: &mut [ComposedGlyph], num_glyphs: u16, min: f64) -> usize {
+    let mut left = 0;
+    for g in glyphs.iter() {
+        let (Some(k), Some(ch)) = (g.check, plan.items[g.item].target) else { continue };
+        if k.score < min {
+            plan.items[g.item].target = None;
+            plan.skipped.push(Skipped { ch, reason: format!("self-check score {:.3} below --min-score {min}", k.score) });
+            left += 1;
+        }
+    }
+    if left == 0 {
+        return 0;
+    }
+    // Old new-glyph id → item; every id at or above `num_glyphs` in a component list is one.
+    let item_of_gid: HashMap<GlyphId, usize> = glyphs.iter().filter_map(|g| g.gid.map(|id| (id, g.item))).collect();
+    let new_gids = output_gids(plan, num_glyphs);
+    let mut order: Vec<usize> = (0..glyphs.len()).collect();
+    order.sort_by_key(|&i| plan.items[glyphs[i].item].depth);
+    for i in order {
+        let mut components = Vec::with_capacity(glyphs[i].components.len());
+        let mut composable = glyphs[i].composable;
+        for &(gid, t) in &glyphs[i].components {
+            match item_of_gid.get(&gid) {
+                None => components.push((gid, t)),
+                Some(&j) => match new_gids[j] {
+                    Some(n) => components.push((n, t)),
+                    // Left out: drawn inline from its own (already renumbered: lower depth) parts.
+                    None => {
+                        composable &= glyphs[j].composable;
+                        components.extend(glyphs[j].components.iter().map(|(g2, t2)| (*g2, t * *t2)));
+                    }
+                },
+            }
+        }
+        let g = &mut glyphs[i];
+        g.components = components;
+        g.composable = composable;
+        g.gid = new_gids[g.item];
+    }
+    left
 }
 
 #[cfg(test)]

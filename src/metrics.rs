@@ -92,14 +92,15 @@ pub(crate) fn boundary(mask: &[bool], size: usize) -> Vec<bool> {
     out
 }
 
-/// 1-D squared distance transform (Felzenszwalb & Huttenlocher 2012) of `f` into `d`.
-fn dt1(f: &[f64], d: &mut [f64]) {
+/// 1-D squared distance transform (Felzenszwalb & Huttenlocher 2012) of `f` into `d`; `v` and `z`
+/// are scratch space of at least `f.len()` and `f.len() + 1` (reused across the rows and columns of
+/// an image: allocating them per call was most of the check's cost).
+fn dt1(f: &[f64], d: &mut [f64], v: &mut [usize], z: &mut [f64]) {
     let n = f.len();
     if n == 0 {
         return;
     }
-    let mut v = vec![0usize; n];
-    let mut z = vec![0f64; n + 1];
+    v[0] = 0;
     let mut k = 0usize;
     z[0] = f64::NEG_INFINITY;
     z[1] = f64::INFINITY;
@@ -134,18 +135,20 @@ pub(crate) fn squared_distance_transform(mask: &[bool], size: usize) -> Vec<f64>
     let mut g: Vec<f64> = mask.iter().map(|&m| if m { 0.0 } else { INF }).collect();
     let mut col = vec![0f64; size];
     let mut out = vec![0f64; size];
+    let mut v = vec![0usize; size];
+    let mut z = vec![0f64; size + 1];
     for i in 0..size {
         for j in 0..size {
             col[j] = g[j * size + i];
         }
-        dt1(&col, &mut out);
+        dt1(&col, &mut out, &mut v, &mut z);
         for j in 0..size {
             g[j * size + i] = out[j];
         }
     }
     for j in 0..size {
-        let row = g[j * size..(j + 1) * size].to_vec();
-        dt1(&row, &mut g[j * size..(j + 1) * size]);
+        col.copy_from_slice(&g[j * size..(j + 1) * size]);
+        dt1(&col, &mut g[j * size..(j + 1) * size], &mut v, &mut z);
     }
     g.iter_mut().for_each(|v| *v = v.min(INF));
     g

@@ -17,7 +17,6 @@ use std::time::{Duration, Instant};
 use skrifa::GlyphId;
 
 use crate::car::CarPlacer;
-use crate::check;
 use crate::compose::{self, ComposeOptions, ComposedGlyph};
 use crate::error::{Error, Result};
 use crate::font::SourceFont;
@@ -253,7 +252,7 @@ impl<'a> Pipeline<'a> {
             if reference.is_none() {
                 return Err(Error::Usage(format!("--min-score: the '{}' placer has no self-check", opts.placer)));
             }
-            check::leave_out_below(&mut done.plan, &mut done.glyphs, self.font.num_glyphs, min);
+            compose::leave_out_below(&mut done.plan, &mut done.glyphs, self.font.num_glyphs, min);
         }
         if let Some(w) = &opts.write {
             done.font = Some(write::build_font(self.font, &done.plan, &done.glyphs, w)?);

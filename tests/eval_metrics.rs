@@ -262,3 +262,29 @@ fn cli_eval_with_a_car_model_measures_only_its_layouts() {
         assert_eq!(row(l)["placers"]["geometric"]["n"], row(l)["count"]);
     }
 }
+
+/// `--nested`: held-out characters whose parts are held out too are rebuilt with their parts, by
+/// the completion path; the other characters' figures are those of the run without it.
+#[test]
+fn nested_compositions_are_rebuilt_with_their_parts() {
+    let f = fixture("LXGWWenKai-subset.ttf");
+    let eval = |extra: &[&str]| -> serde_json::Value {
+        let mut args = vec!["eval", f.to_str().unwrap(), "--placer", "geometric", "--holdout", "0.5", "--json"];
+        args.extend_from_slice(extra);
+        let out = run(&args);
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        serde_json::from_slice(&out.stdout).unwrap()
+    };
+    let (off, on) = (eval(&[]), eval(&["--nested"]));
+    let nested = on["nested"].as_u64().unwrap();
+    assert!(nested > 0, "no nested held-out characters in the fixture at --holdout 0.5");
+    assert_eq!(off["evaluated"].as_u64().unwrap() + nested, on["evaluated"].as_u64().unwrap());
+    let row = |v: &serde_json::Value, key: &str| v["rows"].as_array().unwrap().iter().find(|r| r["layout"] == key).cloned().unwrap();
+    assert_eq!(row(&on, "direct")["placers"], row(&off, "all")["placers"]);
+    let n = row(&on, "nested");
+    assert_eq!(n["count"].as_u64().unwrap(), nested);
+    // Some are rebuilt (a part that is itself a composition), and marked.
+    assert!(n["unbuilt"].as_u64().unwrap() < nested);
+    let chars = on["chars"].as_array().unwrap();
+    assert!(chars.iter().any(|c| c["nested"] == true && c["planned"].is_string() && !c["metrics"][0].is_null()));
+}

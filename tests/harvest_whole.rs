@@ -14,7 +14,7 @@ fn ncontours(p: &BezPath) -> usize {
     p.elements().iter().filter(|e| matches!(e, PathEl::MoveTo(_))).count()
 }
 
-/// `HARVEST_FONT=path [HARVEST_INDEX=n] [HARVEST_CHARS=铡瘻] cargo test --release --test harvest_whole groups -- --ignored --nocapture`:
+/// `HARVEST_FONT=path [HARVEST_INDEX=n] [HARVEST_CHARS=铡瘻] [HARVEST_ENCLOSED=1] cargo test --release --test harvest_whole groups -- --ignored --nocapture`:
 /// per group of the named characters (all when unset: percentiles only), contours, aspect and ink
 /// against the stand-alone component; PNGs of the groups in /tmp/whole-*.png. HARVEST_ENCLOSED=1:
 /// the outer parts of enclosures only.

@@ -142,7 +142,7 @@ fn leaving_out_a_glyph_keeps_the_characters_built_on_it() {
     // Score the inner character low, the outer one high, and gate between them.
     done.glyphs[ii].check.as_mut().unwrap().score = 0.1;
     done.glyphs[oi].check.as_mut().unwrap().score = 0.9;
-    let left = check::leave_out_below(&mut done.plan, &mut done.glyphs, font.num_glyphs, 0.5);
+    let left = fontcomplete::compose::leave_out_below(&mut done.plan, &mut done.glyphs, font.num_glyphs, 0.5);
     assert_eq!(left, 1);
     assert!(done.plan.skipped.iter().any(|s| s.ch == inner && s.reason.contains("self-check")));
     assert_eq!(done.plan.items[done.glyphs[ii].item].target, None);

@@ -34,6 +34,10 @@ pub struct EvalArgs {
     /// At most this many characters per layout row (the first ones of the seeded split order).
     #[arg(long)]
     pub max_per_layout: Option<usize>,
+    /// Also evaluate held-out characters one of whose parts is held out too: the part is rebuilt
+    /// first, by the same plan and recursion as completion (rows `nested` / `nested NLxx`).
+    #[arg(long)]
+    pub nested: bool,
     /// Raster size in pixels (the em box → size × size) for every metric.
     #[arg(long, default_value_t = 64)]
     pub size: usize,
@@ -74,6 +78,7 @@ impl TryFrom<EvalArgs> for EvalRequest {
             seed: a.seed,
             layouts: a.layouts,
             max_per_layout: a.max_per_layout,
+            nested: a.nested,
             size: a.size,
             compose: ComposeOptions::new(a.stroke_compensation)?,
         };

@@ -233,6 +233,7 @@ impl TrainArgs {
             seed: self.seed,
             layouts: Some(vec![self.layout.clone()]),
             max_per_layout: None,
+            nested: false,
             size: self.image_size,
             json: true,
             markdown: false,

@@ -107,7 +107,9 @@ pub fn evaluate(
     for c in &val {
         if c.parts.iter().any(|p| val_set.contains(&p.0)) {
             nested += 1;
-            continue;
+            if !opts.nested {
+                continue;
+            }
         }
         if !layout_selected(&opts.layouts, c.layout) {
             continue;
@@ -121,6 +123,7 @@ pub fn evaluate(
     }
     // The completion path on the font without the held-out characters, placers fitted on the
     // training split.
+    let held_set: HashSet<char> = held.iter().map(|h| h.comp.ch).collect();
     let mut reduced = have.clone();
     for h in &held {
         reduced.remove(&h.comp.ch);
@@ -168,9 +171,12 @@ pub fn evaluate(
         .zip(&truth)
         .map(|(h, t)| {
             let item = item_of.get(&h.comp.ch).map(|&i| &the_plan.items[i]);
+            // A part rebuilt first is the held-out decomposition when that part is held out too.
+            let rebuilt = |a: &plan::PlanPart| matches!(a.source, plan::Source::Planned(_)) && !a.ch.is_some_and(|c| held_set.contains(&c));
             let different = item.is_some_and(|it| {
-                it.layout != h.comp.layout || it.parts.len() != h.comp.parts.len() || it.parts.iter().zip(&h.comp.parts).any(|(a, b)| a.ch != Some(b.0) || matches!(a.source, plan::Source::Planned(_)))
+                it.layout != h.comp.layout || it.parts.len() != h.comp.parts.len() || it.parts.iter().zip(&h.comp.parts).any(|(a, b)| a.ch != Some(b.0) || rebuilt(a))
             });
+            let nested = h.comp.parts.iter().any(|p| held_set.contains(&p.0));
             let metrics = placers
                 .iter()
                 .zip(&generated)
@@ -191,6 +197,7 @@ pub fn evaluate(
                 held_out: h.sequence.clone(),
                 planned: item.map(|it| it.sequence.clone()),
                 different,
+                nested,
                 metrics,
                 checks: checks.iter().map(|m| m.get(&h.comp.ch).copied()).collect(),
             }
@@ -214,6 +221,7 @@ pub fn evaluate(
         train: train.len(),
         held_out: val.len(),
         nested,
+        nested_evaluated: opts.nested,
         evaluated: held.len(),
         rows,
         tail_px: px,

@@ -22,6 +22,9 @@ pub struct EvalOptions {
     pub seed: u64,
     pub layouts: Option<Vec<String>>,
     pub max_per_layout: Option<usize>,
+    /// Also evaluate held-out characters whose parts are held out too, rebuilding those parts
+    /// first as completion does (`--nested`); otherwise they are dropped.
+    pub nested: bool,
     pub size: usize,
     /// How parts are composed (as in completion).
     pub compose: compose::ComposeOptions,
@@ -29,7 +32,7 @@ pub struct EvalOptions {
 
 impl Default for EvalOptions {
     fn default() -> Self {
-        EvalOptions { region: Region::default(), holdout: 0.2, seed: 30, layouts: None, max_per_layout: None, size: 64, compose: Default::default() }
+        EvalOptions { region: Region::default(), holdout: 0.2, seed: 30, layouts: None, max_per_layout: None, nested: false, size: 64, compose: Default::default() }
     }
 }
 
@@ -54,6 +57,8 @@ pub struct CharResult {
     pub planned: Option<String>,
     /// The plan used another decomposition than the held-out one.
     pub different: bool,
+    /// A part is held out too and was rebuilt first (`--nested`).
+    pub nested: bool,
     /// Per placer (same order as `EvalReport::placers`): `None` when not built or not covered.
     pub metrics: Vec<Option<Metrics>>,
     /// Per placer: the self-check of the glyph it built (`crate::check`), `None` when unchecked.
@@ -116,8 +121,10 @@ pub struct EvalReport {
     pub compositions: usize,
     pub train: usize,
     pub held_out: usize,
-    /// Held-out characters dropped because one of their parts is held out too.
+    /// Held-out characters one of whose parts is held out too: dropped, or with `--nested`
+    /// evaluated after their parts are rebuilt.
     pub nested: usize,
+    pub nested_evaluated: bool,
     /// Characters evaluated (after the layout filter and --max-per-layout).
     pub evaluated: usize,
     pub rows: Vec<LayoutRow>,

@@ -8,7 +8,8 @@ use super::report::{CharResult, EvalReport, LayoutRow, Tail, TailChar};
 use crate::layout::{Enclosure, Layout};
 use crate::metrics::MetricsAcc;
 
-/// Row order: layouts in `Layout::all()` order, an NL03 total after the NL03 variants, then "all".
+/// Row order: layouts in `Layout::all()` order, an NL03 total after the NL03 variants, then (with
+/// `--nested`) "direct" and "nested" (characters whose parts were rebuilt first), then "all".
 fn row_keys(results: &[CharResult]) -> Vec<String> {
     let present: HashSet<&str> = results.iter().map(|r| r.layout.as_str()).collect();
     let mut keys = Vec::new();
@@ -25,12 +26,17 @@ fn row_keys(results: &[CharResult]) -> Vec<String> {
             keys.push("NL03".into());
         }
     }
+    if results.iter().any(|r| r.nested) {
+        keys.push("direct".into());
+        keys.push("nested".into());
+    }
     keys.push("all".into());
     keys
 }
 
-fn in_row(key: &str, layout: &str) -> bool {
-    key == "all" || key == layout || (key == "NL03" && layout.starts_with("NL03"))
+fn in_row(key: &str, r: &CharResult) -> bool {
+    let layout = r.layout.as_str();
+    key == "all" || key == layout || (key == "NL03" && layout.starts_with("NL03")) || (key == "nested" && r.nested) || (key == "direct" && !r.nested)
 }
 
 /// The tail thresholds in px at raster size `size`: 2 % and 4 % of the em.
@@ -63,7 +69,7 @@ pub(crate) fn summarise(results: &[CharResult], names: &[String], px: [f64; 2]) 
     let keys = row_keys(results);
     let mut accs: Vec<MetricsAcc> = names.iter().map(|_| MetricsAcc::default()).collect();
     for r in results {
-        let in_keys: Vec<&String> = keys.iter().filter(|k| in_row(k, &r.layout)).collect();
+        let in_keys: Vec<&String> = keys.iter().filter(|k| in_row(k, r)).collect();
         for (acc, m) in accs.iter_mut().zip(&r.metrics) {
             if let Some(m) = m {
                 for k in &in_keys {
@@ -74,7 +80,7 @@ pub(crate) fn summarise(results: &[CharResult], names: &[String], px: [f64; 2]) 
     }
     keys.into_iter()
         .map(|key| {
-            let rs: Vec<&CharResult> = results.iter().filter(|r| in_row(&key, &r.layout)).collect();
+            let rs: Vec<&CharResult> = results.iter().filter(|r| in_row(&key, r)).collect();
             let placers = names.iter().zip(&accs).map(|(n, acc)| (n.clone(), acc.summary(&key))).collect();
             let tail = names
                 .iter()
@@ -107,13 +113,14 @@ impl EvalReport {
         let _ = writeln!(s, "font: {} (face {})", self.font.display(), self.index);
         let _ = writeln!(
             s,
-            "compositions: {}   split seed {} / {:.0} % held out: {} train, {} held out, {} dropped (a part is held out too), {} evaluated",
+            "compositions: {}   split seed {} / {:.0} % held out: {} train, {} held out, {} {} (a part is held out too), {} evaluated",
             self.compositions,
             self.seed,
             self.holdout * 100.0,
             self.train,
             self.held_out,
             self.nested,
+            if self.nested_evaluated { "rebuilt with their parts" } else { "dropped" },
             self.evaluated
         );
         if !self.car_models.is_empty() {
