@@ -4,8 +4,9 @@
 //!
 //! A glyph is measured on small rasters of its parts as placed ([`CHECK_SIZE`] px per em):
 //!
-//! * **disagreement** with a second placer, the *reference* (CAR for the default and the harvest
-//!   placer, the geometric placer for CAR: `Pipeline::reference`): the glyph is also drawn with
+//! * **disagreement** with a second placer, the *reference* (`Pipeline::reference`: for the
+//!   default its harvest placer's CAR fallback, for `harvest` its geometric fallback, geometric
+//!   for `car`, CAR for `geometric`): the glyph is also drawn with
 //!   every part's own outline where the reference puts it, and the chamfer distance between the
 //!   two drawings is taken (% of the em). Two placements built from different evidence that
 //!   disagree by a lot mean one of them is off; a harvested form that is a piece of its component
