@@ -10,13 +10,9 @@ BIN=${1:-target/debug/fontcomplete}
 OUT=${2:-work-data/eval}
 PLACERS=${PLACERS:-car,geometric,auto,harvest}
 mkdir -p "$OUT"
-fonts=(
-  "noto-sans-sc|/usr/share/fonts/opentype/noto/NotoSansCJK-Regular.ttc|2"
-  "lxgw-wenkai|/usr/share/fonts/truetype/lxgw-wenkai/LXGWWenKai-Regular.ttf|0"
-  "smiley-sans|/usr/share/fonts/truetype/smiley-sans/SmileySans-Oblique.ttf|0"
-  "wqy-zenhei|/usr/share/fonts/truetype/wqy/wqy-zenhei.ttc|0"
-  "arphic-ukai|/usr/share/fonts/truetype/arphic/ukai.ttc|0"
-)
+# shellcheck source=scripts/fonts.sh
+source "$(dirname "$0")/fonts.sh"
+fonts=("${ACCEPTANCE_FONTS[@]}")
 for f in "${fonts[@]}"; do
   IFS='|' read -r name path index <<< "$f"
   "$BIN" eval "$path" --index "$index" --placer "$PLACERS" --layouts NL01,NL02,NL03 \

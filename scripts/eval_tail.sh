@@ -11,15 +11,9 @@ set -euo pipefail
 BIN=${1:-target/release/fontcomplete}
 OUT=${2:-work-data/tail}
 mkdir -p "$OUT"
-fonts=(
-  "noto-serif-sc|/usr/share/fonts/opentype/noto/NotoSerifCJK-Regular.ttc|2"
-  "tw-kai|/usr/share/fonts/truetype/cns11643/TW-Kai-98_1.ttf|0"
-  "noto-sans-sc|/usr/share/fonts/opentype/noto/NotoSansCJK-Regular.ttc|2"
-  "lxgw-wenkai|/usr/share/fonts/truetype/lxgw-wenkai/LXGWWenKai-Regular.ttf|0"
-  "smiley-sans|/usr/share/fonts/truetype/smiley-sans/SmileySans-Oblique.ttf|0"
-  "wqy-zenhei|/usr/share/fonts/truetype/wqy/wqy-zenhei.ttc|0"
-  "arphic-ukai|/usr/share/fonts/truetype/arphic/ukai.ttc|0"
-)
+# shellcheck source=scripts/fonts.sh
+source "$(dirname "$0")/fonts.sh"
+fonts=("${DEV_FONTS[@]}" "${ACCEPTANCE_FONTS[@]}")
 for f in "${fonts[@]}"; do
   IFS='|' read -r name path index <<< "$f"
   # shellcheck disable=SC2086 # EVAL_ARGS is a list of flags

@@ -225,18 +225,19 @@ pub fn compose_with(font: &SourceFont, plan: &Plan, placer: &dyn Placer, referen
             // The self-check's second opinion for the same parts: the placer's own when it has them for every part (harvest: its
             // fallback's), else the reference placer is asked. Only the placer's own may replace
             // its placement (the overlap retry below): `--placer geometric` stays geometric.
-            let own: Option<Vec<Vec<Affine>>> = transforms.iter().map(|ts| ts.iter().map(|t| t.reference).collect()).collect();
-            let retry = own.is_some();
-            let references = match (reference, own) {
-                (None, _) => None,
-                (Some(_), Some(own)) => Some(own),
-                (Some(r), None) => {
-                    let refs = r.place(em, &requests)?;
-                    if refs.len() != requests.len() || refs.iter().zip(&requests).any(|(ts, r)| ts.len() != r.parts.len()) {
-                        return Err(Error::Internal(format!("reference placer '{}' returned the wrong number of transforms", r.name())));
+            // Unchecked (no reference): nothing is gathered.
+            let (references, retry) = match reference {
+                None => (None, false),
+                Some(r) => match transforms.iter().map(|ts| ts.iter().map(|t| t.reference).collect()).collect::<Option<Vec<Vec<Affine>>>>() {
+                    Some(own) => (Some(own), true),
+                    None => {
+                        let refs = r.place(em, &requests)?;
+                        if refs.len() != requests.len() || refs.iter().zip(&requests).any(|(ts, r)| ts.len() != r.parts.len()) {
+                            return Err(Error::Internal(format!("reference placer '{}' returned the wrong number of transforms", r.name())));
+                        }
+                        (Some(refs), false)
                     }
-                    Some(refs)
-                }
+                },
             };
             let composed: Vec<ComposedGlyph> = chunk
                 .par_iter()

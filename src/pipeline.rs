@@ -203,8 +203,9 @@ impl<'a> Pipeline<'a> {
             // `auto` is harvest; the parts it has no form for go to CAR, which beats the geometric
             // placer.
             "auto" => {
-                // The CAR placer `--placer car` means, shared: the self-check's reference is the
-                // same instance, so its feature cache is warm when the check asks.
+                // The CAR placer `--placer car` means, shared from the cache: a pass or an eval
+                // that also uses `car` (or checks `geometric` against it) builds and feeds one
+                // CAR, not two.
                 let fallback = Box::new(Shared(self.placer("car", models)?));
                 let h = HarvestPlacer::from_compositions(font, self.compositions(), em, fallback);
                 Box::new(PerLayout::new("auto (harvest, car fallback)".to_string(), vec![Box::new(h)], |_| 0))
@@ -246,12 +247,13 @@ impl<'a> Pipeline<'a> {
         done.stages.lap("placer");
         done.placer = placer.name().to_string();
         let reference = if opts.check { self.reference(&opts.placer, &opts.models)? } else { None };
+        // Refused before composing: nothing to gate on without a check.
+        if opts.min_score.is_some() && reference.is_none() {
+            return Err(Error::Usage(format!("--min-score: the '{}' placer has no self-check", opts.placer)));
+        }
         done.glyphs = self.compose(&done.plan, placer.as_ref(), reference.as_deref(), &opts.compose, observer)?;
         done.stages.lap("place+compose");
         if let Some(min) = opts.min_score {
-            if reference.is_none() {
-                return Err(Error::Usage(format!("--min-score: the '{}' placer has no self-check", opts.placer)));
-            }
             compose::leave_out_below(&mut done.plan, &mut done.glyphs, self.font.num_glyphs, min);
         }
         if let Some(w) = &opts.write {

@@ -152,8 +152,7 @@ pub fn evaluate(
     let mut generated: Vec<HashMap<char, BezPath>> = Vec::new();
     let mut checks: Vec<HashMap<char, Check>> = Vec::new();
     for p in &placers {
-        let reference = p.reference.clone();
-        let glyphs = pipe.compose(&the_plan, p.placer.as_ref(), reference.as_deref(), &opts.compose, &Quiet)?;
+        let glyphs = pipe.compose(&the_plan, p.placer.as_ref(), p.reference.as_deref(), &opts.compose, &Quiet)?;
         let mut m = HashMap::new();
         let mut ch = HashMap::new();
         for (c, &i) in &item_of {

@@ -627,7 +627,7 @@ fn harvest_one(font: &SourceFont, c: &Composition, standalone: &HashMap<char, St
     let mut boxes = Vec::with_capacity(groups.len());
     let mut ious = Vec::with_capacity(groups.len());
     let mut counts = Vec::with_capacity(groups.len());
-    for (g, (pc, _)) in groups.iter().zip(&c.parts) {
+    for (slot, (g, (pc, _))) in groups.iter().zip(&c.parts).enumerate() {
         let Some((_, sf, b, sn)) = standalone.get(pc) else { return Harvest::Rejected(false) };
         let gb = g.bounding_box();
         if gb.width() <= 0.0 || gb.height() <= 0.0 {
@@ -637,7 +637,7 @@ fn harvest_one(font: &SourceFont, c: &Composition, standalone: &HashMap<char, St
         let stretch = (gb.area() / sf.bbox.area().max(1.0)).max(1e-6);
         let ratio = g.area().abs() / (sf.ink * stretch).max(1e-6);
         let flat = sf.bbox.width() < 1.0 || sf.bbox.height() < 1.0;
-        let outer = matches!(c.layout, Layout::Enclosed(_)) && boxes.is_empty();
+        let outer = matches!(c.layout, Layout::Enclosed(_)) && slot == 0;
         let hi = if outer { INK_RATIO_OUTER } else { INK_RATIO.1 };
         if !flat && !(INK_RATIO.0..=hi).contains(&ratio) {
             return Harvest::Rejected(true);
