@@ -54,7 +54,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         .iter()
         .zip(&layouts)
         .zip(&chars)
-        .map(|((ps, l), cs)| PlaceRequest { layout: *l, parts: ps.iter().zip(cs).map(|(p, c)| Part { outline: p, bbox: p.bounding_box(), ch: *c }).collect() })
+        .map(|((ps, l), cs)| PlaceRequest { layout: *l, parts: ps.iter().zip(cs).map(|(p, c)| Part { outline: p, bbox: p.bounding_box(), ch: *c }).collect(), target: None })
         .collect();
     let car = fontcomplete::pipeline::car_placer(&[], fontcomplete::place::GeometricPlacer::from_compositions(&font, &comps, em))?;
     println!("{path}: {} requests (planned characters with glyph parts)", requests.len());

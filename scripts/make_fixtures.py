@@ -62,6 +62,10 @@ FIXTURES = [
       ("得意黑", "Fixture Sans")]),
 ]
 RENAMED_NAME_IDS = {1, 3, 4, 6, 16, 17, 18, 21, 22}
+# The rebuild-test fixture (src/rebuild.rs needs a font with over 1,000 compositions; the subsets
+# above have 215): Smiley Sans's GB 2312 level-1 characters that are a single-level G composition
+# of level-1 characters, and those parts (composition_chars).
+COMPOSITIONS_FIXTURE = ("SmileySans-compositions.ttf", SMILEY, -1, FIXTURES[2][3])
 
 # Licence files written next to the fixtures: (file, Debian package, source font, face, notes).
 # The text is the OFL-1.1 stanza of the package's /usr/share/doc/PACKAGE/copyright, preceded by the
@@ -464,14 +468,37 @@ def main():
             print("  MISSING from subset: " + "".join(sorted(lost)))
             ok = False
         ok &= verify(out)
+    name, src, face, renames = COMPOSITIONS_FIXTURE
+    out = os.path.join(args.out, name)
+    make_subset(src, face, ASCII + composition_chars(table, src, face), out, renames)
+    report(out, table, (src, face))
+    ok &= verify(out)
     write_licences(args.out)
     return 0 if ok else 1
 
 
-def gb2312_chars():
-    """All characters of GB 2312: the two-byte codes 0xA1A1-0xF7FE that decode."""
+def composition_chars(table, src, face):
+    """GB 2312 level-1 characters of the font that have a single-level G-row IDS (its first such
+    row) whose parts are level-1 characters of the font, plus those parts; sorted."""
+    font = TTFont(src, fontNumber=face, lazy=True)
+    have = {chr(c) for c in font.getBestCmap()}
+    level1 = [c for c in gb2312_chars(0xB0, 0xD8) if c in have]
+    pool = set(level1)
+    keep = set()
+    for ch in level1:
+        for tree, _ in g_rows(table.get(ch, [])):
+            if single_level(tree) and all(k in pool and k != ch for k in tree[1]):
+                keep.add(ch)
+                keep.update(tree[1])
+                break
+    return "".join(sorted(keep, key=ord))
+
+
+def gb2312_chars(first=0xA1, end=0xF8):
+    """Characters of GB 2312 rows `first`..`end`-1 (default all: the two-byte codes 0xA1A1-0xF7FE
+    that decode; level 1 is 0xB0-0xD7)."""
     out = []
-    for hi in range(0xA1, 0xF8):
+    for hi in range(first, end):
         for lo in range(0xA1, 0xFF):
             try:
                 out.append(bytes([hi, lo]).decode("gb2312"))

@@ -212,7 +212,7 @@ pub fn compose_with(font: &SourceFont, plan: &Plan, placer: &dyn Placer, referen
                             }
                         })
                         .collect::<Result<Vec<_>>>()?;
-                    Ok(PlaceRequest { layout: item.layout, parts })
+                    Ok(PlaceRequest { layout: item.layout, parts, target: item.target })
                 })
                 .collect::<Result<Vec<_>>>()?;
             let transforms = placer.place_forms(em, &requests)?;

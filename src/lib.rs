@@ -31,6 +31,7 @@ pub mod font;
 pub mod ids;
 pub mod layout;
 pub mod plan;
+pub mod rebuild;
 pub mod raster;
 pub mod place;
 pub mod car;

@@ -15,7 +15,7 @@ use fontcomplete::{
     font::SourceFont,
     ids::{IdsTable, Region},
     pipeline::{Observer, Options, PLACERS, Pipeline, Stages},
-    plan::{self, Plan, PlanOptions},
+    plan::{Plan, PlanOptions},
     proof, report,
     write::{self, WriteOptions, WriteSummary},
 };
@@ -76,6 +76,10 @@ struct InputArgs {
     /// At most this many new glyphs.
     #[arg(long)]
     max_new: Option<usize>,
+    /// Keep sequences whose part-in-slot the font's own characters are not rebuilt from (by
+    /// default such sequences are ranked down, and a character with no other is skipped).
+    #[arg(long)]
+    no_rebuild_test: bool,
     /// Log level: error, warn, info, debug.
     #[arg(long, default_value = "info")]
     log: String,
@@ -267,7 +271,7 @@ impl TryFrom<&InputArgs> for PlanOptions {
     fn try_from(a: &InputArgs) -> Result<PlanOptions, Error> {
         let region: Region = a.region.parse()?;
         let chars = a.chars.as_deref().map(parse_chars).transpose()?;
-        Ok(PlanOptions { region, chars, blocks: a.blocks.clone(), max_new: a.max_new })
+        Ok(PlanOptions { region, chars, blocks: a.blocks.clone(), max_new: a.max_new, distrusted: None })
     }
 }
 
@@ -299,7 +303,9 @@ fn print_summary(plan: &Plan, font: &SourceFont) {
 
 fn run_plan(a: PlanArgs) -> Result<u8, Error> {
     let l = load(&a.input)?;
-    let p = plan::plan(&l.font, l.table(), &l.plan)?;
+    // The plan completion makes (same pipeline, same rebuild test, the output's glyph budget).
+    let opts = Options { plan: l.plan.clone(), rebuild_test: !a.input.no_rebuild_test, plan_only: true, ..Options::default() };
+    let p = Pipeline::new(&l.font, l.table(), l.plan.region).plan(&opts)?;
     use std::fmt::Write as _;
     let mut out = String::new();
     if a.json {
@@ -351,6 +357,7 @@ fn pass_options(a: &CompleteArgs, plan: &PlanOptions, companion: bool, chars: Op
         plan_only: a.dry_run,
         check: !a.no_check,
         min_score: a.min_score,
+        rebuild_test: !a.input.as_ref().is_some_and(|i| i.no_rebuild_test),
     })
 }
 

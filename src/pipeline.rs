@@ -23,7 +23,8 @@ use crate::font::SourceFont;
 use crate::ids::{IdsTable, Region};
 use crate::layout::Layout;
 use crate::place::{GeometricPlacer, HarvestPlacer, NaivePlacer, PerLayout, Placer};
-use crate::plan::{self, Composition, Plan, PlanOptions};
+use crate::plan::{self, Composition, Distrusted, Plan, PlanOptions};
+use crate::rebuild;
 use crate::write::{self, WriteOptions, WriteSummary};
 
 /// The placers `fontcomplete --placer` offers; `auto` is the default.
@@ -48,11 +49,14 @@ pub struct Options {
     pub check: bool,
     /// Leave out new characters whose self-check score is below this (`--min-score`).
     pub min_score: Option<f64>,
+    /// Rank down (or skip) sequences whose part-in-slot the font's own characters are not rebuilt
+    /// from (`crate::rebuild`; `--no-rebuild-test` turns it off).
+    pub rebuild_test: bool,
 }
 
 impl Default for Options {
     fn default() -> Self {
-        Options { plan: PlanOptions::default(), placer: "auto".into(), models: Vec::new(), compose: ComposeOptions::default(), write: Some(WriteOptions::default()), plan_only: false, check: true, min_score: None }
+        Options { plan: PlanOptions::default(), placer: "auto".into(), models: Vec::new(), compose: ComposeOptions::default(), write: Some(WriteOptions::default()), plan_only: false, check: true, min_score: None, rebuild_test: true }
     }
 }
 
@@ -133,6 +137,7 @@ pub struct Pipeline<'a> {
     /// The compositions placers are fitted on: the font's own, or eval's training split.
     comps: OnceLock<Vec<Composition>>,
     geometric: OnceLock<GeometricPlacer>,
+    distrusted: Mutex<HashMap<&'static str, Arc<Distrusted>>>,
     placers: Mutex<HashMap<PlacerKey, Arc<dyn Placer>>>,
 }
 
@@ -147,7 +152,7 @@ impl<'a> Pipeline<'a> {
 
     /// A pipeline over the characters the font has given by `have` (computed by the caller).
     pub fn with_chars(font: &'a SourceFont, table: &'a IdsTable, region: Region, have: BTreeMap<char, GlyphId>) -> Pipeline<'a> {
-        Pipeline { font, table, have, region, comps: OnceLock::new(), geometric: OnceLock::new(), placers: Mutex::new(HashMap::new()) }
+        Pipeline { font, table, have, region, comps: OnceLock::new(), geometric: OnceLock::new(), distrusted: Mutex::new(HashMap::new()), placers: Mutex::new(HashMap::new()) }
     }
 
     /// A pipeline that plans as if the font had only `have`, with placers fitted on `comps`:
@@ -168,6 +173,23 @@ impl<'a> Pipeline<'a> {
         self.geometric.get_or_init(|| GeometricPlacer::from_compositions(self.font, self.compositions(), self.font.em_box()))
     }
 
+    /// The slots the font's own characters are not rebuilt from when completing with `placer`
+    /// (`crate::rebuild`). The font's compositions are rebuilt by the harvest placer (geometric
+    /// fallback; each character's own glyph is never a source) for `auto` and `harvest`, whose
+    /// glyphs are mostly harvested forms, and by the geometric placer for the others (CAR's prior).
+    /// CAR itself is not run: over every composition it would cost more than the completion.
+    /// Measured once per rebuild placer, with the first caller's composition options.
+    pub fn distrusted(&self, placer: &str, compose: &ComposeOptions) -> Result<Arc<Distrusted>> {
+        let by = if matches!(placer, "auto" | "harvest") { "harvest" } else { "geometric" };
+        if let Some(d) = self.distrusted.lock().map_err(|_| Error::Internal("rebuild cache poisoned".into()))?.get(by) {
+            return Ok(d.clone());
+        }
+        let rebuilder = self.placer(by, &[])?;
+        let d = Arc::new(rebuild::distrusted(self.font, self.compositions(), rebuilder.as_ref(), compose)?);
+        self.distrusted.lock().map_err(|_| Error::Internal("rebuild cache poisoned".into()))?.insert(by, d.clone());
+        Ok(d)
+    }
+
     /// The plan for `opts`. The glyph budget is the output's: a companion font holds .notdef and
     /// the new glyphs; without a written font there is none.
     pub fn plan(&self, opts: &Options) -> Result<Plan> {
@@ -176,6 +198,10 @@ impl<'a> Pipeline<'a> {
             Some(w) if w.companion => 1,
             Some(_) => self.font.num_glyphs as usize,
         };
+        if opts.rebuild_test && opts.plan.distrusted.is_none() {
+            let plan_opts = PlanOptions { distrusted: Some(self.distrusted(&opts.placer, &opts.compose)?), ..opts.plan.clone() };
+            return plan::plan_with(&self.have, num_glyphs, self.table, &plan_opts);
+        }
         plan::plan_with(&self.have, num_glyphs, self.table, &opts.plan)
     }
 

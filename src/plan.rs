@@ -7,6 +7,7 @@
 //! Items come out in dependency order: every part is built before the items that use it.
 
 use std::collections::{BTreeMap, HashMap};
+use std::sync::Arc;
 
 use rayon::prelude::*;
 use serde::Serialize;
@@ -82,6 +83,41 @@ pub struct PlanOptions {
     pub blocks: Option<Vec<String>>,
     /// At most this many new glyphs (= new characters; intermediates cost none).
     pub max_new: Option<usize>,
+    /// Parts-in-slots this font's own characters are not rebuilt from (`crate::rebuild`).
+    pub distrusted: Option<Arc<Distrusted>>,
+}
+
+/// A part in one slot of a layout: 卜 as the lower part of ⿱ is `(NL02, 1, '卜')`.
+pub type Slot = (Layout, usize, char);
+
+/// Parts-in-slots the font's own characters are not rebuilt from (`crate::rebuild` measures
+/// them): a sequence that puts such a part in such a slot is valid IDS that this font does not
+/// draw the way its layout says (斗 ⿽十⺀, 月 ⿵⺆二, 占 ⿱⺊口: strokes that cross or touch), so
+/// its glyph would be another shape. The plan tries the character's other sequences first and
+/// skips the character, counted with the reason, when it has none: a wrong glyph is worse than
+/// none.
+#[derive(Debug, Clone, Default)]
+pub struct Distrusted {
+    /// Slot → (median chamfer of its rebuilds, % of the em; rebuilds measured).
+    pub slots: HashMap<Slot, (f64, usize)>,
+    /// The median chamfer of all the font's rebuilds, % of the em (what "far" is measured against).
+    pub font_median: f64,
+}
+
+impl Distrusted {
+    /// Why a sequence of `layout` with these operands is distrusted, if it is.
+    fn why(&self, layout: Layout, kids: &[Node]) -> Option<String> {
+        kids.iter().enumerate().find_map(|(k, n)| {
+            let Node::Char(c) = n else { return None };
+            let (median, count) = self.slots.get(&(layout, k, *c))?;
+            Some(format!(
+                "{c} as part {} of {} is distrusted: the font's own {count} characters with it there rebuild {median:.1} % of the em off (median; the font's median is {:.1} %)",
+                k + 1,
+                layout.code(),
+                self.font_median
+            ))
+        })
+    }
 }
 
 /// CJK unified ideograph blocks, in the documented priority order: when the budget runs out, earlier
@@ -196,6 +232,7 @@ struct Resolver<'a> {
     arena: Vec<Entry>,
     /// Unencoded intermediate sequences, shared by every character that uses them.
     intermediates: HashMap<String, Option<Resolved>>,
+    distrusted: Option<&'a Distrusted>,
 }
 
 /// Single strokes as components (the CJK Strokes block and the dot/hook radicals 丶 丿 乀 乁 亅):
@@ -272,6 +309,7 @@ impl Resolver<'_> {
             }
             Node::Op(idc, kids) => {
                 let layout = idc.layout().ok_or_else(|| format!("{} layout is not buildable", idc.to_char()))?;
+                self.trusted(layout, kids)?;
                 let parts = self.parts(c, kids)?;
                 Ok(self.push(Some(c), node.to_string(), layout, parts))
             }
@@ -313,11 +351,21 @@ impl Resolver<'_> {
         let Node::Op(idc, kids) = node else { unreachable!("intermediates are IDC nodes") };
         let r = (|| {
             let layout = idc.layout().ok_or_else(|| format!("{} layout is not buildable", idc.to_char()))?;
+            self.trusted(layout, kids)?;
             let parts = self.parts(c, kids)?;
             Ok(self.push(None, key.clone(), layout, parts))
         })();
         self.intermediates.insert(key, r.as_ref().ok().copied());
         r
+    }
+
+    /// An error when the sequence puts a part in a slot the font is not rebuilt from
+    /// ([`Distrusted`]): the character's next sequence is tried.
+    fn trusted(&self, layout: Layout, kids: &[Node]) -> std::result::Result<(), String> {
+        match self.distrusted.and_then(|d| d.why(layout, kids)) {
+            Some(why) => Err(why),
+            None => Ok(()),
+        }
     }
 
     fn push(&mut self, target: Option<char>, sequence: String, layout: Layout, parts: Vec<(Option<char>, String, Resolved)>) -> Resolved {
@@ -359,7 +407,7 @@ pub fn plan_with(have: &BTreeMap<char, GlyphId>, num_glyphs: usize, table: &IdsT
     targets.retain(|&c| in_blocks(c));
     targets.sort_by_key(|&c| (block_rank(c), c as u32));
 
-    let mut res = Resolver { table, region: opts.region, have, states: HashMap::new(), arena: Vec::new(), intermediates: HashMap::new() };
+    let mut res = Resolver { table, region: opts.region, have, states: HashMap::new(), arena: Vec::new(), intermediates: HashMap::new(), distrusted: opts.distrusted.as_deref() };
     let budget = MAX_GLYPHS.saturating_sub(num_glyphs);
     let limit = opts.max_new.map_or(budget, |m| m.min(budget));
     let mut plan = Plan { budget, existing_chars: have.len(), ..Plan::default() };
@@ -526,5 +574,25 @@ mod tests {
         assert_eq!(p.items.len(), 1);
         assert_eq!(p.items[0].target, Some('丂'));
         assert_eq!(p.left_out, vec!['㐀']);
+    }
+
+    #[test]
+    fn distrusted_slots_rank_a_sequence_down_or_skip_the_character() {
+        // 丁 has two sequences; its first puts 子 under ⿱, which the font does not rebuild from.
+        // 丂 has only that kind of sequence and is skipped, counted with the reason.
+        let t = table("U+4E01\t丁\t^⿱女子$(G)\t^⿰女子$(G)\nU+4E02\t丂\t^⿱口子$(G)\nU+4E03\t七\t^⿰口子$(G)\n");
+        let h = have("女子口");
+        let d = Distrusted { slots: [((Layout::TopBottom, 1, '子'), (5.0, 3))].into_iter().collect(), font_median: 1.5 };
+        let opts = PlanOptions { distrusted: Some(Arc::new(d)), ..PlanOptions::default() };
+        let p = plan_with(&h, 10, &t, &opts).unwrap();
+        let seqs: Vec<&str> = p.items.iter().map(|i| i.sequence.as_str()).collect();
+        assert_eq!(seqs, vec!["⿰女子", "⿰口子"]);
+        assert_eq!(p.skipped.len(), 1, "{:?}", p.skipped);
+        assert_eq!(p.skipped[0].ch, '丂');
+        assert!(p.skipped[0].reason.contains("子 as part 2 of NL02 is distrusted"), "{}", p.skipped[0].reason);
+        // Without the rebuild test's figures, the first sequence is used and nothing is skipped.
+        let p = plan_with(&h, 10, &t, &PlanOptions::default()).unwrap();
+        assert_eq!(p.items[0].sequence, "⿱女子");
+        assert!(p.skipped.is_empty());
     }
 }

@@ -20,6 +20,16 @@ use tiny_skia::{FillRule, Mask, PathBuilder, Transform};
 /// Fills `path` (non-zero winding, anti-aliased) after mapping it with `to_pixels` into a
 /// `size × size` image. Returns `size²` values in [0, 1], row-major, row 0 at the top.
 pub(crate) fn rasterize(path: &BezPath, to_pixels: Affine, size: usize) -> Vec<f32> {
+    fill(path, to_pixels, size, true)
+}
+
+/// A character in its em box, without anti-aliasing (0 or 1 per pixel centre): for comparisons
+/// that threshold the ink anyway (the chamfer of `crate::rebuild`), at a fraction of the cost.
+pub fn rasterize_em_aliased(path: &BezPath, em: Rect, size: usize) -> Vec<f32> {
+    fill(path, em_to_pixels(em, size), size, false)
+}
+
+fn fill(path: &BezPath, to_pixels: Affine, size: usize, anti_alias: bool) -> Vec<f32> {
     let mut out = vec![0f32; size * size];
     let Some(mut mask) = Mask::new(size as u32, size as u32) else { return out };
     let mut pb = PathBuilder::new();
@@ -63,7 +73,7 @@ pub(crate) fn rasterize(path: &BezPath, to_pixels: Affine, size: usize) -> Vec<f
         pb.close();
     }
     if let Some(tp) = pb.finish() {
-        mask.fill_path(&tp, FillRule::Winding, true, Transform::identity());
+        mask.fill_path(&tp, FillRule::Winding, anti_alias, Transform::identity());
         for (o, &m) in out.iter_mut().zip(mask.data()) {
             *o = m as f32 / 255.0;
         }

@@ -116,11 +116,11 @@ fn fresh_prior_model_reproduces_the_geometric_prior() {
     let paths: Vec<BezPath> = font.cmap().values().take(40).filter_map(|g| font.outline(*g).ok()).filter(|p| p.elements().len() > 2).take(3).collect();
     let parts: Vec<Part> = paths.iter().zip(['女', '口', '木']).map(|(p, c)| Part { outline: p, bbox: p.bounding_box(), ch: Some(c) }).collect();
     let reqs = vec![
-        PlaceRequest { layout: Layout::LeftRight, parts: vec![parts[0], parts[1]] },
-        PlaceRequest { layout: Layout::TopBottom, parts: vec![parts[2], parts[0]] },
-        PlaceRequest { layout: Layout::Enclosed(Enclosure::Full), parts: vec![parts[1], parts[2]] },
-        PlaceRequest { layout: Layout::LeftMiddleRight, parts: vec![parts[0], parts[1], parts[2]] },
-        PlaceRequest { layout: Layout::TopMiddleBottom, parts: vec![parts[2], parts[1], parts[0]] },
+        PlaceRequest { layout: Layout::LeftRight, parts: vec![parts[0], parts[1]], target: None },
+        PlaceRequest { layout: Layout::TopBottom, parts: vec![parts[2], parts[0]], target: None },
+        PlaceRequest { layout: Layout::Enclosed(Enclosure::Full), parts: vec![parts[1], parts[2]], target: None },
+        PlaceRequest { layout: Layout::LeftMiddleRight, parts: vec![parts[0], parts[1], parts[2]], target: None },
+        PlaceRequest { layout: Layout::TopMiddleBottom, parts: vec![parts[2], parts[1], parts[0]], target: None },
     ];
     let bare = CarPlacer::only_files(&files).unwrap();
     assert!(bare.needs_prior());
@@ -162,10 +162,10 @@ fn placer_identity_model_centres_parts_and_iterates_for_three_parts() {
     assert_eq!(paths.len(), 3);
     let parts: Vec<Part> = paths.iter().map(|p| Part { outline: p, bbox: p.bounding_box(), ch: None }).collect();
     let reqs = vec![
-        PlaceRequest { layout: Layout::LeftRight, parts: vec![parts[0], parts[1]] },
-        PlaceRequest { layout: Layout::Enclosed(Enclosure::UpperLeft), parts: vec![parts[1], parts[2]] },
-        PlaceRequest { layout: Layout::LeftMiddleRight, parts: vec![parts[0], parts[1], parts[2]] },
-        PlaceRequest { layout: Layout::TopBottom, parts: vec![parts[2], parts[0]] },
+        PlaceRequest { layout: Layout::LeftRight, parts: vec![parts[0], parts[1]], target: None },
+        PlaceRequest { layout: Layout::Enclosed(Enclosure::UpperLeft), parts: vec![parts[1], parts[2]], target: None },
+        PlaceRequest { layout: Layout::LeftMiddleRight, parts: vec![parts[0], parts[1], parts[2]], target: None },
+        PlaceRequest { layout: Layout::TopBottom, parts: vec![parts[2], parts[0]], target: None },
     ];
     let out = placer.place(em, &reqs).unwrap();
     assert_eq!(out.iter().map(|v| v.len()).collect::<Vec<_>>(), vec![2, 2, 3, 2]);
@@ -205,7 +205,7 @@ fn builtin_models_put_parts_on_the_right_sides() {
             continue;
         }
         let parts: Vec<Part> = paths.iter().map(|p| Part { outline: p, bbox: p.bounding_box(), ch: None }).collect();
-        let a = &placer.place(em, &[PlaceRequest { layout: c.layout, parts: parts.clone() }]).unwrap()[0];
+        let a = &placer.place(em, &[PlaceRequest { layout: c.layout, parts: parts.clone(), target: None }]).unwrap()[0];
         let c0 = a[0] * parts[0].bbox.center();
         let c1 = a[1] * parts[1].bbox.center();
         let k = (c.layout == Layout::TopBottom) as usize;
@@ -230,7 +230,7 @@ fn builtin_nl03_variant_scale_zero_keeps_the_prior() {
     let placer = CarPlacer::builtin().unwrap().with_prior(GeometricPlacer::from_compositions(&font, &comps, em));
     let (outer, inner) = (glyph(&font, '口'), glyph(&font, '女'));
     let parts = [Part { outline: &outer, bbox: outer.bounding_box(), ch: Some('口') }, Part { outline: &inner, bbox: inner.bounding_box(), ch: Some('女') }];
-    let reqs: Vec<PlaceRequest> = Enclosure::ALL.iter().map(|&e| PlaceRequest { layout: Layout::Enclosed(e), parts: parts.to_vec() }).collect();
+    let reqs: Vec<PlaceRequest> = Enclosure::ALL.iter().map(|&e| PlaceRequest { layout: Layout::Enclosed(e), parts: parts.to_vec(), target: None }).collect();
     let (want, got) = (geo.place(em, &reqs).unwrap(), placer.place(em, &reqs).unwrap());
     let mut corrected = 0;
     for ((e, w), g) in Enclosure::ALL.iter().zip(&want).zip(&got) {

@@ -34,7 +34,7 @@ fn harvests_positional_forms_and_uses_them() {
     }
     let outlines: Vec<_> = c.parts.iter().map(|p| font.outline(p.1).unwrap()).collect();
     let parts: Vec<Part<'_>> = outlines.iter().zip(&c.parts).map(|(o, p)| Part { outline: o, bbox: o.bounding_box(), ch: Some(p.0) }).collect();
-    let req = PlaceRequest { layout: c.layout, parts };
+    let req = PlaceRequest { layout: c.layout, parts, target: None };
     let placed = h.place_forms(font.em_box(), &[req]).unwrap();
     assert_eq!(placed.len(), 1);
     assert_eq!(placed[0].len(), 2);
@@ -42,7 +42,7 @@ fn harvests_positional_forms_and_uses_them() {
     assert!(forms.iter().any(|f| f.outline.elements() == form.elements()));
     // Parts without a character always fall back (own outline).
     let parts: Vec<Part<'_>> = outlines.iter().map(|o| Part { outline: o, bbox: o.bounding_box(), ch: None }).collect();
-    let placed = h.place_forms(font.em_box(), &[PlaceRequest { layout: c.layout, parts }]).unwrap();
+    let placed = h.place_forms(font.em_box(), &[PlaceRequest { layout: c.layout, parts, target: None }]).unwrap();
     assert!(placed[0].iter().all(|p| p.outline.is_none()));
 }
 

@@ -141,7 +141,7 @@ fn held_out_characters_keep_every_part() {
             let h = harvest(&path, &rest, &font);
             let outlines: Vec<BezPath> = c.parts.iter().map(|p| font.outline(p.1).unwrap()).collect();
             let parts: Vec<Part<'_>> = outlines.iter().zip(&c.parts).map(|(o, p)| Part { outline: o, bbox: o.bounding_box(), ch: Some(p.0) }).collect();
-            let placed = h.place_forms(em, &[PlaceRequest { layout: c.layout, parts }]).unwrap();
+            let placed = h.place_forms(em, &[PlaceRequest { layout: c.layout, parts, target: None }]).unwrap();
             for (slot, p) in placed[0].iter().enumerate() {
                 let Some(o) = &p.outline else { continue };
                 n += 1;

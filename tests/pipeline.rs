@@ -11,7 +11,7 @@ use fontcomplete::{
     font::SourceFont,
     ids::IdsTable,
     pipeline::{self, Options},
-    plan::{self, PlanOptions},
+    plan,
     write::WriteOptions,
 };
 use read_fonts::{FontRef, TableProvider, types::Tag};
@@ -317,7 +317,9 @@ fn split_output_writes_a_valid_companion_font() {
         // outputs hold everything the plan could build.
         assert!(ext_cmap.keys().all(|cp| !src_cmap.contains_key(cp)));
         assert_eq!(e.num_glyphs as usize, 1 + ext_cmap.len());
-        let all = plan::plan(&src, IdsTable::builtin(), &PlanOptions::default()).unwrap();
+        // The plan completion makes (the pipeline's: with the rebuild test).
+        let pipe = pipeline::Pipeline::new(&src, IdsTable::builtin(), Default::default());
+        let all = pipe.plan(&Options { plan_only: true, ..Options::default() }).unwrap();
         for it in all.items.iter().filter_map(|i| i.target) {
             assert!(main_cmap.contains_key(&(it as u32)) || ext_cmap.contains_key(&(it as u32)), "{name}: {it} in neither output");
         }

@@ -497,6 +497,7 @@ fn composition_prior(font: &SourceFont, em: kurbo::Rect, placer: &crate::place::
     let req = crate::place::PlaceRequest {
         layout: c.layout,
         parts: c.parts.iter().zip(&outlines).map(|(p, o)| crate::place::Part { outline: o, bbox: o.bounding_box(), ch: Some(p.0) }).collect(),
+        target: None,
     };
     placer.place(em, &[req]).ok().and_then(|mut v| v.pop()).unwrap_or_else(|| vec![kurbo::Affine::IDENTITY; c.parts.len()])
 }

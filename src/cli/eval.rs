@@ -62,6 +62,10 @@ pub struct EvalArgs {
     /// Stroke compensation of shrunk parts (0 = pure affine copies), as in completion.
     #[arg(long, default_value_t = fontcomplete::compose::DEFAULT_STROKE_COMPENSATION)]
     pub stroke_compensation: f64,
+    /// Plan without the rebuild test (keep sequences the font's own characters are not rebuilt
+    /// from), as `fontcomplete --no-rebuild-test` does.
+    #[arg(long)]
+    pub no_rebuild_test: bool,
     /// Worker threads (default: all cores).
     #[arg(long)]
     pub threads: Option<usize>,
@@ -81,6 +85,7 @@ impl TryFrom<EvalArgs> for EvalRequest {
             nested: a.nested,
             size: a.size,
             compose: ComposeOptions::new(a.stroke_compensation)?,
+            rebuild_test: !a.no_rebuild_test,
         };
         Ok(EvalRequest { font: a.font, index: a.index, ids: a.ids, placers: a.placer, models: a.model, proof: a.proof.map(|d| (d, a.proof_columns)), options })
     }

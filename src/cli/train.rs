@@ -242,6 +242,8 @@ impl TrainArgs {
             ids: None,
             region: self.region.clone(),
             stroke_compensation: 0.0,
+            // The model is measured on every validation character, not on what the plan keeps.
+            no_rebuild_test: true,
             threads: None,
         }
     }

@@ -133,7 +133,8 @@ pub fn evaluate(
     let chars: Vec<char> = held.iter().map(|h| h.comp.ch).collect();
     // Eval writes no font (`write: None`): the glyph budget does not apply.
     let popts = Options {
-        plan: PlanOptions { region: opts.region, chars: Some(chars.clone()), blocks: None, max_new: None },
+        plan: PlanOptions { region: opts.region, chars: Some(chars.clone()), blocks: None, max_new: None, distrusted: None },
+        rebuild_test: opts.rebuild_test,
         compose: opts.compose,
         write: None,
         ..Options::default()

@@ -28,11 +28,13 @@ pub struct EvalOptions {
     pub size: usize,
     /// How parts are composed (as in completion).
     pub compose: compose::ComposeOptions,
+    /// The plan's rebuild test (`crate::rebuild`), as in completion; on the training split.
+    pub rebuild_test: bool,
 }
 
 impl Default for EvalOptions {
     fn default() -> Self {
-        EvalOptions { region: Region::default(), holdout: 0.2, seed: 30, layouts: None, max_per_layout: None, nested: false, size: 64, compose: Default::default() }
+        EvalOptions { region: Region::default(), holdout: 0.2, seed: 30, layouts: None, max_per_layout: None, nested: false, size: 64, compose: Default::default(), rebuild_test: true }
     }
 }
 

@@ -406,7 +406,7 @@ impl HarvestPlacer {
             let Some(cands) = self.index.get(&(r.layout, slot, c)) else { continue };
             out[slot] = cands
                 .iter()
-                .filter(|&&k| !excluded.contains(&(slot, k)))
+                .filter(|&&k| !excluded.contains(&(slot, k)) && r.target != Some(self.sources[k as usize].ch))
                 .map(|&k| (score(k, slot), self.sources[k as usize].ch, k))
                 .min_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)))
                 .map(|x| x.2);

@@ -25,6 +25,11 @@ pub struct PlaceRequest<'a> {
     pub layout: Layout,
     /// Parts in IDS order (left→right, top→bottom, outer→inner); `layout.arity()` of them.
     pub parts: Vec<Part<'a>>,
+    /// The character being built, when known. A harvesting placer takes no form from it: the
+    /// rebuild test (`crate::rebuild`) rebuilds characters the font has, which must not be cut
+    /// out of themselves. (A completion's targets are missing from the font, so this changes
+    /// nothing there.)
+    pub target: Option<char>,
 }
 
 /// Where one part goes. Most placers only move the part (`transform`); a placer may instead supply

@@ -76,7 +76,7 @@ mod tests {
         let part = Part { outline: &p, bbox: p.bounding_box(), ch: None };
         let reqs: Vec<PlaceRequest<'_>> = [Layout::LeftRight, Layout::TopBottom, Layout::LeftRight]
             .iter()
-            .map(|&layout| PlaceRequest { layout, parts: vec![part, part] })
+            .map(|&layout| PlaceRequest { layout, parts: vec![part, part], target: None })
             .collect();
         let marker = Affine::translate((7.0, 7.0));
         let sel = PerLayout::new("t", vec![Box::new(NaivePlacer), Box::new(Fixed(marker))], |l| (l == Layout::TopBottom) as usize);
