@@ -15,6 +15,9 @@
 //!
 //! * [`font`] reads the source face (skrifa / read-fonts; `font::cff` parses CFF for the reader
 //!   and the writer alike), [`ids`] the decomposition table, [`layout`] the IDCs and layouts.
+//! * [`rebuild`] rebuilds the font's own characters before planning (with [`place`] and
+//!   [`compose`]) and hands [`plan`] the parts-in-slots the font does not come back from
+//!   (`plan::Distrusted`, a plan option: the plan itself never places anything).
 //! * [`plan`], [`place`] (the `Placer` trait and the harvest, geometric and naive placers),
 //!   [`car`] (the CAR model: training, and `car::placer::CarPlacer`), [`compose`], [`write`]
 //!   (one file per table; `write::cff` and `write::truetype` for the outlines).

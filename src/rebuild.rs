@@ -7,10 +7,10 @@
 //! compositions (characters it has, with parts it has) is rebuilt from its parts — by the harvest
 //! placer for the default, the geometric placer for the others (`Pipeline::distrusted`), the
 //! character's own glyph never a source of forms — and compared with the designer's glyph
-//! (chamfer at [`SIZE`] px). A part in a slot (卜 under ⿱) whose rebuilds are far off — their median over
-//! [`FACTOR`] × the median of all the font's rebuilds, over at least [`MIN_REBUILDS`] characters —
-//! is distrusted, and the plan ranks sequences with it down or skips the character
-//! (`plan::Distrusted`).
+//! (chamfer at [`SIZE`] px). A part in a slot (卜 under ⿱) whose rebuilds are far off — their
+//! median over [`FACTOR`] × the median of all the font's rebuilds and over [`FLOOR`] % of the em,
+//! over at least [`MIN_REBUILDS`] characters — is distrusted, and the plan ranks sequences with
+//! it down or skips the character (`plan::Distrusted`).
 //!
 //! The harvest placer rebuilds with the geometric placer as its fallback: CAR over every
 //! composition would cost more than the completion. In `eval` the compositions are the training
@@ -36,6 +36,12 @@ pub const SIZE: usize = 40;
 /// rebuilds (docs/results.md, "The rebuild test"): the one that halves their share of held-out
 /// glyphs over 4 % of the em with the fewest characters skipped that were not far off.
 pub const FACTOR: f64 = 2.0;
+/// ... and over this share of the em (%) whatever the font's median: a slot whose rebuilds are
+/// off by less is placed a little off, not drawn as another shape. Chosen on the development
+/// fonts among 0, 2.5 and 3: on Noto Serif CJK SC (font median 1.1 %) 2.5 skips 64 held-out
+/// characters instead of 112 with the same share over 4 % (the 48 it keeps: 34 under 2 %); 3
+/// gives back half of that share's fall. TW-Kai (median 1.7 %) is the same under all three.
+pub const FLOOR: f64 = 2.5;
 /// Rebuilds a slot needs before it is judged: one or two far-off characters are not a pattern
 /// (with two, a small font's common slots — 冫 of 冰 in a 400-character subset — were distrusted).
 pub const MIN_REBUILDS: usize = 3;
@@ -54,7 +60,7 @@ pub fn distrusted(font: &SourceFont, comps: &[Composition], placer: &dyn Placer,
         return Ok(Distrusted::default());
     }
     let errors = rebuild_errors(font, comps, placer, opts)?;
-    let d = judge(comps, &errors, FACTOR, MIN_REBUILDS);
+    let d = judge(comps, &errors, FACTOR, MIN_REBUILDS, FLOOR);
     log::info!("rebuild test: {} compositions rebuilt by {}, {} parts-in-slots distrusted (font median {:.1} % of the em)", comps.len(), placer.name(), d.slots.len(), d.font_median);
     Ok(d)
 }
@@ -87,9 +93,9 @@ pub fn rebuild_errors(font: &SourceFont, comps: &[Composition], placer: &dyn Pla
         .collect())
 }
 
-/// The slots whose rebuilds' median error is over `factor` × the font's median, among slots with
-/// at least `min` rebuilds.
-pub fn judge(comps: &[Composition], errors: &[Option<f64>], factor: f64, min: usize) -> Distrusted {
+/// The slots whose rebuilds' median error is over `factor` × the font's median and over `floor`
+/// (% of the em), among slots with at least `min` rebuilds.
+pub fn judge(comps: &[Composition], errors: &[Option<f64>], factor: f64, min: usize, floor: f64) -> Distrusted {
     let mut all: Vec<f64> = errors.iter().flatten().copied().collect();
     let font_median = median(&mut all);
     let mut by_slot: HashMap<Slot, Vec<f64>> = HashMap::new();
@@ -105,7 +111,7 @@ pub fn judge(comps: &[Composition], errors: &[Option<f64>], factor: f64, min: us
         .filter_map(|(s, mut v)| {
             let n = v.len();
             let m = median(&mut v);
-            (m > factor * font_median).then_some((s, (m, n)))
+            (m > (factor * font_median).max(floor)).then_some((s, (m, n)))
         })
         .collect();
     Distrusted { slots, font_median }
