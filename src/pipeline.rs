@@ -137,6 +137,8 @@ pub struct Pipeline<'a> {
     /// The compositions placers are fitted on: the font's own, or eval's training split.
     comps: OnceLock<Vec<Composition>>,
     geometric: OnceLock<GeometricPlacer>,
+    /// The harvest (geometric fallback), harvested once: `auto` and the rebuild test share its forms.
+    harvest: OnceLock<HarvestPlacer>,
     distrusted: Mutex<HashMap<&'static str, Arc<Distrusted>>>,
     placers: Mutex<HashMap<PlacerKey, Arc<dyn Placer>>>,
 }
@@ -152,7 +154,7 @@ impl<'a> Pipeline<'a> {
 
     /// A pipeline over the characters the font has given by `have` (computed by the caller).
     pub fn with_chars(font: &'a SourceFont, table: &'a IdsTable, region: Region, have: BTreeMap<char, GlyphId>) -> Pipeline<'a> {
-        Pipeline { font, table, have, region, comps: OnceLock::new(), geometric: OnceLock::new(), distrusted: Mutex::new(HashMap::new()), placers: Mutex::new(HashMap::new()) }
+        Pipeline { font, table, have, region, comps: OnceLock::new(), geometric: OnceLock::new(), harvest: OnceLock::new(), distrusted: Mutex::new(HashMap::new()), placers: Mutex::new(HashMap::new()) }
     }
 
     /// A pipeline that plans as if the font had only `have`, with placers fitted on `comps`:
@@ -190,6 +192,12 @@ impl<'a> Pipeline<'a> {
         Ok(d)
     }
 
+    /// The harvest placer with the geometric fallback, its forms harvested from
+    /// [`Pipeline::compositions`] once.
+    fn harvest(&self) -> &HarvestPlacer {
+        self.harvest.get_or_init(|| HarvestPlacer::from_compositions(self.font, self.compositions(), self.font.em_box(), Box::new(self.geometric().clone())))
+    }
+
     /// The plan for `opts`. The glyph budget is the output's: a companion font holds .notdef and
     /// the new glyphs; without a written font there is none.
     pub fn plan(&self, opts: &Options) -> Result<Plan> {
@@ -219,11 +227,10 @@ impl<'a> Pipeline<'a> {
     /// The placer `name`; every one but `naive` is fitted on [`Pipeline::compositions`] (found
     /// only when needed: it draws every glyph).
     fn build_placer(&self, name: &str, models: &[PathBuf]) -> Result<Box<dyn Placer>> {
-        let (font, em) = (self.font, self.font.em_box());
         Ok(match name {
             "naive" => Box::new(NaivePlacer),
             "geometric" => Box::new(self.geometric().clone()),
-            "harvest" => Box::new(HarvestPlacer::from_compositions(font, self.compositions(), em, Box::new(self.geometric().clone()))),
+            "harvest" => Box::new(self.harvest().with_fallback(Box::new(self.geometric().clone()))),
             // The default: positional forms harvested from the font's own characters beat every
             // affine placer on NL01, NL02 and NL03 on all fonts measured (docs/results.md), so
             // `auto` is harvest; the parts it has no form for go to CAR, which beats the geometric
@@ -233,7 +240,7 @@ impl<'a> Pipeline<'a> {
                 // that also uses `car` (or checks `geometric` against it) builds and feeds one
                 // CAR, not two.
                 let fallback = Box::new(Shared(self.placer("car", models)?));
-                let h = HarvestPlacer::from_compositions(font, self.compositions(), em, fallback);
+                let h = self.harvest().with_fallback(fallback);
                 Box::new(PerLayout::new("auto (harvest, car fallback)".to_string(), vec![Box::new(h)], |_| 0))
             }
             "car" => car_or_geometric(car_placer(models, self.geometric().clone())?, self.geometric().clone()),

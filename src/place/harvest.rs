@@ -264,8 +264,10 @@ impl HarvestStats {
     }
 }
 
-/// The `harvest` placer (see the module documentation).
-pub struct HarvestPlacer {
+/// What the harvest found: every accepted source character's positional forms, indexed by
+/// (layout, slot, component). It does not depend on the fallback placer, so placers with other
+/// fallbacks share one ([`HarvestPlacer::with_fallback`]).
+struct Forms {
     sources: Vec<SourceChar>,
     /// (layout, slot, component) → indices into `sources`.
     index: HashMap<(Layout, usize, char), Vec<u32>>,
@@ -273,6 +275,11 @@ pub struct HarvestPlacer {
     feats: HashMap<char, Feat>,
     /// The em box of the harvest font.
     em: Rect,
+}
+
+/// The `harvest` placer (see the module documentation).
+pub struct HarvestPlacer {
+    forms: Arc<Forms>,
     fallback: Box<dyn Placer>,
     pub stats: HarvestStats,
 }
@@ -353,17 +360,22 @@ impl HarvestPlacer {
         }
         let feats = standalone.into_iter().map(|(c, (_, f, _, _))| (c, f)).collect();
         stats.seconds = t0.elapsed().as_secs_f64();
-        HarvestPlacer { sources, index, feats, em, fallback, stats }
+        HarvestPlacer { forms: Arc::new(Forms { sources, index, feats, em }), fallback, stats }
+    }
+
+    /// The same harvested forms with another fallback placer (the forms are not harvested again).
+    pub fn with_fallback(&self, fallback: Box<dyn Placer>) -> HarvestPlacer {
+        HarvestPlacer { forms: self.forms.clone(), fallback, stats: self.stats.clone() }
     }
 
     /// The harvested forms of `component` in `slot` of `layout`.
     pub fn forms(&self, layout: Layout, slot: usize, component: char) -> Vec<Form<'_>> {
-        self.index
+        self.forms.index
             .get(&(layout, slot, component))
             .into_iter()
             .flatten()
             .map(|&k| {
-                let s = &self.sources[k as usize];
+                let s = &self.forms.sources[k as usize];
                 Form { source: s.ch, outline: &s.outlines[slot], bbox: s.boxes[slot], iou: s.ious[slot] }
             })
             .collect()
@@ -371,7 +383,7 @@ impl HarvestPlacer {
 
     /// Number of source characters whose forms were harvested.
     pub fn num_sources(&self) -> usize {
-        self.sources.len()
+        self.forms.sources.len()
     }
 
     pub fn fallback(&self) -> &dyn Placer {
@@ -387,32 +399,32 @@ impl HarvestPlacer {
             return out;
         }
         let em_area = em.area().max(1.0);
-        let h_area = self.em.area().max(1.0);
+        let h_area = self.forms.em.area().max(1.0);
         let pf: Vec<Feat> = r.parts.iter().map(|p| feat(p.outline, p.bbox)).collect();
         let score = |k: u32, slot: usize| -> f64 {
-            let s = &self.sources[k as usize];
+            let s = &self.forms.sources[k as usize];
             let mut d = IOU_WEIGHT * (1.0 - s.ious[slot]);
             for j in (0..n).filter(|&j| j != slot) {
                 let partner = s.parts[j];
                 if r.parts[j].ch == Some(partner) {
                     continue;
                 }
-                d += PARTNER_BASE + self.feats.get(&partner).map_or(2.0, |f| feat_dist(f, h_area, &pf[j], em_area));
+                d += PARTNER_BASE + self.forms.feats.get(&partner).map_or(2.0, |f| feat_dist(f, h_area, &pf[j], em_area));
             }
             d
         };
         for (slot, p) in r.parts.iter().enumerate() {
             let Some(c) = p.ch else { continue };
-            let Some(cands) = self.index.get(&(r.layout, slot, c)) else { continue };
+            let Some(cands) = self.forms.index.get(&(r.layout, slot, c)) else { continue };
             out[slot] = cands
                 .iter()
-                .filter(|&&k| !excluded.contains(&(slot, k)) && r.target != Some(self.sources[k as usize].ch))
-                .map(|&k| (score(k, slot), self.sources[k as usize].ch, k))
+                .filter(|&&k| !excluded.contains(&(slot, k)) && r.target != Some(self.forms.sources[k as usize].ch))
+                .map(|&k| (score(k, slot), self.forms.sources[k as usize].ch, k))
                 .min_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)))
                 .map(|x| x.2);
         }
         if let (Layout::Enclosed(_), Some(inner)) = (r.layout, out.get(1).copied().flatten()) {
-            let s = &self.sources[inner as usize];
+            let s = &self.forms.sources[inner as usize];
             if r.parts[0].ch == Some(s.parts[0]) && !excluded.contains(&(0, inner)) {
                 out[0] = Some(inner);
             }
@@ -423,10 +435,10 @@ impl HarvestPlacer {
     /// Fits the chosen forms (and the fallback's placements) together. Also returns the slots whose
     /// harvested form needed a fit beyond its limits ([`CLAMP_EVIDENCE`]).
     fn fit(&self, em: Rect, r: &PlaceRequest<'_>, choice: &[Option<u32>], fb: &[Placed]) -> (Vec<Placed>, Vec<usize>) {
-        let m = if (self.em.x0 - em.x0).abs() < 1e-6 && (self.em.y1 - em.y1).abs() < 1e-6 && (self.em.width() - em.width()).abs() < 1e-6 {
+        let m = if (self.forms.em.x0 - em.x0).abs() < 1e-6 && (self.forms.em.y1 - em.y1).abs() < 1e-6 && (self.forms.em.width() - em.width()).abs() < 1e-6 {
             Affine::IDENTITY
         } else {
-            box_to_box(self.em, em)
+            box_to_box(self.forms.em, em)
         };
         let n = r.parts.len();
         // base placement and the placed ink box of every slot
@@ -435,7 +447,7 @@ impl HarvestPlacer {
         for slot in 0..n {
             match choice[slot] {
                 Some(k) => {
-                    let s = &self.sources[k as usize];
+                    let s = &self.forms.sources[k as usize];
                     placed.push(Placed { transform: m, outline: Some(s.outlines[slot].clone()), from: Some(s.ch), reference: None });
                     boxes.push(m.transform_rect_bbox(s.boxes[slot]));
                 }
@@ -451,7 +463,7 @@ impl HarvestPlacer {
         if choice.iter().all(|c| c.is_none()) {
             return (placed, strained);
         }
-        let src_box = |k: u32, slot: usize| m.transform_rect_bbox(self.sources[k as usize].boxes[slot]);
+        let src_box = |k: u32, slot: usize| m.transform_rect_bbox(self.forms.sources[k as usize].boxes[slot]);
         match r.layout {
             Layout::LeftRight | Layout::TopBottom | Layout::LeftMiddleRight | Layout::TopMiddleBottom => {
                 let horizontal = matches!(r.layout, Layout::LeftRight | Layout::LeftMiddleRight);
