@@ -186,8 +186,8 @@ impl<'a> Pipeline<'a> {
         if let Some(d) = self.distrusted.lock().map_err(|_| Error::Internal("rebuild cache poisoned".into()))?.get(by) {
             return Ok(d.clone());
         }
-        let rebuilder = self.placer(by, &[])?;
-        let d = Arc::new(rebuild::distrusted(self.font, self.compositions(), rebuilder.as_ref(), compose)?);
+        let rebuilder: &dyn Placer = if by == "harvest" { self.harvest() } else { self.geometric() };
+        let d = Arc::new(rebuild::distrusted(self.font, self.compositions(), rebuilder, compose)?);
         self.distrusted.lock().map_err(|_| Error::Internal("rebuild cache poisoned".into()))?.insert(by, d.clone());
         Ok(d)
     }

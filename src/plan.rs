@@ -15,7 +15,7 @@ use skrifa::GlyphId;
 
 use crate::font::SourceFont;
 use crate::ids::{IdsTable, Node, Region};
-use crate::layout::Layout;
+use crate::layout::{Idc, Layout};
 
 /// The largest glyph count a font can have (maxp.numGlyphs is 16-bit).
 pub const MAX_GLYPHS: usize = 65_535;
@@ -307,12 +307,7 @@ impl Resolver<'_> {
                 let r = self.part(*other)?;
                 Ok(self.push(Some(c), node.to_string(), Layout::Single, vec![(Some(*other), other.to_string(), r)]))
             }
-            Node::Op(idc, kids) => {
-                let layout = idc.layout().ok_or_else(|| format!("{} layout is not buildable", idc.to_char()))?;
-                self.trusted(layout, kids)?;
-                let parts = self.parts(c, kids)?;
-                Ok(self.push(Some(c), node.to_string(), layout, parts))
-            }
+            Node::Op(idc, kids) => self.op(c, Some(c), node.to_string(), *idc, kids),
             Node::Unencoded(n) => Err(format!("unencoded component {{{n}}}")),
             Node::Unknown => Err("unrepresentable component".into()),
         }
@@ -349,23 +344,22 @@ impl Resolver<'_> {
             return r.ok_or_else(|| format!("{key} cannot be built"));
         }
         let Node::Op(idc, kids) = node else { unreachable!("intermediates are IDC nodes") };
-        let r = (|| {
-            let layout = idc.layout().ok_or_else(|| format!("{} layout is not buildable", idc.to_char()))?;
-            self.trusted(layout, kids)?;
-            let parts = self.parts(c, kids)?;
-            Ok(self.push(None, key.clone(), layout, parts))
-        })();
+        let r = self.op(c, None, key.clone(), *idc, kids);
         self.intermediates.insert(key, r.as_ref().ok().copied());
         r
     }
 
-    /// An error when the sequence puts a part in a slot the font is not rebuilt from
-    /// ([`Distrusted`]): the character's next sequence is tried.
-    fn trusted(&self, layout: Layout, kids: &[Node]) -> std::result::Result<(), String> {
-        match self.distrusted.and_then(|d| d.why(layout, kids)) {
-            Some(why) => Err(why),
-            None => Ok(()),
+    /// One IDC node of character `c` as an arena entry mapped to `target` (an intermediate when
+    /// `None`). An error when its layout is not buildable, when it puts a part in a slot the font
+    /// is not rebuilt from ([`Distrusted`]: the character's next sequence is tried), or when a
+    /// part cannot be resolved.
+    fn op(&mut self, c: char, target: Option<char>, sequence: String, idc: Idc, kids: &[Node]) -> std::result::Result<Resolved, String> {
+        let layout = idc.layout().ok_or_else(|| format!("{} layout is not buildable", idc.to_char()))?;
+        if let Some(why) = self.distrusted.and_then(|d| d.why(layout, kids)) {
+            return Err(why);
         }
+        let parts = self.parts(c, kids)?;
+        Ok(self.push(target, sequence, layout, parts))
     }
 
     fn push(&mut self, target: Option<char>, sequence: String, layout: Layout, parts: Vec<(Option<char>, String, Resolved)>) -> Resolved {

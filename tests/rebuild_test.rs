@@ -42,29 +42,24 @@ fn distrusted_characters_are_skipped_with_the_reason_and_kept_without_the_test()
     let report = dir.path().join("r.json");
     let out = dir.path().join("out.ttf");
     // 亘 ⿱一旦, 兀 ⿱一儿, 丟 ⿱一去, 亍 ⿱一丁 have only such sequences; 妸 ⿰女可 is fine.
-    let args = |extra: &[&str]| {
-        let mut a = vec![input.to_str().unwrap(), "-o", out.to_str().unwrap(), "--chars", "亘兀丟亍妸", "--report", report.to_str().unwrap(), "--log", "error"];
-        a.extend_from_slice(extra);
-        a.iter().map(|s| s.to_string()).collect::<Vec<_>>()
-    };
-    let a = args(&[]);
-    let o = run(&a.iter().map(String::as_str).collect::<Vec<_>>());
+    let (input, report, out) = (input.to_str().unwrap(), report.to_str().unwrap(), out.to_str().unwrap());
+    let args = |extra: &[&'static str]| [&[input, "-o", out, "--chars", "亘兀丟亍妸", "--report", report, "--log", "error"], extra].concat();
+    let o = run(&args(&[]));
     assert_eq!(o.status.code(), Some(3), "{}", String::from_utf8_lossy(&o.stderr));
-    let r: serde_json::Value = serde_json::from_slice(&std::fs::read(&report).unwrap()).unwrap();
+    let r: serde_json::Value = serde_json::from_slice(&std::fs::read(report).unwrap()).unwrap();
     let skipped = r["skipped"].as_array().unwrap();
     for c in ["亘", "兀", "丟", "亍"] {
         let s = skipped.iter().find(|s| s["char"] == c).unwrap_or_else(|| panic!("{c} not skipped: {skipped:?}"));
         assert!(s["reason"].as_str().unwrap().contains("一 as part 1 of NL02 is distrusted"), "{s}");
     }
     assert!(!skipped.iter().any(|s| s["char"] == "妸"), "{skipped:?}");
-    ots_ok(&out).unwrap();
-    let new = SourceFont::open(&out, 0).unwrap().cmap();
+    ots_ok(std::path::Path::new(out)).unwrap();
+    let new = SourceFont::open(out, 0).unwrap().cmap();
     assert!(new.contains_key(&('妸' as u32)) && !new.contains_key(&('亘' as u32)));
     // Without the test every one of them is built.
-    let a = args(&["--no-rebuild-test"]);
-    let o = run(&a.iter().map(String::as_str).collect::<Vec<_>>());
+    let o = run(&args(&["--no-rebuild-test"]));
     assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
-    let new = SourceFont::open(&out, 0).unwrap().cmap();
+    let new = SourceFont::open(out, 0).unwrap().cmap();
     for c in "亘兀丟亍妸".chars() {
         assert!(new.contains_key(&(c as u32)), "{c} not built with --no-rebuild-test");
     }
