@@ -22,6 +22,7 @@
 
 use std::borrow::Cow;
 use std::collections::HashMap;
+use std::sync::Arc;
 
 use kurbo::{Affine, BezPath, Rect, Shape};
 use rayon::prelude::*;
@@ -52,9 +53,11 @@ pub struct ComposedGlyph {
     pub transforms: Vec<Affine>,
     /// For each part, the character its outline was harvested from, when the placer replaced it.
     pub harvested_from: Vec<Option<char>>,
-    /// Whether `components` describe the outline exactly (a TrueType composite can be written).
-    /// False when the placer replaced a part's outline or a part was emboldened.
-    pub composable: bool,
+    /// The outline as affine copies of glyphs and of harvested forms, exactly (intermediates
+    /// expanded, as in `components`); `None` when a part was emboldened (no longer an affine copy
+    /// of anything). All glyphs: a TrueType composite can be written ([`ComposedGlyph::composable`]);
+    /// with forms, only where the writer gives each form a glyph of its own (`--compact`).
+    pub exact: Option<Vec<(Drawn, Affine)>>,
     /// The self-check of the glyph (`crate::check`), when composition was given a reference placer.
     pub check: Option<Check>,
 }
@@ -64,6 +67,38 @@ impl ComposedGlyph {
     pub fn gid(&self) -> GlyphId {
         self.gid.unwrap_or(GlyphId::NOTDEF)
     }
+
+    /// Whether `components` describe the outline exactly: a TrueType composite of them can be
+    /// written. False when the placer replaced a part's outline or a part was emboldened.
+    pub fn composable(&self) -> bool {
+        self.exact.as_ref().is_some_and(|e| e.iter().all(|(d, _)| matches!(d, Drawn::Glyph(_))))
+    }
+
+    /// A glyph at `gid` drawn with `outline` as it is, belonging to no plan item (`item` is
+    /// `usize::MAX`): the writer's own glyphs (a companion font's space, a shared form), which it
+    /// names and maps itself.
+    pub(crate) fn standalone(gid: GlyphId, outline: BezPath) -> Self {
+        ComposedGlyph {
+            item: usize::MAX,
+            gid: Some(gid),
+            outline,
+            components: Vec::new(),
+            transforms: Vec::new(),
+            harvested_from: Vec::new(),
+            exact: None,
+            check: None,
+        }
+    }
+}
+
+/// What one piece of an exact composition ([`ComposedGlyph::exact`]) is an affine copy of.
+#[derive(Debug, Clone)]
+pub enum Drawn {
+    /// A glyph of the output (a source glyph or a new character's).
+    Glyph(GlyphId),
+    /// A positional form harvested from another character (shared by every glyph that uses it:
+    /// the same allocation, so its address identifies it).
+    Form(Arc<BezPath>),
 }
 
 /// Output glyph id of every plan item: encoded items get `num_glyphs, num_glyphs + 1, …` in plan
@@ -219,9 +254,6 @@ pub fn compose_with(font: &SourceFont, plan: &Plan, placer: &dyn Placer, referen
             if transforms.len() != requests.len() {
                 return Err(Error::Internal(format!("placer '{}' returned {} placements for {} requests", placer.name(), transforms.len(), requests.len())));
             }
-            if transforms.iter().zip(&requests).any(|(ts, r)| ts.len() != r.parts.len()) {
-                return Err(Error::Internal(format!("placer '{}' returned the wrong number of transforms", placer.name())));
-            }
             // The self-check's second opinion for the same parts: the placer's own when it has them for every part (harvest: its
             // fallback's), else the reference placer is asked. Only the placer's own may replace
             // its placement (the overlap retry below): `--placer geometric` stays geometric.
@@ -290,21 +322,41 @@ pub fn compose_with(font: &SourceFont, plan: &Plan, placer: &dyn Placer, referen
                         outline.extend(d);
                     }
                     let mut components = Vec::with_capacity(ts.len());
-                    let mut composable = !emboldened && ts.iter().all(|t| t.outline.is_none());
                     for (p, t) in plan.items[i].parts.iter().zip(ts.iter()) {
                         match p.source {
                             Source::Existing(g) => components.push((g, t.transform)),
                             Source::Planned(j) => match (gids[j], out[j].as_ref()) {
                                 (Some(g), _) => components.push((g, t.transform)),
-                                (None, Some(inter)) => {
-                                    composable &= inter.composable;
-                                    components.extend(inter.components.iter().map(|(g, t2)| (*g, t.transform * *t2)));
-                                }
+                                (None, Some(inter)) => components.extend(inter.components.iter().map(|(g, t2)| (*g, t.transform * *t2))),
                                 (None, None) => {}
                             },
                         }
                     }
-                    ComposedGlyph { item: i, gid: gids[i], outline, components, transforms: ts.iter().map(|t| t.transform).collect(), harvested_from: ts.iter().map(|t| t.from).collect(), composable, check }
+                    let mut exact: Vec<(Drawn, Affine)> = Vec::with_capacity(ts.len());
+                    let mut is_exact = !emboldened;
+                    for (p, t) in plan.items[i].parts.iter().zip(ts.iter()) {
+                        let piece = match (&t.outline, p.source) {
+                            // A harvested form replaces the part, whatever it was made of.
+                            (Some(form), _) => Some(Drawn::Form(form.clone())),
+                            (None, Source::Existing(g)) => Some(Drawn::Glyph(g)),
+                            (None, Source::Planned(j)) => match (gids[j], out[j].as_ref()) {
+                                (Some(g), _) => Some(Drawn::Glyph(g)),
+                                (None, Some(inter)) => {
+                                    match &inter.exact {
+                                        Some(ie) => exact.extend(ie.iter().map(|(d, t2)| (d.clone(), t.transform * *t2))),
+                                        None => is_exact = false,
+                                    }
+                                    None
+                                }
+                                (None, None) => None,
+                            },
+                        };
+                        if let Some(d) = piece {
+                            exact.push((d, t.transform));
+                        }
+                    }
+                    let exact = is_exact.then_some(exact);
+                    ComposedGlyph { item: i, gid: gids[i], outline, components, transforms: ts.iter().map(|t| t.transform).collect(), harvested_from: ts.iter().map(|t| t.from).collect(), exact, check }
                 })
                 .collect();
             drop(requests);
@@ -512,6 +564,32 @@ pub(crate) fn embolden(path: &BezPath, dx: f64, dy: f64) -> BezPath {
     out
 }
 
+/// Puts an oblique design's slant back into composed glyphs (composition works upright:
+/// [`SourceFont::outline`]): outlines sheared by `x += slant · y`, every affine conjugated
+/// (`S·t·S⁻¹`, so that it applies to the glyphs as the font draws them), harvested forms sheared
+/// (each once: shared forms stay shared). For the writer, the report and the proofs of a
+/// completion; eval compares upright glyphs with upright truth and does not call it.
+pub fn to_font_frame(glyphs: &mut [ComposedGlyph], slant: f64) {
+    if slant == 0.0 {
+        return;
+    }
+    let shear = Affine::new([1.0, 0.0, slant, 1.0, 0.0, 0.0]);
+    let conj = |t: Affine| shear * t * shear.inverse();
+    let mut forms: HashMap<*const BezPath, Arc<BezPath>> = HashMap::new();
+    for g in glyphs.iter_mut() {
+        g.outline.apply_affine(shear);
+        g.components.iter_mut().for_each(|(_, t)| *t = conj(*t));
+        g.transforms.iter_mut().for_each(|t| *t = conj(*t));
+        for (d, t) in g.exact.iter_mut().flatten() {
+            *t = conj(*t);
+            if let Drawn::Form(f) = d {
+                let sheared = forms.entry(Arc::as_ptr(f)).or_insert_with(|| Arc::new(transform_path(f, shear)));
+                *f = sheared.clone();
+            }
+        }
+    }
+}
+
 /// Leaves out of the font every new character whose glyph scores below `min` (`--min-score`):
 /// its item becomes an unencoded intermediate (still composed, so characters built on it keep
 /// their part, drawn inline), the remaining new glyphs are renumbered, and each left-out character
@@ -526,9 +604,31 @@ pub fn leave_out_below(plan: &mut Plan, glyphs: &mut [ComposedGlyph], num_glyphs
             left += 1;
         }
     }
-    if left == 0 {
-        return 0;
+    if left > 0 {
+        renumber(plan, glyphs, num_glyphs);
     }
+    left
+}
+
+/// Leaves out the last `n` new characters of the plan (its lowest priority) as the glyph budget
+/// does, for glyphs the writer needs besides them (`--compact`'s shared forms): added to the
+/// plan's `left_out`, their items kept as unencoded intermediates as in [`leave_out_below`].
+pub fn leave_out_last(plan: &mut Plan, glyphs: &mut [ComposedGlyph], num_glyphs: u16, n: usize) {
+    let mut left = Vec::new();
+    for item in plan.items.iter_mut().rev().filter(|i| i.target.is_some()).take(n) {
+        left.extend(item.target.take());
+    }
+    if !left.is_empty() {
+        left.reverse();
+        plan.left_out.splice(0..0, left);
+        renumber(plan, glyphs, num_glyphs);
+    }
+}
+
+/// Gives the encoded items of `plan` their output glyph ids again after some lost their
+/// character: component lists and exact compositions that name a left-out glyph draw its parts
+/// inline instead.
+fn renumber(plan: &Plan, glyphs: &mut [ComposedGlyph], num_glyphs: u16) {
     // Old new-glyph id → item; every id at or above `num_glyphs` in a component list is one.
     let item_of_gid: HashMap<GlyphId, usize> = glyphs.iter().filter_map(|g| g.gid.map(|id| (id, g.item))).collect();
     let new_gids = output_gids(plan, num_glyphs);
@@ -536,26 +636,33 @@ pub fn leave_out_below(plan: &mut Plan, glyphs: &mut [ComposedGlyph], num_glyphs
     order.sort_by_key(|&i| plan.items[glyphs[i].item].depth);
     for i in order {
         let mut components = Vec::with_capacity(glyphs[i].components.len());
-        let mut composable = glyphs[i].composable;
         for &(gid, t) in &glyphs[i].components {
-            match item_of_gid.get(&gid) {
+            match item_of_gid.get(&gid).map(|&j| (j, new_gids[j])) {
                 None => components.push((gid, t)),
-                Some(&j) => match new_gids[j] {
-                    Some(n) => components.push((n, t)),
-                    // Left out: drawn inline from its own (already renumbered: lower depth) parts.
-                    None => {
-                        composable &= glyphs[j].composable;
-                        components.extend(glyphs[j].components.iter().map(|(g2, t2)| (*g2, t * *t2)));
-                    }
-                },
+                Some((_, Some(n))) => components.push((n, t)),
+                // Left out: drawn inline from its own (already renumbered: lower depth) parts.
+                Some((j, None)) => components.extend(glyphs[j].components.iter().map(|(g2, t2)| (*g2, t * *t2))),
             }
         }
+        let exact = glyphs[i].exact.as_ref().and_then(|e| {
+            let mut out = Vec::with_capacity(e.len());
+            for (d, t) in e {
+                match d {
+                    Drawn::Glyph(gid) => match item_of_gid.get(gid).map(|&j| (j, new_gids[j])) {
+                        None => out.push((d.clone(), *t)),
+                        Some((_, Some(n))) => out.push((Drawn::Glyph(n), *t)),
+                        Some((j, None)) => out.extend(glyphs[j].exact.as_ref()?.iter().map(|(d2, t2)| (d2.clone(), *t * *t2))),
+                    },
+                    Drawn::Form(_) => out.push((d.clone(), *t)),
+                }
+            }
+            Some(out)
+        });
         let g = &mut glyphs[i];
         g.components = components;
-        g.composable = composable;
+        g.exact = exact;
         g.gid = new_gids[g.item];
     }
-    left
 }
 
 #[cfg(test)]

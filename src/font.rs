@@ -40,6 +40,8 @@ pub struct SourceFont {
     /// [`SourceFont::em_box`], measured on first use: it draws a sample of the ideographs, and
     /// every stage needs it.
     em: std::sync::OnceLock<Rect>,
+    /// [`SourceFont::slant`]: the shear [`SourceFont::outline`] takes out.
+    slant: f64,
 }
 
 impl std::fmt::Debug for SourceFont {
@@ -127,7 +129,8 @@ impl SourceFont {
         font.hhea().map_err(|e| Error::bad_font(&path, format!("bad 'hhea' table: {e}")))?;
         font.cmap().map_err(|e| Error::bad_font(&path, format!("bad 'cmap' table: {e}")))?;
         check_structure(&font, flavor, num_glyphs).map_err(|m| Error::bad_font(&path, m))?;
-        let source = SourceFont { path, index, data, flavor, upem, num_glyphs, em: std::sync::OnceLock::new() };
+        let slant = design_slant(&font);
+        let source = SourceFont { path, index, data, flavor, upem, num_glyphs, em: std::sync::OnceLock::new(), slant };
         if source.cmap().is_empty() {
             return Err(Error::bad_font(&source.path, "the cmap maps no character to a glyph of the font"));
         }
@@ -182,8 +185,29 @@ impl SourceFont {
         self.font_ref().charmap().mappings().filter(|(_, g)| g.to_u32() < self.num_glyphs as u32).collect()
     }
 
-    /// The glyph outline in font units (y up), unhinted. Errors name the glyph.
+    /// The glyph outline in font units (y up), unhinted, **upright**: an oblique design's slant
+    /// ([`SourceFont::slant`]) taken out (`x −= slant · y`), so that every stage — harvest,
+    /// statistics, CAR's images, composition, checks, eval — places parts on an upright grid.
+    /// Moving or scaling a part of an oblique design as drawn moves it off the slant (a part
+    /// raised to the top of ⿱ must also move right; squeezed to half the height, its strokes
+    /// would lean twice as much). Composition puts the slant back ([`crate::compose::to_font_frame`]).
+    /// Errors name the glyph.
     pub fn outline(&self, gid: GlyphId) -> Result<BezPath> {
+        let mut p = self.outline_as_drawn(gid)?;
+        if self.slant != 0.0 {
+            p.apply_affine(kurbo::Affine::new([1.0, 0.0, -self.slant, 1.0, 0.0, 0.0]));
+        }
+        Ok(p)
+    }
+
+    /// The slant of an oblique or italic design, as the shear `x += slant · y` its upright
+    /// strokes have: `tan(−post.italicAngle)` (Smiley Sans, −8°: 0.14); 0 for an upright font.
+    pub fn slant(&self) -> f64 {
+        self.slant
+    }
+
+    /// The glyph outline as the font draws it (slant included). Errors name the glyph.
+    pub fn outline_as_drawn(&self, gid: GlyphId) -> Result<BezPath> {
         let font = self.font_ref();
         let outlines = font.outline_glyphs();
         let glyph = outlines
@@ -201,7 +225,8 @@ impl SourceFont {
         self.font_ref().glyph_metrics(Size::unscaled(), LocationRef::default()).advance_width(gid)
     }
 
-    /// The box in which the font's ideographs are designed, in font units (y up).
+    /// The box in which the font's ideographs are designed, in font units (y up; upright, as
+    /// [`SourceFont::outline`] draws).
     ///
     /// Width: the median advance of URO ideographs. Height: the em (unitsPerEm), or the median ink
     /// height of those ideographs if that is taller; centred on their median ink centre, so that
@@ -378,4 +403,11 @@ impl OutlinePen for BezPen {
     fn close(&mut self) {
         self.0.close_path();
     }
+}
+
+/// `tan(−post.italicAngle)`, 0 for angles under half a degree (rounding) or beyond 45° (nonsense),
+/// and for a font without a readable `post`.
+fn design_slant(font: &FontRef<'_>) -> f64 {
+    let angle = font.post().map(|p| p.italic_angle().to_f64()).unwrap_or(0.0);
+    if !angle.is_finite() || angle.abs() < 0.5 || angle.abs() > 45.0 { 0.0 } else { (-angle).to_radians().tan() }
 }

@@ -133,6 +133,13 @@ struct CompleteArgs {
     /// pure affine copies of the components, written as composites where possible).
     #[arg(long, default_value_t = fontcomplete::compose::DEFAULT_STROKE_COMPENSATION)]
     stroke_compensation: f64,
+    /// Smaller file: every new glyph that is an affine copy of its parts is written as a
+    /// composite, harvested forms included (each form once, as an unencoded glyph), and stroke
+    /// compensation is off (an emboldened part is no affine copy). The forms take glyph ids: a
+    /// full completion holds a few per cent fewer characters. TrueType fonts (CFF has no
+    /// composites: there it only turns stroke compensation off).
+    #[arg(long, conflicts_with_all = ["stroke_compensation", "flatten"])]
+    compact: bool,
     /// Plan only: print what would be built and write nothing.
     #[arg(long)]
     dry_run: bool,
@@ -422,8 +429,15 @@ fn pass_options(a: &CompleteArgs, plan: &PlanOptions, companion: bool, chars: Op
         plan: PlanOptions { chars, max_new, ..plan.clone() },
         placer: a.placer.clone(),
         models: a.models.clone(),
-        compose: compose::ComposeOptions::new(a.stroke_compensation)?,
-        write: Some(WriteOptions { flatten: a.flatten, modified, companion, rename, drop_glyph_names: a.input.as_ref().is_some_and(|i| i.drop_glyph_names) }),
+        compose: compose::ComposeOptions::new(if a.compact { 0.0 } else { a.stroke_compensation })?,
+        write: Some(WriteOptions {
+            flatten: a.flatten,
+            modified,
+            companion,
+            rename,
+            drop_glyph_names: a.input.as_ref().is_some_and(|i| i.drop_glyph_names),
+            share_forms: a.compact,
+        }),
         plan_only: a.dry_run,
         check: !a.no_check,
         min_score: a.min_score,
@@ -448,6 +462,9 @@ fn run_complete(a: CompleteArgs) -> Result<u8, Error> {
     }
     let mut stages = Stages::start();
     let l = load(&input)?;
+    if a.compact && l.font.flavor == fontcomplete::font::Flavor::Cff {
+        log::warn!("--compact: CFF has no composites; only stroke compensation is turned off");
+    }
     // One pipeline for both passes: the compositions, the fitted placers and the CAR feature
     // cache are built once.
     let pipe = Pipeline::new(&l.font, l.table(), l.plan.region);

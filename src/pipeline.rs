@@ -198,14 +198,10 @@ impl<'a> Pipeline<'a> {
         self.harvest.get_or_init(|| HarvestPlacer::from_compositions(self.font, self.compositions(), self.font.em_box(), Box::new(self.geometric().clone())))
     }
 
-    /// The plan for `opts`. The glyph budget is the output's: a companion font holds .notdef and
-    /// the new glyphs; without a written font there is none.
+    /// The plan for `opts`. The glyph budget is the output's: a companion font holds .notdef, a
+    /// space and a no-break space, and the new glyphs; without a written font there is none.
     pub fn plan(&self, opts: &Options) -> Result<Plan> {
-        let num_glyphs = match &opts.write {
-            None => 0,
-            Some(w) if w.companion => 1,
-            Some(_) => self.font.num_glyphs as usize,
-        };
+        let num_glyphs = opts.write.as_ref().map_or(0, |w| write::glyphs_kept(self.font, w));
         let mut plan_opts = opts.plan.clone();
         if opts.rebuild_test && plan_opts.distrusted.is_none() {
             plan_opts.distrusted = Some(self.distrusted(&opts.placer, &opts.compose)?);
@@ -308,9 +304,33 @@ impl<'a> Pipeline<'a> {
             return Err(Error::Usage(format!("--min-score: the '{}' placer has no self-check", opts.placer)));
         }
         done.glyphs = self.compose(&done.plan, placer.as_ref(), reference.as_deref(), &opts.compose, observer)?;
+        // Composed upright; the font's slant back for everything after (writer, report, proofs).
+        compose::to_font_frame(&mut done.glyphs, self.font.slant());
         done.stages.lap("place+compose");
         if let Some(min) = opts.min_score {
             compose::leave_out_below(&mut done.plan, &mut done.glyphs, self.font.num_glyphs, min);
+        }
+        if let Some(w) = &opts.write {
+            // Shared forms (`--compact`) take glyph ids, known only once composed: the last
+            // characters of the plan make room for them. Leaving characters out also drops the
+            // forms only they shared, so each round leaves out half of what is over (at least
+            // one), not to overshoot.
+            let cap = write::names_room(self.font, w).map_or(done.plan.budget, |r| r.min(done.plan.budget));
+            let mut left = 0;
+            loop {
+                let encoded = done.glyphs.iter().filter(|g| g.gid.is_some()).count();
+                let forms = write::forms_needed(self.font, &done.glyphs, w);
+                let over = (encoded + forms).saturating_sub(cap);
+                if over == 0 {
+                    if left > 0 {
+                        log::warn!("shared forms: {left} more characters left out to give {forms} forms a glyph each");
+                    }
+                    break;
+                }
+                let n = over.div_ceil(2);
+                compose::leave_out_last(&mut done.plan, &mut done.glyphs, self.font.num_glyphs, n);
+                left += n;
+            }
         }
         if let Some(w) = &opts.write {
             done.font = Some(write::build_font(self.font, &done.plan, &done.glyphs, w)?);

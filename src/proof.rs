@@ -36,7 +36,7 @@ fn square_box(em: Rect) -> Rect {
 }
 
 fn cell(font: &SourceFont, gid: GlyphId, em: Rect) -> Vec<f32> {
-    font.outline(gid).map(|p| raster::rasterize_em(&p, square_box(em), CELL)).unwrap_or_else(|_| vec![0.0; CELL * CELL])
+    font.outline_as_drawn(gid).map(|p| raster::rasterize_em(&p, square_box(em), CELL)).unwrap_or_else(|_| vec![0.0; CELL * CELL])
 }
 
 /// Writes the proof pages of a completed font. `out_font` is the written font (its own glyphs are

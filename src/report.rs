@@ -133,7 +133,7 @@ pub fn build(
                     .collect(),
                 transforms: g.transforms.iter().map(coeffs).collect(),
                 components: g.components.iter().map(|(gid, a)| (gid.to_u32(), coeffs(a))).collect(),
-                replaced_outlines: !g.composable,
+                replaced_outlines: !g.composable(),
                 check: g.check.map(|k| CheckEntry { score: (k.score * 1e4).round() / 1e4, flagged: k.flagged(), reasons: k.reasons(), figures: k }),
             })
         })

@@ -115,8 +115,11 @@ fn new_outlines_are_the_transformed_components() {
             // Point by point; where the simple-glyph writer left out a line that rounding made
             // zero-length, the structures differ and every point must be near one of the other.
             let d = path_distance(&drawn, &expected).unwrap_or_else(|| point_hausdorff(&drawn, &expected));
-            // Integer rounding of points and offsets, F2Dot14 scales, per nesting level.
-            assert!(d <= 1.5, "glyph {} (flatten {flatten}, depth {}, {:?}): points differ by {d}", g.gid().to_u32(), c.plan.items[g.item].depth, g.components);
+            // Integer rounding of points and offsets, F2Dot14 scales; a part that is itself a
+            // composite is written as its components (one level: the offsets composed), which
+            // rounds differently from the part's glyph once per level of depth.
+            let depth = c.plan.items[g.item].depth as f64;
+            assert!(d <= 0.5 + 1.5 * depth, "glyph {} (flatten {flatten}, depth {}, {:?}): points differ by {d}", g.gid().to_u32(), c.plan.items[g.item].depth, g.components);
             if !flatten && g.components.iter().all(|(_, t)| t.as_coeffs()[..4].iter().all(|v| v.abs() < 2.0)) {
                 composites += 1;
             }
@@ -154,7 +157,88 @@ fn stroke_compensation_keeps_the_fonts_weight() {
     eprintln!("stroke width: font {own:.1}, affine copies {wp:.1}, compensated {wc:.1}");
     assert!(wp < 0.85 * own, "affine copies are expected lighter than the font: {wp} vs {own}");
     assert!((wc - own).abs() < (wp - own).abs() / 2.0, "compensation did not restore the weight: {wc} (copies {wp}, font {own})");
-    assert!(comp.glyphs.iter().filter(|g| g.gid.is_some()).filter(|g| !g.composable).count() > comp.glyphs.len() / 2);
+    assert!(comp.glyphs.iter().filter(|g| g.gid.is_some()).filter(|g| !g.composable()).count() > comp.glyphs.len() / 2);
+}
+
+/// Counts the new glyphs (from glyph id argv[2] on) with points outside their box and the new
+/// composites with a new composite among their components.
+const NEW_GLYPH_LINT: &str = r#"
+import sys
+from fontTools.ttLib import TTFont
+f = TTFont(sys.argv[1]); glyf = f["glyf"]; first = int(sys.argv[2])
+order = f.getGlyphOrder(); gid = {n: i for i, n in enumerate(order)}
+out = nested = 0
+for name in order[first:]:
+    g = glyf[name]
+    if g.numberOfContours == 0:
+        continue
+    coords, _, _ = g.getCoordinates(glyf)
+    if any(x < g.xMin or x > g.xMax or y < g.yMin or y > g.yMax for x, y in coords):
+        out += 1
+    if g.isComposite() and any(gid[c.glyphName] >= first and glyf[c.glyphName].isComposite() for c in g.components):
+        nested += 1
+print(f"out of bounds {out}, nested {nested}")
+"#;
+
+/// `--compact` (shared forms, no stroke compensation) writes the same glyphs as composites: each
+/// harvested form the new glyphs use once, unencoded, and the new glyphs as composites of forms
+/// and parts, drawn as the flattened output of the same placements draws them; a smaller file.
+/// Leaving out characters afterwards (as the pipeline does to make room for the forms) keeps
+/// every remaining glyph drawn the same.
+#[test]
+fn compact_output_shares_forms_and_draws_the_same() {
+    let src = SourceFont::open(fixture("SmileySans-subset.ttf"), 0).unwrap();
+    let opts = |share_forms: bool| Options {
+        compose: compose::ComposeOptions { stroke_compensation: 0.0 },
+        write: Some(WriteOptions { share_forms, ..Default::default() }),
+        ..Options::default()
+    };
+    let plain = pipeline::complete(&src, &opts(false)).unwrap();
+    let mut compact = pipeline::complete(&src, &opts(true)).unwrap();
+    let (pb, _) = plain.font.unwrap();
+    let (cb, summary) = compact.font.take().unwrap();
+    let n_new = compact.plan.new_chars();
+    assert_eq!(n_new, plain.plan.new_chars());
+    assert!(summary.shared_forms > 20, "only {} shared forms", summary.shared_forms);
+    // Every new glyph is a composite (a transform too large for a composite's F2Dot14 scale
+    // leaves a few simple), against only those without a harvested form before.
+    let plain_composites = plain.glyphs.iter().filter(|g| g.gid.is_some() && g.composable()).count();
+    eprintln!("{n_new} new glyphs: {} composites ({} shared forms), {plain_composites} without sharing", summary.composites, summary.shared_forms);
+    assert!(summary.composites * 100 >= n_new * 98 && summary.composites > plain_composites + n_new / 5, "{} composites", summary.composites);
+    assert!(cb.len() * 10 < pb.len() * 7, "compact {} bytes, plain {}", cb.len(), pb.len());
+    let dir = tempfile::tempdir().unwrap();
+    let check = |bytes: &[u8], plan: &plan::Plan, glyphs: &[compose::ComposedGlyph], forms: usize, what: &str| {
+        let path = dir.path().join(format!("{what}.ttf"));
+        std::fs::write(&path, bytes).unwrap();
+        ots_ok(&path).unwrap();
+        // The forms are unencoded: the cmap has the source's and the new characters only.
+        assert_eq!(fonttools_load(&path).unwrap(), src.cmap().len() + plan.new_chars(), "{what}");
+        let out = SourceFont::from_bytes(path.clone(), bytes.to_vec(), 0).unwrap();
+        assert_eq!(out.num_glyphs as usize, src.num_glyphs as usize + plan.new_chars() + forms, "{what}");
+        // As fontTools reads them: every new glyph's points inside its box (fontbakery's
+        // points_out_of_bounds), and no new composite built on a new composite (nested_components).
+        let found = python(NEW_GLYPH_LINT, &[path.to_str().unwrap(), &src.num_glyphs.to_string()]);
+        assert_eq!(String::from_utf8_lossy(&found).trim(), "out of bounds 0, nested 0", "{what}");
+        let flat = SourceFont::from_bytes("plain.ttf".into(), pb.clone(), 0).unwrap();
+        let (cmap, flat_cmap) = (out.cmap(), flat.cmap());
+        for g in glyphs.iter().filter(|g| g.gid.is_some()) {
+            let ch = plan.items[g.item].target.unwrap() as u32;
+            assert_eq!(cmap.get(&ch), g.gid.as_ref(), "{what}: U+{ch:04X} not mapped to its glyph");
+            let (a, b) = (out.outline(g.gid()).unwrap(), flat.outline(flat_cmap[&ch]).unwrap());
+            let d = path_distance(&a, &b).unwrap_or_else(|| point_hausdorff(&a, &b));
+            // Both round to integers, differently: the composite its form's points, its offsets
+            // and (as skrifa draws it) its transformed points; the flattened glyph its final
+            // points, and a composite of it those of each part it is built on (one per depth).
+            let depth = plan.items[g.item].depth as f64;
+            assert!(d <= 0.5 + 1.5 * depth, "{what}: U+{ch:04X} (depth {depth}) drawn {d} units off the flattened glyph");
+        }
+    };
+    check(&cb, &compact.plan, &compact.glyphs, summary.shared_forms, "compact");
+    // Leave out the last 40 characters: glyphs built on them draw their parts inline.
+    compose::leave_out_last(&mut compact.plan, &mut compact.glyphs, src.num_glyphs, 40);
+    assert_eq!(compact.plan.new_chars(), n_new - 40);
+    let (tb, ts) = fontcomplete::write::build_font(&src, &compact.plan, &compact.glyphs, &WriteOptions { share_forms: true, ..Default::default() }).unwrap();
+    check(&tb, &compact.plan, &compact.glyphs, ts.shared_forms, "trimmed");
 }
 
 #[test]
@@ -324,10 +408,18 @@ fn split_output_writes_a_valid_companion_font() {
         let e = SourceFont::open(&ext, 0).unwrap();
         assert_eq!(m.num_glyphs as usize, src.num_glyphs as usize + 100);
         let (src_cmap, main_cmap, ext_cmap) = (src.cmap(), m.cmap(), e.cmap());
-        // The companion maps only new characters, none of the source's, and together the two
-        // outputs hold everything the plan could build.
-        assert!(ext_cmap.keys().all(|cp| !src_cmap.contains_key(cp)));
+        // The companion maps only new characters, none of the source's but the space and no-break
+        // space (two empty glyphs with the source's space advance), and together the two outputs
+        // hold everything the plan could build.
+        let blanks = [0x20u32, 0xA0];
+        assert!(ext_cmap.keys().all(|cp| blanks.contains(cp) || !src_cmap.contains_key(cp)));
         assert_eq!(e.num_glyphs as usize, 1 + ext_cmap.len());
+        let (fe, fs) = (e.font_ref(), src.font_ref());
+        for cp in blanks {
+            let g = ext_cmap[&cp];
+            assert!(e.outline(g).unwrap().elements().is_empty(), "{name}: U+{cp:04X} has ink");
+            assert_eq!(fe.hmtx().unwrap().advance(g), fs.hmtx().unwrap().advance(src_cmap[&0x20]), "{name}: U+{cp:04X}");
+        }
         // The plan completion makes (the pipeline's: with the rebuild test).
         let pipe = pipeline::Pipeline::new(&src, IdsTable::builtin(), Default::default());
         let all = pipe.plan(&Options { plan_only: true, ..Options::default() }).unwrap();
@@ -337,7 +429,7 @@ fn split_output_writes_a_valid_companion_font() {
         // Same metrics as the main output for the same character.
         let (fm, fe) = (m.font_ref(), e.font_ref());
         let (hm, he) = (fm.hmtx().unwrap(), fe.hmtx().unwrap());
-        let (&cp, &g) = ext_cmap.iter().next().unwrap();
+        let (&cp, &g) = ext_cmap.iter().find(|(cp, _)| !blanks.contains(cp)).unwrap();
         assert_eq!(he.advance(g), hm.advance(*main_cmap.iter().find(|(c, _)| !src_cmap.contains_key(c)).unwrap().1));
         assert!(cp > 0);
         // Renamed family.

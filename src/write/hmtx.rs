@@ -12,7 +12,8 @@ use super::hhea::HeaStats;
 
 /// Rebuilds hmtx (or vmtx) with one long metric per glyph: original values kept, new rows
 /// `(advance, leading bearing, trailing extent)` appended, where the extent is xMax (or, for
-/// vertical, the distance from the origin to yMin) used for the trailing bearing.
+/// vertical, the distance from the origin to yMin) used for the trailing bearing; `None` for a
+/// glyph without ink (a space), which, as in fontTools, does not count in the bearing figures.
 ///
 /// `kept_extents`: for a font that keeps only some of the source's glyphs (the companion font),
 /// the trailing extent of each kept glyph; the hhea/vhea figures are then those of the kept and
@@ -21,7 +22,7 @@ pub(crate) fn extend(
     f: &FontRef<'_>,
     vertical: bool,
     n_old: usize,
-    new: impl Iterator<Item = (u16, i16, i16)>,
+    new: impl Iterator<Item = (u16, i16, Option<i16>)>,
     kept_extents: Option<&[i16]>,
 ) -> Result<(Vec<u8>, HeaStats), String> {
     let (long, short): (Vec<(u16, i16)>, Vec<i16>) = if vertical {
@@ -40,7 +41,7 @@ pub(crate) fn extend(
         stats = HeaStats { advance_max: 0, min_lead: i16::MAX, min_trail: i16::MAX, max_extent: i16::MIN };
         let kept = extend_rows(&long, &short, n_old, std::iter::empty(), &mut stats);
         for (m, &extent) in kept.iter().zip(extents) {
-            grow(&mut stats, m.advance, m.side_bearing, extent);
+            grow(&mut stats, m.advance, m.side_bearing, Some(extent));
         }
     }
     let metrics = extend_rows(&long, &short, n_old, new, &mut stats);
@@ -55,7 +56,7 @@ fn extend_rows(
     long: &[(u16, i16)],
     short: &[i16],
     n_old: usize,
-    new: impl Iterator<Item = (u16, i16, i16)>,
+    new: impl Iterator<Item = (u16, i16, Option<i16>)>,
     stats: &mut HeaStats,
 ) -> Vec<LongMetric> {
     let mut out = Vec::with_capacity(n_old + 64);
@@ -75,8 +76,9 @@ fn extend_rows(
 }
 
 /// `stats` grown over one glyph's row.
-fn grow(stats: &mut HeaStats, advance: u16, lead: i16, extent: i16) {
+fn grow(stats: &mut HeaStats, advance: u16, lead: i16, extent: Option<i16>) {
     stats.advance_max = stats.advance_max.max(advance);
+    let Some(extent) = extent else { return };
     stats.min_lead = stats.min_lead.min(lead);
     // Horizontal: the extent is xMax, right bearing = advance - xMax. Vertical: the extent is
     // the distance from the origin to yMin, bottom bearing = advance - it.
@@ -91,10 +93,11 @@ mod tests {
     #[test]
     fn rows_and_stats() {
         let mut stats = HeaStats { advance_max: 1000, min_lead: 0, min_trail: 10, max_extent: 900 };
-        let rows = extend_rows(&[(500, 1), (600, 2)], &[3, 4], 4, [(1100, -5, 1200), (1000, 20, 950)].into_iter(), &mut stats);
+        let rows = extend_rows(&[(500, 1), (600, 2)], &[3, 4], 4, [(1100, -5, Some(1200)), (1000, 20, Some(950)), (1200, 0, None)].into_iter(), &mut stats);
         let got: Vec<(u16, i16)> = rows.iter().map(|m| (m.advance, m.side_bearing)).collect();
-        assert_eq!(got, [(500, 1), (600, 2), (600, 3), (600, 4), (1100, -5), (1000, 20)]);
-        assert_eq!(stats, HeaStats { advance_max: 1100, min_lead: -5, min_trail: -100, max_extent: 1200 });
+        assert_eq!(got, [(500, 1), (600, 2), (600, 3), (600, 4), (1100, -5), (1000, 20), (1200, 0)]);
+        // The blank glyph counts in the widest advance only.
+        assert_eq!(stats, HeaStats { advance_max: 1200, min_lead: -5, min_trail: -100, max_extent: 1200 });
         // Kept glyphs only (a companion font keeps glyph 0).
         let rows = extend_rows(&[(500, 1), (600, 2)], &[], 1, std::iter::empty(), &mut stats);
         assert_eq!(rows.len(), 1);

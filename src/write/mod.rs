@@ -22,16 +22,17 @@ pub mod vorg;
 
 pub use name::Rename;
 
-use std::collections::{BTreeMap, HashSet};
+use std::collections::{BTreeMap, HashMap, HashSet};
+use std::sync::Arc;
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
 
-use kurbo::{Rect, Shape};
+use kurbo::{Affine, BezPath, Rect, Shape};
 use read_fonts::{TableProvider, types::Tag};
 use skrifa::GlyphId;
 use write_fonts::FontBuilder;
 
-use crate::compose::ComposedGlyph;
+use crate::compose::{ComposedGlyph, Drawn};
 use bytes::be16;
 use crate::error::{Error, Result};
 use crate::font::{Flavor, SourceFont, median};
@@ -54,6 +55,11 @@ pub struct WriteOptions {
     /// A new family name (`--family-name`): every name record that carries the family, full,
     /// PostScript or unique name, and the CFF names; the companion's names derive from it.
     pub rename: Option<Rename>,
+    /// Give each harvested form the new glyphs use a glyph of its own, unencoded, so that glyphs
+    /// made of forms and parts can be written as composites (`--compact`, with stroke
+    /// compensation off: an emboldened part is no affine copy). TrueType only; each form costs a
+    /// glyph id ([`forms_needed`]).
+    pub share_forms: bool,
 }
 
 /// What the writer did, for the report.
@@ -62,6 +68,8 @@ pub struct WriteSummary {
     pub glyphs_before: usize,
     pub glyphs_after: usize,
     pub composites: usize,
+    /// Unencoded glyphs holding shared harvested forms (`share_forms`).
+    pub shared_forms: usize,
     pub warnings: Vec<String>,
 }
 
@@ -93,7 +101,71 @@ pub fn names_room(font: &SourceFont, opts: &WriteOptions) -> Option<usize> {
         return None;
     }
     let keep = if opts.companion { 1 } else { font.num_glyphs as usize };
-    post::names_room(&font.font_ref(), keep, opts.companion && font.flavor == Flavor::TrueType)
+    let blanks = if opts.companion { companion_blanks(font).len() } else { 0 };
+    post::names_room(&font.font_ref(), keep, opts.companion && font.flavor == Flavor::TrueType).map(|r| r.saturating_sub(blanks))
+}
+
+/// How many glyphs of the output are not new characters: all of the source's, or for a
+/// companion font .notdef and its blanks. The plan's glyph budget starts there.
+pub fn glyphs_kept(font: &SourceFont, opts: &WriteOptions) -> usize {
+    if opts.companion { 1 + companion_blanks(font).len() } else { font.num_glyphs as usize }
+}
+
+/// The harvested forms the writer gives a glyph of its own ([`WriteOptions::share_forms`]): those
+/// that at least two of the encoded glyphs among `glyphs` are exact compositions of, each once, in
+/// order of first use. A form used once saves nothing (its glyph and a composite of it weigh
+/// what the simple glyph does) and would cost a glyph id; forms too large for glyf's coordinates
+/// are not shared either. The glyphs of the others stay simple.
+fn shared_forms<'a>(glyphs: impl Iterator<Item = &'a ComposedGlyph>) -> Vec<&'a Arc<BezPath>> {
+    let mut uses: HashMap<*const BezPath, usize> = HashMap::new();
+    let mut order = Vec::new();
+    for g in glyphs.filter(|g| g.gid.is_some()) {
+        for (d, _) in g.exact.iter().flatten() {
+            if let Drawn::Form(f) = d {
+                let n = uses.entry(Arc::as_ptr(f)).or_insert(0);
+                if *n == 0 {
+                    order.push(f);
+                }
+                *n += 1;
+            }
+        }
+    }
+    order.into_iter().filter(|f| uses[&Arc::as_ptr(f)] >= 2 && truetype::fits(f)).collect()
+}
+
+/// How many glyphs the writer adds to `glyphs` besides them for `opts`: the shared forms
+/// (`share_forms`, TrueType, not a companion font). The pipeline leaves out characters to make
+/// room for them.
+pub fn forms_needed(font: &SourceFont, glyphs: &[ComposedGlyph], opts: &WriteOptions) -> usize {
+    if shares_forms(font, opts) { shared_forms(glyphs.iter()).len() } else { 0 }
+}
+
+fn shares_forms(font: &SourceFont, opts: &WriteOptions) -> bool {
+    opts.share_forms && font.flavor == Flavor::TrueType && !opts.flatten && !opts.companion
+}
+
+/// A glyph without ink the writer adds to a companion font: the space and the no-break space,
+/// which every font is expected to have (fontbakery whitespace_glyphs FAILs a font without
+/// them), with the source's space advance.
+struct Blank {
+    name: &'static str,
+    codepoint: u32,
+    advance: u16,
+    /// The source space's Font DICT (CID-keyed CFF).
+    fd: Option<u16>,
+}
+
+/// The companion's blanks, when the source maps U+0020 (or U+00A0): a source without a space has
+/// no width to give them, and its companion stays without.
+fn companion_blanks(font: &SourceFont) -> Vec<Blank> {
+    let cmap = font.cmap();
+    let Some(&space) = cmap.get(&0x20).or_else(|| cmap.get(&0xA0)) else { return Vec::new() };
+    let advance = font.advance(space).unwrap_or(0.0).round().clamp(0.0, u16::MAX as f32) as u16;
+    let fd = font
+        .table(b"CFF ")
+        .and_then(|cff| crate::font::cff::fd_select(cff).ok().flatten())
+        .and_then(|sel| sel.get(space.to_u32() as usize).copied());
+    [("space", 0x20), ("uni00A0", 0xA0)].into_iter().map(|(name, codepoint)| Blank { name, codepoint, advance, fd }).collect()
 }
 
 /// Builds the completed font in memory.
@@ -101,23 +173,76 @@ pub fn build_font(font: &SourceFont, plan: &Plan, glyphs: &[ComposedGlyph], opts
     let f = font.font_ref();
     let werr = |m: String| Error::write(&font.path, m);
     // Intermediates are composed inline: only encoded items become glyphs, in gid order.
-    let glyphs: Vec<&ComposedGlyph> = glyphs.iter().filter(|g| g.gid.is_some()).collect();
-    let glyphs = glyphs.as_slice();
+    let composed: Vec<&ComposedGlyph> = glyphs.iter().filter(|g| g.gid.is_some()).collect();
     let n_old = font.num_glyphs as usize;
     // Glyphs of the source kept in the output: all of them, or .notdef for a companion font.
     let keep = if opts.companion { 1 } else { n_old };
+    // The companion's blanks come first (glyphs 1 and 2), as empty glyphs, then the composed ones.
+    let blanks = if opts.companion { companion_blanks(font) } else { Vec::new() };
+    let blank_glyphs: Vec<ComposedGlyph> = (0..blanks.len()).map(|k| ComposedGlyph::standalone(GlyphId::new((keep + k) as u32), BezPath::new())).collect();
+    // Shared forms come last, after the composed glyphs (whose ids the plan gave), as far as the
+    // glyph ids go (the pipeline made room).
+    let forms = if shares_forms(font, opts) { shared_forms(composed.iter().copied()) } else { Vec::new() };
+    let first_form = keep + blank_glyphs.len() + composed.len();
+    let forms = &forms[..forms.len().min((crate::plan::MAX_GLYPHS).saturating_sub(first_form))];
+    let form_glyphs: Vec<ComposedGlyph> = forms.iter().enumerate().map(|(k, f)| ComposedGlyph::standalone(GlyphId::new((first_form + k) as u32), BezPath::clone(f))).collect();
+    let form_gid: HashMap<*const BezPath, GlyphId> = forms.iter().zip(&form_glyphs).map(|(f, g)| (Arc::as_ptr(f), g.gid())).collect();
+    let summary_forms = forms.len();
+    let glyphs: Vec<&ComposedGlyph> = blank_glyphs.iter().chain(composed.iter().copied()).chain(&form_glyphs).collect();
+    let glyphs = glyphs.as_slice();
+    // Per written glyph: its name, its character and its advance.
+    let names: Vec<String> = blanks
+        .iter()
+        .map(|b| b.name.to_string())
+        .chain(composed.iter().map(|g| glyph_name(plan.items[g.item].target, g.item)))
+        .chain((0..forms.len()).map(|k| format!("fc.form.{k}")))
+        .collect();
+    let codepoints: Vec<Option<u32>> =
+        blanks.iter().map(|b| Some(b.codepoint)).chain(composed.iter().map(|g| plan.items[g.item].target.map(|c| c as u32))).chain(forms.iter().map(|_| None)).collect();
+    // The composites: exact compositions of glyphs (and of shared forms), one level deep: a new
+    // glyph written as a composite is replaced by its own components (fontbakery's
+    // nested_components FAILs composites of composites, which some rasterisers mishandle, and
+    // each level rounds its offsets once more). Parts come before the glyphs made of them.
+    let mut composites: Vec<Option<Vec<(GlyphId, Affine)>>> = Vec::with_capacity(glyphs.len());
+    for g in glyphs {
+        let mut parts = None;
+        if let Some(exact) = g.exact.as_ref().filter(|_| !(opts.flatten || opts.companion)) {
+            let mut list = Vec::with_capacity(exact.len());
+            let mut ok = true;
+            for (d, t) in exact {
+                let id = match d {
+                    Drawn::Glyph(id) => *id,
+                    Drawn::Form(f) => match form_gid.get(&Arc::as_ptr(f)) {
+                        Some(id) => *id,
+                        None => {
+                            ok = false;
+                            break;
+                        }
+                    },
+                };
+                let nested = (id.to_u32() as usize).checked_sub(keep).and_then(|k| composites.get(k)).and_then(|c| c.as_ref());
+                match nested {
+                    Some(inner) => list.extend(inner.iter().map(|(g2, t2)| (*g2, *t * *t2))),
+                    None => list.push((id, *t)),
+                }
+            }
+            parts = ok.then_some(list);
+        }
+        composites.push(parts);
+    }
     let n_new = keep + glyphs.len();
     let out_gid = |k: usize| GlyphId::new((keep + k) as u32);
     if n_new > crate::plan::MAX_GLYPHS {
         return Err(werr(format!("{n_new} glyphs exceed the 65,535-glyph limit")));
     }
-    let mut summary = WriteSummary { glyphs_before: keep, glyphs_after: n_new, ..Default::default() };
+    let mut summary = WriteSummary { glyphs_before: keep, glyphs_after: n_new, shared_forms: summary_forms, ..Default::default() };
     let mut builder = FontBuilder::new();
     let mut replaced: HashSet<Tag> = HashSet::new();
 
     // Metrics of the new glyphs follow the font's ideographs.
     let em = font.em_box();
     let advance = em.width().round().clamp(0.0, u16::MAX as f64) as u16;
+    let advances: Vec<u16> = blanks.iter().map(|b| b.advance).chain(composed.iter().map(|_| advance)).chain(forms.iter().map(|_| advance)).collect();
     let vert = VerticalStyle::measure(font);
 
     // name, first: a renamed CFF table takes its names from it.
@@ -144,7 +269,7 @@ pub fn build_font(font: &SourceFont, plan: &Plan, glyphs: &[ComposedGlyph], opts
     maxp::apply_num_glyphs(&mut maxp_table, n_new as u16);
     match font.flavor {
         Flavor::TrueType => {
-            let out = truetype::build_glyf(&f, keep as u16, glyphs, opts.flatten || opts.companion).map_err(werr)?;
+            let out = truetype::build_glyf(&f, keep as u16, glyphs, &composites).map_err(werr)?;
             bboxes = out.bboxes.clone();
             summary.composites = out.composites;
             maxp::apply_glyf_maxima(&mut maxp_table, &out);
@@ -153,7 +278,7 @@ pub fn build_font(font: &SourceFont, plan: &Plan, glyphs: &[ComposedGlyph], opts
             replaced.extend([Tag::new(b"glyf"), Tag::new(b"loca")]);
         }
         Flavor::Cff => {
-            let cff = cff_outlines(font, plan, glyphs, advance, keep, cff_names.as_ref())?;
+            let cff = cff_outlines(font, &blanks, &composed, &names, &advances, keep, cff_names.as_ref())?;
             bboxes = glyphs.iter().map(|g| round_rect(g.outline.bounding_box())).collect();
             builder.add_raw(Tag::new(b"CFF "), cff);
             replaced.insert(Tag::new(b"CFF "));
@@ -182,9 +307,10 @@ pub fn build_font(font: &SourceFont, plan: &Plan, glyphs: &[ComposedGlyph], opts
     replaced.insert(Tag::new(b"head"));
 
     // hmtx/hhea.
-    let rows = glyphs.iter().zip(&bboxes).map(|(_, b)| (advance, b.x0.round() as i16, b.x1.round() as i16));
+    let inked = |g: &ComposedGlyph| !g.outline.elements().is_empty();
+    let rows = glyphs.iter().zip(&bboxes).zip(&advances).map(|((g, b), &a)| (a, b.x0.round() as i16, inked(g).then_some(b.x1.round() as i16)));
     // A companion keeps .notdef only: its hhea figures are its own glyphs', not the source's.
-    let notdef_box = opts.companion.then(|| font.outline(GlyphId::new(0)).ok().filter(|o| !o.elements().is_empty()).map(|o| round_rect(o.bounding_box())));
+    let notdef_box = opts.companion.then(|| font.outline_as_drawn(GlyphId::new(0)).ok().filter(|o| !o.elements().is_empty()).map(|o| round_rect(o.bounding_box())));
     let kept_extents = |vertical: bool| -> Option<Vec<i16>> {
         let extent = notdef_box?.map_or(0.0, |b| if vertical { vert.origin_y - b.y0 } else { b.x1 });
         Some(vec![extent.round().clamp(-32768.0, 32767.0) as i16])
@@ -200,9 +326,12 @@ pub fn build_font(font: &SourceFont, plan: &Plan, glyphs: &[ComposedGlyph], opts
     // vmtx/vhea when present: top side bearing from the font's vertical origin.
     if font.table(b"vmtx").is_some() && font.table(b"vhea").is_some() {
         let vadv = vert.advance.round().clamp(0.0, u16::MAX as f64) as u16;
-        let rows = bboxes.iter().map(|b| {
+        let rows = glyphs.iter().zip(&bboxes).map(|(g, b)| {
+            if !inked(g) {
+                return (vadv, 0, None);
+            }
             let tsb = (vert.origin_y - b.y1).round() as i16;
-            (vadv, tsb, (vert.origin_y - b.y0).round() as i16)
+            (vadv, tsb, Some((vert.origin_y - b.y0).round() as i16))
         });
         let (vmtx_table, vstats) = hmtx::extend(&f, true, keep, rows, kept_extents(true).as_deref()).map_err(werr)?;
         builder.add_raw(Tag::new(b"vmtx"), vmtx_table);
@@ -215,10 +344,10 @@ pub fn build_font(font: &SourceFont, plan: &Plan, glyphs: &[ComposedGlyph], opts
     // cmap: every original mapping plus the new characters; format 14 kept.
     let mut mappings: BTreeMap<u32, GlyphId> = if opts.companion { BTreeMap::new() } else { font.cmap() };
     let mut new_cps = Vec::new();
-    for (k, g) in glyphs.iter().enumerate() {
-        if let Some(c) = plan.items[g.item].target {
-            mappings.insert(c as u32, out_gid(k));
-            new_cps.push(c as u32);
+    for (k, cp) in codepoints.iter().enumerate() {
+        if let Some(c) = *cp {
+            mappings.insert(c, out_gid(k));
+            new_cps.push(c);
         }
     }
     builder.add_raw(Tag::new(b"cmap"), cmap::build(&f, &mappings).map_err(werr)?);
@@ -226,7 +355,6 @@ pub fn build_font(font: &SourceFont, plan: &Plan, glyphs: &[ComposedGlyph], opts
 
     // post: names for the new glyphs when the font has names.
     if let Some(source) = font.table(b"post") {
-        let names: Vec<String> = glyphs.iter().map(|g| glyph_name(plan.items[g.item].target, g.item)).collect();
         let (p, warn) = post::extend(&f, source, keep, &names, opts.companion && font.flavor == Flavor::TrueType).map_err(werr)?;
         if let Some(w) = warn {
             summary.warnings.push(w);
@@ -266,14 +394,24 @@ pub fn build_font(font: &SourceFont, plan: &Plan, glyphs: &[ComposedGlyph], opts
 
 /// Extends the CFF table with the new glyphs (always flattened: CFF has no composites). A CID-keyed
 /// glyph takes the FD of its main part, the one covering the largest area once placed.
-fn cff_outlines(font: &SourceFont, plan: &Plan, glyphs: &[&ComposedGlyph], advance: u16, keep: usize, renamed: Option<&cff::CffNames>) -> Result<Vec<u8>> {
+///
+/// `names` and `advances` are per written glyph: the `blanks` first, then the `composed` glyphs.
+fn cff_outlines(
+    font: &SourceFont,
+    blanks: &[Blank],
+    composed: &[&ComposedGlyph],
+    names: &[String],
+    advances: &[u16],
+    keep: usize,
+    renamed: Option<&cff::CffNames>,
+) -> Result<Vec<u8>> {
     let bad = |e: crate::font::cff::CffReadError| Error::bad_font(&font.path, format!("CFF: {e}"));
     let cff = font.table(b"CFF ").ok_or_else(|| Error::bad_font(&font.path, "missing 'CFF ' table"))?;
     let fd_select = crate::font::cff::fd_select(cff).map_err(bad)?;
-    let names: Vec<String> = glyphs.iter().map(|g| glyph_name(plan.items[g.item].target, g.item)).collect();
     let n_old = font.num_glyphs as usize;
-    let mut fds: Vec<Option<u16>> = Vec::with_capacity(glyphs.len());
-    for g in glyphs {
+    // FDs of the composed glyphs, indexed by rank (a part that is a new glyph has gid n_old + rank).
+    let mut fds: Vec<Option<u16>> = Vec::with_capacity(composed.len());
+    for g in composed {
         let main = g.components.iter().max_by(|a, b| a.1.determinant().abs().total_cmp(&b.1.determinant().abs())).map(|c| c.0.to_u32() as usize);
         let fd = match (&fd_select, main) {
             (Some(sel), Some(gid)) if gid < n_old => sel.get(gid).copied(),
@@ -282,11 +420,14 @@ fn cff_outlines(font: &SourceFont, plan: &Plan, glyphs: &[&ComposedGlyph], advan
         };
         fds.push(fd);
     }
-    let new: Vec<cff::NewCffGlyph<'_>> = glyphs
-        .iter()
-        .zip(&names)
-        .zip(&fds)
-        .map(|((g, name), fd)| cff::NewCffGlyph { name, outline: &g.outline, advance, fd: *fd })
+    let empty = kurbo::BezPath::new();
+    let outlines = blanks.iter().map(|_| &empty).chain(composed.iter().map(|g| &g.outline));
+    let all_fds = blanks.iter().map(|b| b.fd).chain(fds);
+    let new: Vec<cff::NewCffGlyph<'_>> = outlines
+        .zip(names)
+        .zip(advances)
+        .zip(all_fds)
+        .map(|(((outline, name), &advance), fd)| cff::NewCffGlyph { name, outline, advance, fd })
         .collect();
     let out = cff::extend(cff, (keep < n_old).then_some(keep), &new, renamed);
     out.map_err(|e| Error::write(&font.path, format!("CFF: {e}")))
@@ -325,7 +466,7 @@ impl VerticalStyle {
                     ),
                 };
                 adv.push(a as f64);
-                if let Ok(o) = font.outline(*gid)
+                if let Ok(o) = font.outline_as_drawn(*gid)
                     && !o.elements().is_empty()
                 {
                     origin.push(o.bounding_box().y1 + tsb as f64);

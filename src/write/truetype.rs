@@ -3,6 +3,7 @@
 
 use kurbo::{Affine, BezPath};
 use read_fonts::{FontRef, TableProvider};
+use skrifa::GlyphId;
 use write_fonts::tables::glyf::{Anchor, Bbox, Component, ComponentFlags, CompositeGlyph, Glyph, SimpleGlyph, Transform};
 use write_fonts::types::F2Dot14;
 
@@ -36,8 +37,23 @@ fn composite_transform(t: Affine) -> Option<(Transform, Anchor)> {
     ))
 }
 
+/// The affine a component record applies, as stored (F2Dot14 matrix, integer offset).
+fn stored_transform(c: &Component) -> Affine {
+    let t = &c.transform;
+    let (dx, dy) = match c.anchor {
+        Anchor::Offset { x, y } => (x as f64, y as f64),
+        Anchor::Point { .. } => (0.0, 0.0),
+    };
+    Affine::new([t.xx.to_f32() as f64, t.yx.to_f32() as f64, t.xy.to_f32() as f64, t.yy.to_f32() as f64, dx, dy])
+}
+
 /// Coordinates a new glyph may use (any two differ by at most `i16::MAX`).
 const COORD_RANGE: std::ops::RangeInclusive<f64> = -16384.0..=16383.0;
+
+/// Whether every point of `path` fits glyf's coordinates ([`COORD_RANGE`]).
+pub(crate) fn fits(path: &BezPath) -> bool {
+    points(path).all(|p| COORD_RANGE.contains(&p.x.round()) && COORD_RANGE.contains(&p.y.round()))
+}
 
 /// Every point of a path, control points included, in order.
 fn points(path: &BezPath) -> impl Iterator<Item = kurbo::Point> + '_ {
@@ -88,7 +104,10 @@ fn simple_counts(g: &SimpleGlyph) -> (usize, usize) {
     (g.contours.iter().map(|c| c.len()).sum(), g.contours.len())
 }
 
-pub(crate) fn build_glyf(font: &FontRef<'_>, num_glyphs: u16, glyphs: &[&ComposedGlyph], flatten: bool) -> Result<GlyfOutput, String> {
+///
+/// `composites[k]`, when given, are the components glyph `k` is written with (as a composite;
+/// else, or when a transform does not fit a composite, as a simple glyph of its outline).
+pub(crate) fn build_glyf(font: &FontRef<'_>, num_glyphs: u16, glyphs: &[&ComposedGlyph], composites: &[Option<Vec<(GlyphId, Affine)>>]) -> Result<GlyfOutput, String> {
     let glyf = font.table_data(read_fonts::types::Tag::new(b"glyf")).ok_or("missing 'glyf'")?.as_bytes();
     let loca = font.loca(None).map_err(|e| format!("bad 'loca' table: {e}"))?;
     let maxp = font.maxp().map_err(|e| format!("bad 'maxp' table: {e}"))?;
@@ -124,7 +143,27 @@ pub(crate) fn build_glyf(font: &FontRef<'_>, num_glyphs: u16, glyphs: &[&Compose
         composites: 0,
     };
     let existing_depth = out.max_component_depth.max(1);
-    for g in glyphs {
+    let source_glyf = font.glyf().ok();
+    // The box a component glyph's points lie in: a source glyph's header, a new glyph's box (a
+    // glyph not written yet is a shared form, simple: its own points).
+    let component_box = |id: u32, written: &[kurbo::Rect]| -> Option<kurbo::Rect> {
+        let id = id as usize;
+        if id < num_glyphs as usize {
+            let g = loca.get_glyf(GlyphId::new(id as u32), source_glyf.as_ref()?).ok()??;
+            Some(kurbo::Rect::new(g.x_min() as f64, g.y_min() as f64, g.x_max() as f64, g.y_max() as f64))
+        } else {
+            let k = id - num_glyphs as usize;
+            written.get(k).copied().or_else(|| glyphs.get(k).map(|g| control_box(&rounded(&g.outline))))
+        }
+    };
+    for (g, parts) in glyphs.iter().zip(composites) {
+        if g.outline.elements().is_empty() {
+            // A glyph without ink (the companion's space): no data, an empty loca range.
+            offsets.push(data.len() as u32);
+            out.bboxes.push(kurbo::Rect::ZERO);
+            counts.push((0, 0, 0));
+            continue;
+        }
         let flat = rounded(&g.outline);
         // glyf stores each point as an i16 delta from the previous one (write-fonts panics on an
         // overflowing delta): keep every coordinate within half the i16 range.
@@ -136,22 +175,28 @@ pub(crate) fn build_glyf(font: &FontRef<'_>, num_glyphs: u16, glyphs: &[&Compose
         // TrueType bounding boxes (and hence hmtx lsb, which rasterisers align xMin to) are taken
         // over every point, off-curve ones included, not over the curves' extrema.
         let bbox = control_box(&flat);
-        let composite = if flatten || !g.composable {
-            None
-        } else {
-            let comps: Option<Vec<Component>> = g
-                .components
+        let composite = match parts {
+            None => None,
+            Some(parts) => parts
                 .iter()
                 .map(|(gid, t)| {
                     let (transform, anchor) = composite_transform(*t)?;
                     let flags = ComponentFlags { unscaled_component_offset: true, ..Default::default() };
                     Some(Component::new(*gid, anchor, transform, flags))
                 })
-                .collect();
-            comps
+                .collect::<Option<Vec<Component>>>(),
         };
+        // A composite's box holds its components' points as a rasteriser (and fontbakery's
+        // points_out_of_bounds) computes them: each component's box under the stored F2Dot14
+        // matrix and integer offset, which rounding moves off the flattened outline's box.
+        let composite = composite.filter(|c| !c.is_empty()).map(|c| {
+            let boxes: Option<Vec<kurbo::Rect>> = c.iter().map(|comp| component_box(comp.glyph.to_u32(), &out.bboxes).map(|b| stored_transform(comp).transform_rect_bbox(b))).collect();
+            let bbox = boxes.map_or(bbox, |b| b.into_iter().reduce(|a, b| a.union(b)).unwrap_or(bbox));
+            (c, kurbo::Rect::new(bbox.x0.floor(), bbox.y0.floor(), bbox.x1.ceil(), bbox.y1.ceil()))
+        });
+        let bbox = composite.as_ref().map_or(bbox, |c| c.1);
         let glyph = match composite {
-            Some(comps) if !comps.is_empty() => {
+            Some((comps, _)) => {
                 let bb = Bbox { x_min: bbox.x0 as i16, y_min: bbox.y0 as i16, x_max: bbox.x1 as i16, y_max: bbox.y1 as i16 };
                 let mut cg = CompositeGlyph::new(comps[0].clone(), bb);
                 for c in &comps[1..] {
@@ -159,19 +204,20 @@ pub(crate) fn build_glyf(font: &FontRef<'_>, num_glyphs: u16, glyphs: &[&Compose
                 }
                 cg.bbox = bb;
                 // Saturating: the existing glyphs' depth comes from maxp, which may hold anything.
-                let depth = g
-                    .components
+                // A new glyph not written yet is a shared form, which is simple (depth 0).
+                let depth = parts
                     .iter()
+                    .flatten()
                     .map(|(gid, _)| {
                         let id = gid.to_u32() as usize;
-                        if id >= num_glyphs as usize { counts[id - num_glyphs as usize].2 } else { existing_depth - 1 }
+                        if id >= num_glyphs as usize { counts.get(id - num_glyphs as usize).map_or(0, |c| c.2) } else { existing_depth - 1 }
                     })
                     .max()
                     .unwrap_or(0)
                     .saturating_add(1);
                 out.max_composite_points = out.max_composite_points.max(pts.min(u16::MAX as usize) as u16);
                 out.max_composite_contours = out.max_composite_contours.max(cts.min(u16::MAX as usize) as u16);
-                out.max_component_elements = out.max_component_elements.max(g.components.len() as u16);
+                out.max_component_elements = out.max_component_elements.max(comps.len() as u16);
                 out.max_component_depth = out.max_component_depth.max(depth);
                 out.composites += 1;
                 counts.push((pts, cts, depth));
