@@ -436,6 +436,13 @@ fn split_output_writes_a_valid_companion_font() {
         use skrifa::MetadataProvider;
         let fam = fe.localized_strings(skrifa::string::StringId::FAMILY_NAME).english_or_first().unwrap().to_string();
         assert!(fam.ends_with(" Ext"), "{fam}");
+        // Full-width ideographs and two blanks: monospaced, and PANOSE says so where its family
+        // kind is Latin Text (Noto Sans CJK: proportion 0 "any" in the source, 9 in the
+        // companion); Smiley Sans's kind is 0 "any", where the digit means nothing: kept.
+        let (ps, pe) = (src.table(b"OS/2").unwrap(), e.table(b"OS/2").unwrap());
+        assert_eq!(pe[32], ps[32], "{name}: PANOSE family kind");
+        assert_eq!(pe[35], if ps[32] == 2 { 9 } else { ps[35] }, "{name}: PANOSE proportion");
+        assert!(ps[32] == 2 || name.starts_with("Smiley"), "{name}");
     }
 }
 

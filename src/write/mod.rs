@@ -365,7 +365,11 @@ pub fn build_font(font: &SourceFont, plan: &Plan, glyphs: &[ComposedGlyph], opts
 
     // OS/2 Unicode ranges and char indices.
     if let Some(source) = font.table(b"OS/2") {
-        builder.add_raw(Tag::new(b"OS/2"), os2::extend(source, &new_cps, &mappings, average_advance));
+        let mut table = os2::extend(source, &new_cps, &mappings, average_advance);
+        if opts.companion {
+            os2::apply_monospaced_panose(&mut table);
+        }
+        builder.add_raw(Tag::new(b"OS/2"), table);
         replaced.insert(Tag::new(b"OS/2"));
     }
 

@@ -70,6 +70,20 @@ pub(crate) fn extend(source: &[u8], new_cps: &[u32], mappings: &BTreeMap<u32, Gl
     os2
 }
 
+/// PANOSE byte offsets in OS/2: bFamilyType and bProportion.
+const PANOSE_FAMILY: usize = 32;
+const PANOSE_PROPORTION: usize = 35;
+
+/// Marks the font monospaced in PANOSE (bProportion 9), where its family kind is Latin Text (2,
+/// the kind CJK fonts give; the proportion digit means something else for other kinds). For a
+/// companion font, whose glyphs are full-width ideographs and two blanks: monospaced in fact, as
+/// fontbakery's opentype/monospace judges a font of at most two advance widths.
+pub(crate) fn apply_monospaced_panose(os2: &mut [u8]) {
+    if os2.len() > PANOSE_PROPORTION && os2[PANOSE_FAMILY] == 2 {
+        os2[PANOSE_PROPORTION] = 9;
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
