@@ -136,8 +136,9 @@ struct CompleteArgs {
     /// Smaller file: every new glyph that is an affine copy of its parts is written as a
     /// composite, harvested forms included (each form once, as an unencoded glyph), and stroke
     /// compensation is off (an emboldened part is no affine copy). The forms take glyph ids: a
-    /// full completion holds a few per cent fewer characters. TrueType fonts (CFF has no
-    /// composites: there it only turns stroke compensation off).
+    /// full completion holds fewer characters (Smiley Sans 8 % fewer, 6.8 MB instead of 24 MB;
+    /// LXGW WenKai 24 % fewer). TrueType fonts (CFF has no composites: there it only turns stroke
+    /// compensation off).
     #[arg(long, conflicts_with_all = ["stroke_compensation", "flatten"])]
     compact: bool,
     /// Plan only: print what would be built and write nothing.
