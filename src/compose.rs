@@ -254,6 +254,9 @@ pub fn compose_with(font: &SourceFont, plan: &Plan, placer: &dyn Placer, referen
             if transforms.len() != requests.len() {
                 return Err(Error::Internal(format!("placer '{}' returned {} placements for {} requests", placer.name(), transforms.len(), requests.len())));
             }
+            if transforms.iter().zip(&requests).any(|(ts, r)| ts.len() != r.parts.len()) {
+                return Err(Error::Internal(format!("placer '{}' returned the wrong number of transforms", placer.name())));
+            }
             // The self-check's second opinion for the same parts: the placer's own when it has them for every part (harvest: its
             // fallback's), else the reference placer is asked. Only the placer's own may replace
             // its placement (the overlap retry below): `--placer geometric` stays geometric.
@@ -321,38 +324,38 @@ pub fn compose_with(font: &SourceFont, plan: &Plan, placer: &dyn Placer, referen
                     for d in drawn {
                         outline.extend(d);
                     }
+                    // The glyphs each part is drawn from (intermediates expanded), and the exact
+                    // composition: those glyphs, or the harvested form that replaced the part.
                     let mut components = Vec::with_capacity(ts.len());
-                    for (p, t) in plan.items[i].parts.iter().zip(ts.iter()) {
-                        match p.source {
-                            Source::Existing(g) => components.push((g, t.transform)),
-                            Source::Planned(j) => match (gids[j], out[j].as_ref()) {
-                                (Some(g), _) => components.push((g, t.transform)),
-                                (None, Some(inter)) => components.extend(inter.components.iter().map(|(g, t2)| (*g, t.transform * *t2))),
-                                (None, None) => {}
-                            },
-                        }
-                    }
                     let mut exact: Vec<(Drawn, Affine)> = Vec::with_capacity(ts.len());
                     let mut is_exact = !emboldened;
                     for (p, t) in plan.items[i].parts.iter().zip(ts.iter()) {
-                        let piece = match (&t.outline, p.source) {
-                            // A harvested form replaces the part, whatever it was made of.
-                            (Some(form), _) => Some(Drawn::Form(form.clone())),
-                            (None, Source::Existing(g)) => Some(Drawn::Glyph(g)),
-                            (None, Source::Planned(j)) => match (gids[j], out[j].as_ref()) {
-                                (Some(g), _) => Some(Drawn::Glyph(g)),
-                                (None, Some(inter)) => {
-                                    match &inter.exact {
-                                        Some(ie) => exact.extend(ie.iter().map(|(d, t2)| (d.clone(), t.transform * *t2))),
-                                        None => is_exact = false,
-                                    }
-                                    None
+                        let start = exact.len();
+                        match p.source {
+                            Source::Existing(g) => {
+                                components.push((g, t.transform));
+                                exact.push((Drawn::Glyph(g), t.transform));
+                            }
+                            Source::Planned(j) => match (gids[j], out[j].as_ref()) {
+                                (Some(g), _) => {
+                                    components.push((g, t.transform));
+                                    exact.push((Drawn::Glyph(g), t.transform));
                                 }
-                                (None, None) => None,
+                                (None, Some(inter)) => {
+                                    components.extend(inter.components.iter().map(|(g, t2)| (*g, t.transform * *t2)));
+                                    match (&inter.exact, &t.outline) {
+                                        (Some(ie), None) => exact.extend(ie.iter().map(|(d, t2)| (d.clone(), t.transform * *t2))),
+                                        (None, None) => is_exact = false,
+                                        (_, Some(_)) => {}
+                                    }
+                                }
+                                (None, None) => {}
                             },
-                        };
-                        if let Some(d) = piece {
-                            exact.push((d, t.transform));
+                        }
+                        // A harvested form replaces the part, whatever it was made of.
+                        if let Some(form) = &t.outline {
+                            exact.truncate(start);
+                            exact.push((Drawn::Form(form.clone()), t.transform));
                         }
                     }
                     let exact = is_exact.then_some(exact);

@@ -331,8 +331,6 @@ impl<'a> Pipeline<'a> {
                 compose::leave_out_last(&mut done.plan, &mut done.glyphs, self.font.num_glyphs, n);
                 left += n;
             }
-        }
-        if let Some(w) = &opts.write {
             done.font = Some(write::build_font(self.font, &done.plan, &done.glyphs, w)?);
             done.stages.lap("build");
         }

@@ -187,7 +187,6 @@ pub fn build_font(font: &SourceFont, plan: &Plan, glyphs: &[ComposedGlyph], opts
     let forms = &forms[..forms.len().min((crate::plan::MAX_GLYPHS).saturating_sub(first_form))];
     let form_glyphs: Vec<ComposedGlyph> = forms.iter().enumerate().map(|(k, f)| ComposedGlyph::standalone(GlyphId::new((first_form + k) as u32), BezPath::clone(f))).collect();
     let form_gid: HashMap<*const BezPath, GlyphId> = forms.iter().zip(&form_glyphs).map(|(f, g)| (Arc::as_ptr(f), g.gid())).collect();
-    let summary_forms = forms.len();
     let glyphs: Vec<&ComposedGlyph> = blank_glyphs.iter().chain(composed.iter().copied()).chain(&form_glyphs).collect();
     let glyphs = glyphs.as_slice();
     // Per written glyph: its name, its character and its advance.
@@ -205,29 +204,21 @@ pub fn build_font(font: &SourceFont, plan: &Plan, glyphs: &[ComposedGlyph], opts
     // each level rounds its offsets once more). Parts come before the glyphs made of them.
     let mut composites: Vec<Option<Vec<(GlyphId, Affine)>>> = Vec::with_capacity(glyphs.len());
     for g in glyphs {
-        let mut parts = None;
-        if let Some(exact) = g.exact.as_ref().filter(|_| !(opts.flatten || opts.companion)) {
+        // A form without a glyph of its own (not shared) leaves the glyph simple.
+        let parts = g.exact.as_ref().filter(|_| !(opts.flatten || opts.companion)).and_then(|exact| {
             let mut list = Vec::with_capacity(exact.len());
-            let mut ok = true;
             for (d, t) in exact {
                 let id = match d {
                     Drawn::Glyph(id) => *id,
-                    Drawn::Form(f) => match form_gid.get(&Arc::as_ptr(f)) {
-                        Some(id) => *id,
-                        None => {
-                            ok = false;
-                            break;
-                        }
-                    },
+                    Drawn::Form(f) => *form_gid.get(&Arc::as_ptr(f))?,
                 };
-                let nested = (id.to_u32() as usize).checked_sub(keep).and_then(|k| composites.get(k)).and_then(|c| c.as_ref());
-                match nested {
+                match (id.to_u32() as usize).checked_sub(keep).and_then(|k| composites.get(k)).and_then(|c| c.as_ref()) {
                     Some(inner) => list.extend(inner.iter().map(|(g2, t2)| (*g2, *t * *t2))),
                     None => list.push((id, *t)),
                 }
             }
-            parts = ok.then_some(list);
-        }
+            Some(list)
+        });
         composites.push(parts);
     }
     let n_new = keep + glyphs.len();
@@ -235,7 +226,7 @@ pub fn build_font(font: &SourceFont, plan: &Plan, glyphs: &[ComposedGlyph], opts
     if n_new > crate::plan::MAX_GLYPHS {
         return Err(werr(format!("{n_new} glyphs exceed the 65,535-glyph limit")));
     }
-    let mut summary = WriteSummary { glyphs_before: keep, glyphs_after: n_new, shared_forms: summary_forms, ..Default::default() };
+    let mut summary = WriteSummary { glyphs_before: keep, glyphs_after: n_new, shared_forms: forms.len(), ..Default::default() };
     let mut builder = FontBuilder::new();
     let mut replaced: HashSet<Tag> = HashSet::new();
 

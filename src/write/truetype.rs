@@ -144,6 +144,9 @@ pub(crate) fn build_glyf(font: &FontRef<'_>, num_glyphs: u16, glyphs: &[&Compose
     };
     let existing_depth = out.max_component_depth.max(1);
     let source_glyf = font.glyf().ok();
+    // Boxes of the glyphs not written yet that a composite names (the shared forms, simple), each
+    // measured once however many glyphs use it.
+    let ahead: Vec<std::cell::OnceCell<kurbo::Rect>> = (0..glyphs.len()).map(|_| std::cell::OnceCell::new()).collect();
     // The box a component glyph's points lie in: a source glyph's header, a new glyph's box (a
     // glyph not written yet is a shared form, simple: its own points).
     let component_box = |id: u32, written: &[kurbo::Rect]| -> Option<kurbo::Rect> {
@@ -153,7 +156,7 @@ pub(crate) fn build_glyf(font: &FontRef<'_>, num_glyphs: u16, glyphs: &[&Compose
             Some(kurbo::Rect::new(g.x_min() as f64, g.y_min() as f64, g.x_max() as f64, g.y_max() as f64))
         } else {
             let k = id - num_glyphs as usize;
-            written.get(k).copied().or_else(|| glyphs.get(k).map(|g| control_box(&rounded(&g.outline))))
+            written.get(k).copied().or_else(|| Some(*ahead.get(k)?.get_or_init(|| control_box(&rounded(&glyphs[k].outline)))))
         }
     };
     for (g, parts) in glyphs.iter().zip(composites) {
