@@ -39,8 +39,8 @@ pub const CHECK_SIZE: usize = 40;
 
 /// The logistic model (module docs): weights of glyph disagreement (% of the em), overlap (share),
 /// harvested share, stacked (⿱), three-part (⿲ ⿳), and the bias. Fitted on the development fonts.
-const WEIGHTS: [f64; 5] = [1.3923, 6.3832, -1.7525, 0.3534, 1.0209];
-const BIAS: f64 = -2.9545;
+const WEIGHTS: [f64; 5] = [1.2378, 4.7133, -2.2377, 0.3235, 0.7468];
+const BIAS: f64 = -2.5334;
 
 /// A glyph whose parts overlap more than this (share of a part's ink) is composed again with the
 /// placement of the placer's own fallback (the harvest placers hand it over), which is kept when
@@ -49,7 +49,7 @@ pub const RETRY_OVERLAP: f64 = 0.05;
 pub const RETRY_MARGIN: f64 = 0.02;
 
 /// Glyphs scoring below this are flagged (module docs).
-pub const FLAG_BELOW: f64 = 0.784;
+pub const FLAG_BELOW: f64 = 0.864;
 
 /// What the check measured on one glyph (module docs).
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]

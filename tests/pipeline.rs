@@ -229,8 +229,10 @@ fn compact_output_shares_forms_and_draws_the_same() {
             // Both round to integers, differently: the composite its form's points, its offsets
             // and (as skrifa draws it) its transformed points; the flattened glyph its final
             // points, and a composite of it those of each part it is built on (one per depth).
+            // Each rounding moves a point up to half a unit on both axes (harvested forms are
+            // scaled on both since the consensus), hence the √2.
             let depth = plan.items[g.item].depth as f64;
-            assert!(d <= 0.5 + 1.5 * depth, "{what}: U+{ch:04X} (depth {depth}) drawn {d} units off the flattened glyph");
+            assert!(d <= (0.5 + 1.5 * depth) * std::f64::consts::SQRT_2, "{what}: U+{ch:04X} (depth {depth}) drawn {d} units off the flattened glyph");
         }
     };
     check(&cb, &compact.plan, &compact.glyphs, summary.shared_forms, "compact");

@@ -25,13 +25,15 @@
 //! source has the same outer component the outer form is taken from that same source (the pair as
 //! drawn together).
 //!
-//! **Fit.** Harvested forms keep their position in the em. Side by side (⿰ ⿱ ⿲ ⿳), each
-//! boundary between neighbouring slots is the mean of the boundaries measured in the harvested
-//! forms' sources (with their mean gap); when the sources agree (within 1 % of the em) nothing
+//! **Fit.** A harvested form goes where the best [`CONSENSUS`] candidates of its slot put their
+//! component (their boxes' weighted mean, each axis scaled at most to [`AXIS_SCALE`]): the chosen
+//! form gives the shape, its peers the position. Side by side (⿰ ⿱ ⿲ ⿳), each boundary between
+//! neighbouring slots is the weighted mean of the boundaries measured in both slots' candidates'
+//! sources (with their mean gap); when the parts already meet it (within 1 % of the em) nothing
 //! moves, otherwise each part keeps its outer edge and its inner edge moves to the common boundary
 //! (scale along the layout axis clamped to [`AXIS_SCALE`], then centred), so parts neither collide
-//! nor leave a gap. Enclosures: the inner part goes into the inner box of the outer form's source
-//! (or of the fallback's placement), scaled with a limited aspect change.
+//! nor leave a gap. Enclosures: the inner part goes into the mean inner box of the outer form's
+//! candidates' sources (or of the fallback's placement), scaled with a limited aspect change.
 //!
 //! **Every part present.** A harvested form must be its whole component: a source is also rejected
 //! when a group's contour count differs from its stand-alone component's ([`CONTOUR_RATIO`]: a cut
@@ -94,6 +96,23 @@ const MAX_RECHOICE: usize = 4;
 const PARTNER_BASE: f64 = 0.3;
 const IOU_WEIGHT: f64 = 0.3;
 const RASTER: usize = 24;
+
+/// Consensus: a harvested form is placed where the best [`CONSENSUS`] candidates of its slot put
+/// that component (their boxes' mean, each weighted `exp(−Δscore / CONSENSUS_TAU)` against the
+/// chosen form's score), not where its one source happened to put it. Where a component sits
+/// varies from character to character around the place its partners call for; one neighbour's
+/// position carries that variation whole, the mean of several does not (a nearest neighbour's
+/// error has about twice the variance of the mean's). Chosen on the development fonts (`eval
+/// --placer auto`, share over 2 % of the em, Noto Serif CJK SC / TW-Kai): one source 3.57 % /
+/// 20.86 %; 3 sources unweighted 3.61 / 17.50; 5: 3.35 / 15.48; 9: 2.94 / 15.38; 20: 3.16 /
+/// 14.67; 40: 3.23 / 14.88; 20 weighted (τ 0.5) 3.11 / 14.38; **12 weighted 3.01 / 14.66**, with the
+/// enclosures' inner box from the outer part's candidates too 2.92 / 14.23.
+pub const CONSENSUS: usize = 12;
+/// Weight scale of the consensus (score units; see [`CONSENSUS`]).
+pub const CONSENSUS_TAU: f64 = 0.5;
+
+/// A slot's consensus candidates: (source index, weight), the chosen form first (weight 1).
+type Peers = Vec<(u32, f64)>;
 
 /// Contour groups of a composed character, one `BezPath` per slot (IDS order), the contours exactly
 /// as drawn and in their original order, or `None` when the character does not split cleanly.
@@ -281,6 +300,8 @@ struct Forms {
 pub struct HarvestPlacer {
     forms: Arc<Forms>,
     fallback: Box<dyn Placer>,
+    /// Candidates averaged per slot ([`CONSENSUS`]; 1: the chosen form where its source drew it).
+    consensus: usize,
     pub stats: HarvestStats,
 }
 
@@ -360,12 +381,19 @@ impl HarvestPlacer {
         }
         let feats = standalone.into_iter().map(|(c, (_, f, _, _))| (c, f)).collect();
         stats.seconds = t0.elapsed().as_secs_f64();
-        HarvestPlacer { forms: Arc::new(Forms { sources, index, feats, em }), fallback, stats }
+        HarvestPlacer { forms: Arc::new(Forms { sources, index, feats, em }), fallback, consensus: CONSENSUS, stats }
     }
 
     /// The same harvested forms with another fallback placer (the forms are not harvested again).
     pub fn with_fallback(&self, fallback: Box<dyn Placer>) -> HarvestPlacer {
-        HarvestPlacer { forms: self.forms.clone(), fallback, stats: self.stats.clone() }
+        HarvestPlacer { forms: self.forms.clone(), fallback, consensus: self.consensus, stats: self.stats.clone() }
+    }
+
+    /// The same placer averaging `k` candidates per slot ([`CONSENSUS`]); 1 places every form
+    /// where its source drew it (the behaviour before the consensus, for comparison).
+    pub fn with_consensus(mut self, k: usize) -> HarvestPlacer {
+        self.consensus = k.max(1);
+        self
     }
 
     /// The harvested forms of `component` in `slot` of `layout`.
@@ -392,11 +420,12 @@ impl HarvestPlacer {
 
     /// The chosen source (index into `sources`) for every slot of a request, `None` to fall back;
     /// `excluded` (slot, source) pairs are not candidates.
-    fn choose(&self, em: Rect, r: &PlaceRequest<'_>, excluded: &[(usize, u32)]) -> Vec<Option<u32>> {
+    fn choose(&self, em: Rect, r: &PlaceRequest<'_>, excluded: &[(usize, u32)]) -> (Vec<Option<u32>>, Vec<Peers>) {
         let n = r.parts.len();
         let mut out = vec![None; n];
+        let mut peers = vec![Vec::new(); n];
         if r.layout == Layout::Single {
-            return out;
+            return (out, peers);
         }
         let em_area = em.area().max(1.0);
         let h_area = self.forms.em.area().max(1.0);
@@ -416,12 +445,15 @@ impl HarvestPlacer {
         for (slot, p) in r.parts.iter().enumerate() {
             let Some(c) = p.ch else { continue };
             let Some(cands) = self.forms.index.get(&(r.layout, slot, c)) else { continue };
-            out[slot] = cands
+            let mut ranked: Vec<(f64, char, u32)> = cands
                 .iter()
                 .filter(|&&k| !excluded.contains(&(slot, k)) && r.target != Some(self.forms.sources[k as usize].ch))
                 .map(|&k| (score(k, slot), self.forms.sources[k as usize].ch, k))
-                .min_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)))
-                .map(|x| x.2);
+                .collect();
+            ranked.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+            out[slot] = ranked.first().map(|x| x.2);
+            let best = ranked.first().map_or(0.0, |x| x.0);
+            peers[slot] = ranked.iter().take(self.consensus).map(|x| (x.2, (-(x.0 - best) / CONSENSUS_TAU).exp())).collect();
         }
         if let (Layout::Enclosed(_), Some(inner)) = (r.layout, out.get(1).copied().flatten()) {
             let s = &self.forms.sources[inner as usize];
@@ -429,12 +461,12 @@ impl HarvestPlacer {
                 out[0] = Some(inner);
             }
         }
-        out
+        (out, peers)
     }
 
     /// Fits the chosen forms (and the fallback's placements) together. Also returns the slots whose
     /// harvested form needed a fit beyond its limits ([`CLAMP_EVIDENCE`]).
-    fn fit(&self, em: Rect, r: &PlaceRequest<'_>, choice: &[Option<u32>], fb: &[Placed]) -> (Vec<Placed>, Vec<usize>) {
+    fn fit(&self, em: Rect, r: &PlaceRequest<'_>, choice: &[Option<u32>], peers: &[Peers], fb: &[Placed]) -> (Vec<Placed>, Vec<usize>) {
         let m = if (self.forms.em.x0 - em.x0).abs() < 1e-6 && (self.forms.em.y1 - em.y1).abs() < 1e-6 && (self.forms.em.width() - em.width()).abs() < 1e-6 {
             Affine::IDENTITY
         } else {
@@ -464,27 +496,48 @@ impl HarvestPlacer {
             return (placed, strained);
         }
         let src_box = |k: u32, slot: usize| m.transform_rect_bbox(self.forms.sources[k as usize].boxes[slot]);
+        // The candidates' weighted mean box of `slot`.
+        let mean_box = |c: &[(u32, f64)], slot: usize| -> Rect {
+            let w: f64 = c.iter().map(|x| x.1).sum();
+            let mut r = [0.0; 4];
+            for &(k, wk) in c {
+                let b = src_box(k, slot);
+                for (acc, v) in r.iter_mut().zip([b.x0, b.y0, b.x1, b.y1]) {
+                    *acc += wk * v / w;
+                }
+            }
+            Rect::new(r[0], r[1], r[2], r[3])
+        };
         match r.layout {
             Layout::LeftRight | Layout::TopBottom | Layout::LeftMiddleRight | Layout::TopMiddleBottom => {
                 let horizontal = matches!(r.layout, Layout::LeftRight | Layout::LeftMiddleRight);
                 let lo = |b: &Rect| if horizontal { b.x0 } else { -b.y1 };
                 let hi = |b: &Rect| if horizontal { b.x1 } else { -b.y0 };
                 let extent = if horizontal { em.width() } else { em.height() };
-                // (boundary, gap) between slot k and k+1
+                // Consensus: each harvested form moves to its candidates' mean box.
+                for slot in 0..n {
+                    if choice[slot].is_some() && peers[slot].len() > 1 {
+                        let a = box_map(boxes[slot], mean_box(&peers[slot], slot), em);
+                        placed[slot].transform = a * placed[slot].transform;
+                        boxes[slot] = a.transform_rect_bbox(boxes[slot]);
+                    }
+                }
+                // (boundary, gap, weight) between slot k and k+1, from the candidates of both slots
                 let mut bounds: Vec<(f64, f64)> = Vec::new();
                 for k in 0..n - 1 {
                     let mut est = Vec::new();
                     for s in [k, k + 1] {
-                        if let Some(src) = choice[s] {
+                        for &(src, w) in &peers[s] {
                             let (a, b) = (src_box(src, k), src_box(src, k + 1));
-                            est.push(((hi(&a) + lo(&b)) / 2.0, lo(&b) - hi(&a)));
+                            est.push(((hi(&a) + lo(&b)) / 2.0, lo(&b) - hi(&a), w));
                         }
                     }
                     if est.is_empty() {
-                        est.push(((hi(&boxes[k]) + lo(&boxes[k + 1])) / 2.0, lo(&boxes[k + 1]) - hi(&boxes[k])));
+                        est.push(((hi(&boxes[k]) + lo(&boxes[k + 1])) / 2.0, lo(&boxes[k + 1]) - hi(&boxes[k]), 1.0));
                     }
-                    let b = est.iter().map(|e| e.0).sum::<f64>() / est.len() as f64;
-                    let g = est.iter().map(|e| e.1).sum::<f64>() / est.len() as f64;
+                    let wsum = est.iter().map(|e| e.2).sum::<f64>();
+                    let b = est.iter().map(|e| e.0 * e.2).sum::<f64>() / wsum;
+                    let g = est.iter().map(|e| e.1 * e.2).sum::<f64>() / wsum;
                     bounds.push((b, g));
                 }
                 for slot in 0..n {
@@ -503,8 +556,10 @@ impl HarvestPlacer {
                 }
             }
             Layout::Enclosed(_) => {
-                // The inner box: that of the outer form's source, or the fallback's placement.
+                // The inner box: where the outer form's candidates hold their inner parts (one
+                // candidate: that of the outer form's source), or the fallback's placement.
                 let target = match choice[0] {
+                    Some(_) if peers[0].len() > 1 => Some(mean_box(&peers[0], 1)),
                     Some(k) if choice[1] == Some(k) => None, // drawn together: keep both
                     Some(k) => Some(src_box(k, 1)),
                     None => Some(boxes[1]),
@@ -528,9 +583,9 @@ impl HarvestPlacer {
     /// again without it (another source's form, or the fallback once none is left).
     fn place_one(&self, em: Rect, r: &PlaceRequest<'_>, fb: &[Placed]) -> Vec<Placed> {
         let mut excluded: Vec<(usize, u32)> = Vec::new();
-        let mut choice = self.choose(em, r, &excluded);
+        let (mut choice, mut peers) = self.choose(em, r, &excluded);
         for round in 0..=MAX_RECHOICE {
-            let (placed, strained) = self.fit(em, r, &choice, fb);
+            let (placed, strained) = self.fit(em, r, &choice, &peers, fb);
             if strained.is_empty() {
                 return placed;
             }
@@ -542,12 +597,13 @@ impl HarvestPlacer {
             if round == MAX_RECHOICE {
                 for &s in &strained {
                     choice[s] = None;
+                    peers[s].clear();
                 }
                 break;
             }
-            choice = self.choose(em, r, &excluded);
+            (choice, peers) = self.choose(em, r, &excluded);
         }
-        self.fit(em, r, &choice, fb).0
+        self.fit(em, r, &choice, &peers, fb).0
     }
 }
 
@@ -582,6 +638,13 @@ fn axis_map(l0: f64, h0: f64, l1: f64, h1: f64, extent: f64) -> (f64, f64) {
     let s = if w0 < 0.12 * extent || w1 <= 0.0 { 1.0 } else { (w1 / w0).clamp(AXIS_SCALE.0, AXIS_SCALE.1) };
     let t = (l1 + h1) / 2.0 - s * (l0 + h0) / 2.0;
     (s, t)
+}
+
+/// Moves box `from` onto `to`, each axis by [`axis_map`] (scale clamped to [`AXIS_SCALE`]).
+fn box_map(from: Rect, to: Rect, em: Rect) -> Affine {
+    let (sx, tx) = axis_map(from.x0, from.x1, to.x0, to.x1, em.width());
+    let (sy, ty) = axis_map(from.y0, from.y1, to.y0, to.y1, em.height());
+    Affine::new([sx, 0.0, 0.0, sy, tx, ty])
 }
 
 /// Fits box `from` into `to`, changing the aspect ratio by at most 1.25 and never enlarging an
