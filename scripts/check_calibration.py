@@ -49,7 +49,7 @@ def load(path, placer):
 
 def features(r):
     k, l = r["check"], r["layout"]
-    return [k["disagree"], k["overlap"], k["harvested"], float(l == "NL02"), float(l in ("NL04", "NL05"))]
+    return [k["disagree"], k["overlap"], k["harvested"], float(l == "NL02"), float(l in ("NL04", "NL05")), k["rebuilt"]]
 
 
 def fit(rows):
@@ -67,7 +67,7 @@ def fit(rows):
     scores = 1 - 1 / (1 + np.exp(-(X @ wr + b)))
     good = np.sort(scores[y == 0])
     flag_below = float(good[int(math.floor(FLAG_SHARE * len(good)))])
-    print("const WEIGHTS: [f64; 5] = [" + ", ".join(f"{v:.4f}" for v in wr) + "];")
+    print(f"const WEIGHTS: [f64; {len(wr)}] = [" + ", ".join(f"{v:.4f}" for v in wr) + "];")
     print(f"const BIAS: f64 = {b:.4f};")
     print(f"pub const FLAG_BELOW: f64 = {flag_below:.3f};")
 

@@ -17,6 +17,12 @@
 //!   far-off glyphs than affine-moved parts);
 //! * the **layout**: stacked (⿱) and three-part (⿲ ⿳) characters are far off more often than
 //!   side-by-side ones with the same figures;
+//! * **rebuilt**: how well this font's own characters with these parts in these slots are
+//!   rebuilt (the rebuild test, `crate::rebuild`: the mean over the parts of their slot's median
+//!   rebuild error, over the font's median, % of the em). A component the font draws in many
+//!   ways, or a slot whose characters are drawn otherwise than their sequence says, is rebuilt
+//!   far off there, and so is a new glyph with it — the strongest single figure on the
+//!   development fonts (AUC 0.82 / 0.75 alone; with the others 0.88 → 0.92 and 0.70 → 0.79);
 //! * **outside**: how far the ink reaches beyond the em box (reported, not scored: too rare on
 //!   the development fonts to weigh).
 //!
@@ -38,9 +44,10 @@ use crate::raster;
 pub const CHECK_SIZE: usize = 40;
 
 /// The logistic model (module docs): weights of glyph disagreement (% of the em), overlap (share),
-/// harvested share, stacked (⿱), three-part (⿲ ⿳), and the bias. Fitted on the development fonts.
-const WEIGHTS: [f64; 5] = [1.2378, 4.7133, -2.2377, 0.3235, 0.7468];
-const BIAS: f64 = -2.5334;
+/// harvested share, stacked (⿱), three-part (⿲ ⿳), the slots' rebuild error (% of the em), and
+/// the bias. Fitted on the development fonts.
+const WEIGHTS: [f64; 6] = [0.8282, 0.5439, -1.8864, -0.3552, 0.3937, 3.4170];
+const BIAS: f64 = -2.2724;
 
 /// A glyph whose parts overlap more than this (share of a part's ink) is composed again with the
 /// placement of the placer's own fallback (the harvest placers hand it over), which is kept when
@@ -48,8 +55,9 @@ const BIAS: f64 = -2.5334;
 pub const RETRY_OVERLAP: f64 = 0.05;
 pub const RETRY_MARGIN: f64 = 0.02;
 
+
 /// Glyphs scoring below this are flagged (module docs).
-pub const FLAG_BELOW: f64 = 0.864;
+pub const FLAG_BELOW: f64 = 0.860;
 
 /// What the check measured on one glyph (module docs).
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
@@ -62,6 +70,10 @@ pub struct Check {
     pub harvested: f64,
     /// How far the ink reaches beyond the em box, in % of the em.
     pub outside: f64,
+    /// How well the font's own characters with these parts in these slots are rebuilt: the mean
+    /// of the median rebuild errors of the glyph's slots over the font's median, % of the em
+    /// (`plan::Distrusted::slot_error`; 0 without the rebuild test).
+    pub rebuilt: f64,
     /// 1 − the estimated chance that the glyph is far off (module docs); higher is better.
     pub score: f64,
 }
@@ -79,7 +91,7 @@ pub struct CheckPart<'a> {
 }
 
 /// Measures one glyph of layout `layout` (module docs). `em` is the font's em box.
-pub fn check(em: Rect, layout: Layout, parts: &[CheckPart<'_>]) -> Check {
+pub fn check(em: Rect, layout: Layout, parts: &[CheckPart<'_>], rebuilt: f64) -> Check {
     let size = CHECK_SIZE;
     let to_px = raster::em_to_pixels(em, size);
     let placed: Vec<Vec<f32>> = parts.iter().map(|p| raster::rasterize(p.placed, to_px, size)).collect();
@@ -95,7 +107,7 @@ pub fn check(em: Rect, layout: Layout, parts: &[CheckPart<'_>]) -> Check {
             *w = (*w + v).min(1.0);
         }
     }
-    let mut c = Check { disagree: chamfer(&whole, &reference, size) * 100.0 / size as f64, ..Check::default() };
+    let mut c = Check { disagree: chamfer(&whole, &reference, size) * 100.0 / size as f64, rebuilt, ..Check::default() };
     for (i, a) in placed.iter().enumerate() {
         let total: f64 = a.iter().map(|&v| v as f64).sum();
         if total <= 0.0 {
@@ -115,7 +127,7 @@ pub fn check(em: Rect, layout: Layout, parts: &[CheckPart<'_>]) -> Check {
     }
     let stacked = matches!(layout, Layout::TopBottom) as u8 as f64;
     let three = matches!(layout, Layout::LeftMiddleRight | Layout::TopMiddleBottom) as u8 as f64;
-    let x = [c.disagree, c.overlap, c.harvested, stacked, three];
+    let x = [c.disagree, c.overlap, c.harvested, stacked, three, c.rebuilt];
     let logit = BIAS + WEIGHTS.iter().zip(&x).map(|(w, v)| w * v).sum::<f64>();
     c.score = 1.0 - 1.0 / (1.0 + (-logit).exp());
     c
@@ -135,6 +147,9 @@ impl Check {
         }
         if self.overlap >= 0.05 {
             r.push(format!("parts overlap ({:.0} % of a part's ink under another)", 100.0 * self.overlap));
+        }
+        if self.rebuilt >= 0.5 {
+            r.push(format!("the font's own characters with these parts there rebuild {:.1} % of the em further off than its median", self.rebuilt));
         }
         if self.outside >= 1.0 {
             r.push(format!("ink {:.1} % of the em beyond the em box", self.outside));

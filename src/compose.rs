@@ -302,9 +302,13 @@ pub fn compose_with(font: &SourceFont, plan: &Plan, placer: &dyn Placer, referen
                     };
                     let (mut drawn, mut emboldened) = draw(ts);
                     let mut ts: Cow<'_, [Placed]> = Cow::Borrowed(ts.as_slice());
+                    let rebuilt = plan.rebuilds.as_ref().map_or(0.0, |d| {
+                        let chars: Vec<Option<char>> = plan.items[i].parts.iter().map(|p| p.ch).collect();
+                        d.slot_error(req.layout, &chars)
+                    });
                     let check = references.as_ref().map(|refs| {
                         let own: Vec<(&BezPath, Affine)> = req.parts.iter().zip(&refs[k]).map(|(p, r)| (p.outline, *r)).collect();
-                        let mut c = check::check(em, req.layout, &check_parts(&drawn, &own, &ts));
+                        let mut c = check::check(em, req.layout, &check_parts(&drawn, &own, &ts), rebuilt);
                         // Parts lying on each other are a defect the check sees directly (unlike a
                         // disagreement, which does not say which placement is off): the placer's
                         // fallback placement is tried, and kept when its parts overlap less.
@@ -312,7 +316,7 @@ pub fn compose_with(font: &SourceFont, plan: &Plan, placer: &dyn Placer, referen
                             let alt: Vec<Placed> = refs[k].iter().map(|&r| Placed::from(r)).collect();
                             let (alt_drawn, alt_bold) = draw(&alt);
                             let first: Vec<(&BezPath, Affine)> = drawn.iter().map(|d| (d, Affine::IDENTITY)).collect();
-                            let a = check::check(em, req.layout, &check_parts(&alt_drawn, &first, &alt));
+                            let a = check::check(em, req.layout, &check_parts(&alt_drawn, &first, &alt), rebuilt);
                             if a.overlap < c.overlap - check::RETRY_MARGIN {
                                 (drawn, emboldened, c) = (alt_drawn, alt_bold, a);
                                 ts = Cow::Owned(alt);

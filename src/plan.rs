@@ -71,6 +71,10 @@ pub struct Plan {
     pub budget: usize,
     /// Characters the font already has with an outline.
     pub existing_chars: usize,
+    /// The rebuild test the plan was made with (`PlanOptions::distrusted`): the self-check also
+    /// reads how well each part's slot rebuilds in this font.
+    #[serde(skip)]
+    pub rebuilds: Option<Arc<Distrusted>>,
 }
 
 /// What to plan for.
@@ -104,9 +108,22 @@ pub struct Distrusted {
     pub slots: HashMap<Slot, (f64, usize)>,
     /// The median chamfer of all the font's rebuilds, % of the em (what "far" is measured against).
     pub font_median: f64,
+    /// Every slot with at least `rebuild::MIN_REBUILDS` rebuilds → (median chamfer, % of the em;
+    /// rebuilds): how well the font's own characters with that part there are rebuilt.
+    pub rebuilt: HashMap<Slot, (f64, usize)>,
 }
 
 impl Distrusted {
+    /// How much worse than the font's median rebuild the slots of a glyph's parts rebuild: the
+    /// mean of their median rebuild errors minus the font's median, % of the em (a part without
+    /// enough rebuilds, an intermediate or a rare slot, counts as the font's median). Relative to
+    /// the font: a kai design is rebuilt further off everywhere, and flagging what is off for its
+    /// font keeps the share flagged alike across fonts.
+    pub fn slot_error(&self, layout: Layout, parts: &[Option<char>]) -> f64 {
+        let sum: f64 = parts.iter().enumerate().map(|(k, c)| c.and_then(|c| self.rebuilt.get(&(layout, k, c))).map_or(self.font_median, |v| v.0)).sum();
+        sum / parts.len().max(1) as f64 - self.font_median
+    }
+
     /// Why a sequence of `layout` with these operands is distrusted, if it is.
     fn why(&self, layout: Layout, kids: &[Node]) -> Option<String> {
         kids.iter().enumerate().find_map(|(k, n)| {
@@ -407,7 +424,7 @@ pub fn plan_with(have: &BTreeMap<char, GlyphId>, num_glyphs: usize, table: &IdsT
     let mut res = Resolver { table, region: opts.region, have, states: HashMap::new(), arena: Vec::new(), intermediates: HashMap::new(), distrusted: opts.distrusted.as_deref() };
     let budget = MAX_GLYPHS.saturating_sub(num_glyphs);
     let limit = opts.max_new.map_or(budget, |m| m.min(budget));
-    let mut plan = Plan { budget, existing_chars: have.len(), ..Plan::default() };
+    let mut plan = Plan { budget, existing_chars: have.len(), rebuilds: opts.distrusted.clone(), ..Plan::default() };
     // arena index → plan index, for entries already emitted.
     let mut emitted: HashMap<usize, usize> = HashMap::new();
     let mut depth_of: Vec<usize> = Vec::new();
@@ -579,7 +596,7 @@ mod tests {
         // 丂 has only that kind of sequence and is skipped, counted with the reason.
         let t = table("U+4E01\t丁\t^⿱女子$(G)\t^⿰女子$(G)\nU+4E02\t丂\t^⿱口子$(G)\nU+4E03\t七\t^⿰口子$(G)\n");
         let h = have("女子口");
-        let d = Distrusted { slots: [((Layout::TopBottom, 1, '子'), (5.0, 3))].into_iter().collect(), font_median: 1.5 };
+        let d = Distrusted { slots: [((Layout::TopBottom, 1, '子'), (5.0, 3))].into_iter().collect(), font_median: 1.5, ..Distrusted::default() };
         let opts = PlanOptions { distrusted: Some(Arc::new(d)), ..PlanOptions::default() };
         let p = plan_with(&h, 10, &t, &opts).unwrap();
         let seqs: Vec<&str> = p.items.iter().map(|i| i.sequence.as_str()).collect();
@@ -591,5 +608,20 @@ mod tests {
         let p = plan_with(&h, 10, &t, &PlanOptions::default()).unwrap();
         assert_eq!(p.items[0].sequence, "⿱女子");
         assert!(p.skipped.is_empty());
+    }
+
+    #[test]
+    fn slot_error_is_the_parts_rebuilds_over_the_font_median() {
+        let rebuilt = [((Layout::LeftRight, 0, '女'), (1.0, 40)), ((Layout::LeftRight, 1, '子'), (4.0, 3))].into_iter().collect();
+        let d = Distrusted { font_median: 1.5, rebuilt, ..Distrusted::default() };
+        assert_eq!(d.slot_error(Layout::LeftRight, &[Some('女'), Some('子')]), 1.0);
+        // A slot without rebuilds (or a part without a character) counts as the font's median.
+        assert_eq!(d.slot_error(Layout::LeftRight, &[Some('女'), None]), -0.25);
+        assert_eq!(d.slot_error(Layout::TopBottom, &[Some('女'), Some('子')]), 0.0);
+        // The plan carries the figures it was made with, for the self-check.
+        let t = table("U+4E03\t七\t^⿰女子$(G)\n");
+        let opts = PlanOptions { distrusted: Some(Arc::new(d)), ..PlanOptions::default() };
+        let p = plan_with(&have("女子"), 10, &t, &opts).unwrap();
+        assert_eq!(p.rebuilds.as_ref().map(|d| d.font_median), Some(1.5));
     }
 }

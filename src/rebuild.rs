@@ -105,16 +105,13 @@ pub fn judge(comps: &[Composition], errors: &[Option<f64>], factor: f64, min: us
             by_slot.entry((c.layout, k, part)).or_default().push(*e);
         }
     }
-    let slots = by_slot
+    let rebuilt: HashMap<Slot, (f64, usize)> = by_slot
         .into_iter()
         .filter(|(_, v)| v.len() >= min)
-        .filter_map(|(s, mut v)| {
-            let n = v.len();
-            let m = median(&mut v);
-            (m > (factor * font_median).max(floor)).then_some((s, (m, n)))
-        })
+        .map(|(s, mut v)| (s, (median(&mut v), v.len())))
         .collect();
-    Distrusted { slots, font_median }
+    let slots = rebuilt.iter().filter(|(_, (m, _))| *m > (factor * font_median).max(floor)).map(|(s, v)| (*s, *v)).collect();
+    Distrusted { slots, font_median, rebuilt }
 }
 
 fn median(v: &mut [f64]) -> f64 {
