@@ -241,6 +241,14 @@ fn main() -> ExitCode {
         Some(Cmd::Train(a)) => (a.threads > 0).then_some(a.threads),
         Some(Cmd::Plan(_)) => None,
     };
+    if !matches!(cli.cmd, Some(Cmd::Train(_) | Cmd::Plan(_))) && std::env::var_os("CANDLE_NUM_THREADS").is_none() {
+        // Completion and eval run CAR in many small batches, the batches in parallel on rayon's
+        // pool; candle's own pool would split each batch's kernels over the same cores again,
+        // and its workers spin waiting for each other (full Smiley Sans completion, 2 cores:
+        // 1.25× the wall time and 1.22× the CPU time of one candle thread, the same bytes).
+        // SAFETY: no other thread exists yet that could read the environment.
+        unsafe { std::env::set_var("CANDLE_NUM_THREADS", "1") };
+    }
     if let Some(t) = threads {
         if matches!(cli.cmd, Some(Cmd::Train(_))) {
             // candle sizes its own CPU thread pools (matrix products, element-wise kernels) from

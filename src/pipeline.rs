@@ -139,6 +139,8 @@ pub struct Pipeline<'a> {
     geometric: OnceLock<GeometricPlacer>,
     /// The harvest (geometric fallback), harvested once: `auto` and the rebuild test share its forms.
     harvest: OnceLock<HarvestPlacer>,
+    /// [`Pipeline::compositions`] and their three-part readings (`plan::three_part_compositions`).
+    fitted: OnceLock<Vec<Composition>>,
     distrusted: Mutex<HashMap<&'static str, Arc<Distrusted>>>,
     placers: Mutex<HashMap<PlacerKey, Arc<dyn Placer>>>,
 }
@@ -154,7 +156,7 @@ impl<'a> Pipeline<'a> {
 
     /// A pipeline over the characters the font has given by `have` (computed by the caller).
     pub fn with_chars(font: &'a SourceFont, table: &'a IdsTable, region: Region, have: BTreeMap<char, GlyphId>) -> Pipeline<'a> {
-        Pipeline { font, table, have, region, comps: OnceLock::new(), geometric: OnceLock::new(), harvest: OnceLock::new(), distrusted: Mutex::new(HashMap::new()), placers: Mutex::new(HashMap::new()) }
+        Pipeline { font, table, have, region, comps: OnceLock::new(), geometric: OnceLock::new(), harvest: OnceLock::new(), fitted: OnceLock::new(), distrusted: Mutex::new(HashMap::new()), placers: Mutex::new(HashMap::new()) }
     }
 
     /// A pipeline that plans as if the font had only `have`, with placers fitted on `comps`:
@@ -170,9 +172,21 @@ impl<'a> Pipeline<'a> {
         self.comps.get_or_init(|| plan::compositions_in(&self.have, self.table, self.region))
     }
 
-    /// The geometric placer fitted on [`Pipeline::compositions`] (fitted once).
+    /// What the geometric and harvest placers are fitted on: the compositions, and those read as
+    /// three-part compositions of their leaves (湖 ⿰氵胡 also as ⿲氵古月), so that the three-part
+    /// slots are learned from every character drawn in three columns or rows, not only from the
+    /// few whose own sequence is ⿲ or ⿳.
+    fn fitted_compositions(&self) -> &[Composition] {
+        self.fitted.get_or_init(|| {
+            let mut v = self.compositions().to_vec();
+            v.extend(plan::three_part_compositions(self.compositions()));
+            v
+        })
+    }
+
+    /// The geometric placer fitted on [`Pipeline::fitted_compositions`] (fitted once).
     pub fn geometric(&self) -> &GeometricPlacer {
-        self.geometric.get_or_init(|| GeometricPlacer::from_compositions(self.font, self.compositions(), self.font.em_box()))
+        self.geometric.get_or_init(|| GeometricPlacer::from_compositions(self.font, self.fitted_compositions(), self.font.em_box()))
     }
 
     /// The slots the font's own characters are not rebuilt from when completing with `placer`
@@ -195,7 +209,7 @@ impl<'a> Pipeline<'a> {
     /// The harvest placer with the geometric fallback, its forms harvested from
     /// [`Pipeline::compositions`] once.
     fn harvest(&self) -> &HarvestPlacer {
-        self.harvest.get_or_init(|| HarvestPlacer::from_compositions(self.font, self.compositions(), self.font.em_box(), Box::new(self.geometric().clone())))
+        self.harvest.get_or_init(|| HarvestPlacer::from_compositions(self.font, self.fitted_compositions(), self.font.em_box(), Box::new(self.geometric().clone())))
     }
 
     /// The plan for `opts`. The glyph budget is the output's: a companion font holds .notdef, a

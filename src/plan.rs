@@ -193,6 +193,33 @@ pub struct Composition {
     pub parts: Vec<(char, GlyphId)>,
 }
 
+/// The font's side-by-side compositions one of whose parts it composes the same way, as
+/// three-part compositions of the leaves: 湖 ⿰氵胡 with 胡 ⿰古月 → 湖 ⿲氵古月 (the first part that
+/// works, left or top first). A font has tens of characters whose own sequence is ⿲ or ⿳ and
+/// hundreds drawn in three columns or rows: the placers learn the three-part slots from these
+/// too, and `eval --three-part` measures the three-part path on them.
+pub fn three_part_compositions(comps: &[Composition]) -> Vec<Composition> {
+    let by_char: HashMap<char, &Composition> = comps.iter().map(|c| (c.ch, c)).collect();
+    comps
+        .iter()
+        .filter_map(|c| {
+            let three = match c.layout {
+                Layout::LeftRight => Layout::LeftMiddleRight,
+                Layout::TopBottom => Layout::TopMiddleBottom,
+                _ => return None,
+            };
+            if c.parts.len() != 2 {
+                return None;
+            }
+            (0..2).find_map(|k| {
+                let d = by_char.get(&c.parts[k].0).filter(|d| d.layout == c.layout && d.parts.len() == 2)?;
+                let parts = if k == 0 { vec![d.parts[0], d.parts[1], c.parts[1]] } else { vec![c.parts[0], d.parts[0], d.parts[1]] };
+                Some(Composition { ch: c.ch, gid: c.gid, layout: three, parts })
+            })
+        })
+        .collect()
+}
+
 /// Every composition the font has (first usable candidate sequence per character), in code point order.
 pub fn font_compositions(font: &SourceFont, table: &IdsTable, region: Region) -> Vec<Composition> {
     compositions_in(&inked_chars(font), table, region)
@@ -608,6 +635,28 @@ mod tests {
         let p = plan_with(&h, 10, &t, &PlanOptions::default()).unwrap();
         assert_eq!(p.items[0].sequence, "⿱女子");
         assert!(p.skipped.is_empty());
+    }
+
+    #[test]
+    fn side_by_side_compositions_read_as_three_parts() {
+        let g = GlyphId::new;
+        let c = |ch: char, layout: Layout, parts: &[(char, u32)]| Composition { ch, gid: g(ch as u32 % 1000), layout, parts: parts.iter().map(|&(p, i)| (p, g(i))).collect() };
+        let comps = vec![
+            c('湖', Layout::LeftRight, &[('氵', 1), ('胡', 2)]),
+            c('胡', Layout::LeftRight, &[('古', 3), ('月', 4)]),
+            c('花', Layout::TopBottom, &[('艹', 5), ('化', 6)]),
+            c('化', Layout::LeftRight, &[('亻', 7), ('匕', 8)]),
+            c('意', Layout::TopBottom, &[('音', 9), ('心', 10)]),
+            c('音', Layout::TopBottom, &[('立', 11), ('日', 12)]),
+        ];
+        let three = three_part_compositions(&comps);
+        assert_eq!(three.len(), 2, "{three:?}");
+        assert_eq!((three[0].ch, three[0].layout), ('湖', Layout::LeftMiddleRight));
+        assert_eq!(three[0].parts.iter().map(|p| p.0).collect::<String>(), "氵古月");
+        assert_eq!(three[0].gid, comps[0].gid, "the character's own glyph");
+        // 化 is side by side, 花 stacked: no three-part reading.
+        assert_eq!((three[1].ch, three[1].layout), ('意', Layout::TopMiddleBottom));
+        assert_eq!(three[1].parts.iter().map(|p| p.0).collect::<String>(), "立日心");
     }
 
     #[test]

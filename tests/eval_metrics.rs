@@ -289,3 +289,33 @@ fn nested_compositions_are_rebuilt_with_their_parts() {
     let chars = on["chars"].as_array().unwrap();
     assert!(chars.iter().any(|c| c["nested"] == true && c["planned"].is_string() && !c["metrics"][0].is_null()));
 }
+
+/// `--three-part`: the held-out ⿰ / ⿱ characters one of whose parts the font composes the same way
+/// are rebuilt from the three leaves (⿲ / ⿳) and reported in rows NL04 / NL05 only; the real glyph
+/// is the truth, and every leaf is a character the reduced font still has.
+#[test]
+fn three_part_eval_rebuilds_side_by_side_characters_from_their_leaves() {
+    let f = fixture("SmileySans-compositions.ttf");
+    let out = run(&["eval", f.to_str().unwrap(), "--placer", "geometric", "--three-part", "--json"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert!(v["evaluated"].as_u64().unwrap() >= 10, "{}", v["evaluated"]);
+    let chars = v["chars"].as_array().unwrap();
+    let held: std::collections::HashSet<String> = chars.iter().map(|c| c["ch"].as_str().unwrap().to_string()).collect();
+    for c in chars {
+        let layout = c["layout"].as_str().unwrap();
+        assert!(layout == "NL04" || layout == "NL05", "{c}");
+        let planned: Vec<char> = c["planned"].as_str().unwrap().chars().collect();
+        assert_eq!(planned.len(), 4, "an IDC and three leaves: {c}");
+        assert_eq!(planned[0], if layout == "NL04" { '⿲' } else { '⿳' });
+        assert!(planned[1..].iter().all(|p| !held.contains(&p.to_string())), "a leaf is held out: {c}");
+        let m = &c["metrics"][0];
+        assert!(m["chamfer"].as_f64().unwrap() < 10.0, "{c}");
+    }
+    for r in v["rows"].as_array().unwrap() {
+        let l = r["layout"].as_str().unwrap();
+        assert!(matches!(l, "NL04" | "NL05" | "all"), "row {l}");
+    }
+    // Not with --nested (it evaluates what the planner builds).
+    assert!(!run(&["eval", f.to_str().unwrap(), "--three-part", "--nested"]).status.success());
+}

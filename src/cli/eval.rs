@@ -39,6 +39,11 @@ pub struct EvalArgs {
     /// first, by the same plan and recursion as completion (rows `nested` / `nested NLxx`).
     #[arg(long)]
     pub nested: bool,
+    /// Evaluate the three-part layouts (rows NL04, NL05) on the held-out ⿰ / ⿱ characters one of
+    /// whose parts the font composes the same way, rebuilt from the three leaves (湖 ⿰氵胡, 胡 ⿰古月:
+    /// ⿲氵古月) instead of the held-out characters as planned.
+    #[arg(long, conflicts_with = "nested")]
+    pub three_part: bool,
     /// Raster size in pixels (the em box → size × size) for every metric.
     #[arg(long, default_value_t = 64)]
     pub size: usize,
@@ -84,6 +89,7 @@ impl TryFrom<EvalArgs> for EvalRequest {
             layouts: a.layouts,
             max_per_layout: a.max_per_layout,
             nested: a.nested,
+            three_part: a.three_part,
             size: a.size,
             compose: ComposeOptions::new(a.stroke_compensation)?,
             rebuild_test: !a.no_rebuild_test,

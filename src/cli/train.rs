@@ -234,6 +234,7 @@ impl TrainArgs {
             layouts: Some(vec![self.layout.clone()]),
             max_per_layout: None,
             nested: false,
+            three_part: false,
             size: self.image_size,
             json: true,
             markdown: false,

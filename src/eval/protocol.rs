@@ -104,7 +104,15 @@ pub fn evaluate(
     let mut nested = 0;
     let mut per_row: HashMap<Layout, usize> = HashMap::new();
     let mut held: Vec<Held> = Vec::new();
-    for c in &val {
+    // --three-part: the held-out characters as three-part compositions of the font's leaves (a
+    // leaf held out itself is not in the reduced font: those are not used).
+    let flat: Vec<Composition> = if opts.three_part {
+        let held: HashSet<char> = val.iter().map(|c| c.ch).collect();
+        plan::three_part_compositions(&comps).into_iter().filter(|c| held.contains(&c.ch) && !c.parts.iter().any(|p| val_set.contains(&p.0))).collect()
+    } else {
+        Vec::new()
+    };
+    for c in if opts.three_part { &flat } else { &val } {
         if c.parts.iter().any(|p| val_set.contains(&p.0)) {
             nested += 1;
             if !opts.nested {
@@ -139,7 +147,23 @@ pub fn evaluate(
         write: None,
         ..Options::default()
     };
-    let the_plan = pipe.plan(&popts)?;
+    let the_plan = if opts.three_part {
+        // The three-part items as given: the planner would choose the character's own sequence.
+        let items = held
+            .iter()
+            .map(|h| plan::PlanItem {
+                target: Some(h.comp.ch),
+                sequence: h.sequence.clone(),
+                layout: h.comp.layout,
+                parts: h.comp.parts.iter().map(|&(ch, gid)| plan::PlanPart { ch: Some(ch), text: ch.to_string(), source: plan::Source::Existing(gid) }).collect(),
+                depth: 1,
+            })
+            .collect();
+        let rebuilds = if opts.rebuild_test { Some(pipe.distrusted("auto", &opts.compose)?) } else { None };
+        plan::Plan { items, rebuilds, ..plan::Plan::default() }
+    } else {
+        pipe.plan(&popts)?
+    };
     let item_of: HashMap<char, usize> = the_plan.items.iter().enumerate().filter_map(|(i, it)| it.target.map(|c| (c, i))).collect();
 
     // Truth images.

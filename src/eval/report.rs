@@ -25,6 +25,11 @@ pub struct EvalOptions {
     /// Also evaluate held-out characters whose parts are held out too, rebuilding those parts
     /// first as completion does (`--nested`); otherwise they are dropped.
     pub nested: bool,
+    /// Evaluate the three-part path instead (`--three-part`): every held-out ⿰ (⿱) character one
+    /// of whose parts the font composes the same way is rebuilt from the three leaves as ⿲ (⿳) —
+    /// 湖 ⿰氵胡 with 胡 ⿰古月 as ⿲氵古月 — and reported in rows NL04 (NL05). A font has tens of
+    /// characters whose own sequence is ⿲ or ⿳, and hundreds drawn in three columns or rows.
+    pub three_part: bool,
     pub size: usize,
     /// How parts are composed (as in completion).
     pub compose: compose::ComposeOptions,
@@ -34,7 +39,7 @@ pub struct EvalOptions {
 
 impl Default for EvalOptions {
     fn default() -> Self {
-        EvalOptions { region: Region::default(), holdout: 0.2, seed: 30, layouts: None, max_per_layout: None, nested: false, size: 64, compose: Default::default(), rebuild_test: true }
+        EvalOptions { region: Region::default(), holdout: 0.2, seed: 30, layouts: None, max_per_layout: None, nested: false, three_part: false, size: 64, compose: Default::default(), rebuild_test: true }
     }
 }
 
