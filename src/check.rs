@@ -55,7 +55,6 @@ const BIAS: f64 = -2.2724;
 pub const RETRY_OVERLAP: f64 = 0.05;
 pub const RETRY_MARGIN: f64 = 0.02;
 
-
 /// Glyphs scoring below this are flagged (module docs).
 pub const FLAG_BELOW: f64 = 0.860;
 

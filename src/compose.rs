@@ -302,11 +302,11 @@ pub fn compose_with(font: &SourceFont, plan: &Plan, placer: &dyn Placer, referen
                     };
                     let (mut drawn, mut emboldened) = draw(ts);
                     let mut ts: Cow<'_, [Placed]> = Cow::Borrowed(ts.as_slice());
-                    let rebuilt = plan.rebuilds.as_ref().map_or(0.0, |d| {
-                        let chars: Vec<Option<char>> = plan.items[i].parts.iter().map(|p| p.ch).collect();
-                        d.slot_error(req.layout, &chars)
-                    });
                     let check = references.as_ref().map(|refs| {
+                        let rebuilt = plan.rebuilds.as_ref().map_or(0.0, |d| {
+                            let chars: Vec<Option<char>> = plan.items[i].parts.iter().map(|p| p.ch).collect();
+                            d.slot_error(req.layout, &chars)
+                        });
                         let own: Vec<(&BezPath, Affine)> = req.parts.iter().zip(&refs[k]).map(|(p, r)| (p.outline, *r)).collect();
                         let mut c = check::check(em, req.layout, &check_parts(&drawn, &own, &ts), rebuilt);
                         // Parts lying on each other are a defect the check sees directly (unlike a

@@ -207,7 +207,7 @@ impl<'a> Pipeline<'a> {
     }
 
     /// The harvest placer with the geometric fallback, its forms harvested from
-    /// [`Pipeline::compositions`] once.
+    /// [`Pipeline::fitted_compositions`] once.
     fn harvest(&self) -> &HarvestPlacer {
         self.harvest.get_or_init(|| HarvestPlacer::from_compositions(self.font, self.fitted_compositions(), self.font.em_box(), Box::new(self.geometric().clone())))
     }

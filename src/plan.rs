@@ -54,6 +54,20 @@ pub struct PlanItem {
     pub depth: usize,
 }
 
+impl PlanItem {
+    /// The item that builds composition `c` from the glyphs the font has (the rebuild test, and
+    /// `eval --three-part`, which give the sequence themselves).
+    pub fn of_composition(c: &Composition, sequence: String) -> PlanItem {
+        PlanItem {
+            target: Some(c.ch),
+            sequence,
+            layout: c.layout,
+            parts: c.parts.iter().map(|&(ch, gid)| PlanPart { ch: Some(ch), text: ch.to_string(), source: Source::Existing(gid) }).collect(),
+            depth: 1,
+        }
+    }
+}
+
 #[derive(Debug, Clone, Serialize)]
 pub struct Skipped {
     pub ch: char,

@@ -25,7 +25,7 @@ use crate::error::Result;
 use crate::font::SourceFont;
 use crate::metrics;
 use crate::place::Placer;
-use crate::plan::{Composition, Distrusted, Plan, PlanItem, PlanPart, Slot, Source};
+use crate::plan::{Composition, Distrusted, Plan, PlanItem, Slot};
 use crate::raster;
 
 /// Raster size of the comparison (px per em; the self-check's). Drawn without anti-aliasing: the
@@ -69,16 +69,7 @@ pub fn distrusted(font: &SourceFont, comps: &[Composition], placer: &dyn Placer,
 /// when a glyph cannot be drawn).
 pub fn rebuild_errors(font: &SourceFont, comps: &[Composition], placer: &dyn Placer, opts: &ComposeOptions) -> Result<Vec<Option<f64>>> {
     let em = font.em_box();
-    let items = comps
-        .iter()
-        .map(|c| PlanItem {
-            target: Some(c.ch),
-            sequence: String::new(),
-            layout: c.layout,
-            parts: c.parts.iter().map(|&(ch, gid)| PlanPart { ch: Some(ch), text: ch.to_string(), source: Source::Existing(gid) }).collect(),
-            depth: 1,
-        })
-        .collect();
+    let items = comps.iter().map(|c| PlanItem::of_composition(c, String::new())).collect();
     let plan = Plan { items, ..Plan::default() };
     let glyphs = compose::compose_with(font, &plan, placer, None, em, opts, &|_, _| {})?;
     Ok(comps

@@ -146,11 +146,7 @@ fn list_forms() {
 fn consensus_places_forms_closer_to_the_designers_glyph() {
     let (font, h, comps) = harvest(&common::fixture("SmileySans-compositions.ttf"), 0);
     let em = font.em_box();
-    let geo = || {
-        let comps = compositions_in(&inked_chars(&font), IdsTable::builtin(), Region::default());
-        Box::new(GeometricPlacer::from_compositions(&font, &comps, em)) as Box<dyn Placer>
-    };
-    let single = h.with_fallback(geo()).with_consensus(1);
+    let single = h.with_fallback(Box::new(GeometricPlacer::from_compositions(&font, &comps, em))).with_consensus(1);
     let size = 64;
     let mut sums = [0.0f64; 2];
     let mut far = [0usize; 2];

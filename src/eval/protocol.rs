@@ -107,8 +107,7 @@ pub fn evaluate(
     // --three-part: the held-out characters as three-part compositions of the font's leaves (a
     // leaf held out itself is not in the reduced font: those are not used).
     let flat: Vec<Composition> = if opts.three_part {
-        let held: HashSet<char> = val.iter().map(|c| c.ch).collect();
-        plan::three_part_compositions(&comps).into_iter().filter(|c| held.contains(&c.ch) && !c.parts.iter().any(|p| val_set.contains(&p.0))).collect()
+        plan::three_part_compositions(&comps).into_iter().filter(|c| val_set.contains(&c.ch) && !c.parts.iter().any(|p| val_set.contains(&p.0))).collect()
     } else {
         Vec::new()
     };
@@ -149,17 +148,8 @@ pub fn evaluate(
     };
     let the_plan = if opts.three_part {
         // The three-part items as given: the planner would choose the character's own sequence.
-        let items = held
-            .iter()
-            .map(|h| plan::PlanItem {
-                target: Some(h.comp.ch),
-                sequence: h.sequence.clone(),
-                layout: h.comp.layout,
-                parts: h.comp.parts.iter().map(|&(ch, gid)| plan::PlanPart { ch: Some(ch), text: ch.to_string(), source: plan::Source::Existing(gid) }).collect(),
-                depth: 1,
-            })
-            .collect();
-        let rebuilds = if opts.rebuild_test { Some(pipe.distrusted("auto", &opts.compose)?) } else { None };
+        let items = held.iter().map(|h| plan::PlanItem::of_composition(&h.comp, h.sequence.clone())).collect();
+        let rebuilds = if opts.rebuild_test { Some(pipe.distrusted(&popts.placer, &opts.compose)?) } else { None };
         plan::Plan { items, rebuilds, ..plan::Plan::default() }
     } else {
         pipe.plan(&popts)?

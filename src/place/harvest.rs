@@ -450,10 +450,16 @@ impl HarvestPlacer {
                 .filter(|&&k| !excluded.contains(&(slot, k)) && r.target != Some(self.forms.sources[k as usize].ch))
                 .map(|&k| (score(k, slot), self.forms.sources[k as usize].ch, k))
                 .collect();
-            ranked.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+            // Only the best `consensus` are needed in order (a slot has up to hundreds of sources).
+            let by = |a: &(f64, char, u32), b: &(f64, char, u32)| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1));
+            if ranked.len() > self.consensus {
+                ranked.select_nth_unstable_by(self.consensus - 1, by);
+                ranked.truncate(self.consensus);
+            }
+            ranked.sort_by(by);
             out[slot] = ranked.first().map(|x| x.2);
             let best = ranked.first().map_or(0.0, |x| x.0);
-            peers[slot] = ranked.iter().take(self.consensus).map(|x| (x.2, (-(x.0 - best) / CONSENSUS_TAU).exp())).collect();
+            peers[slot] = ranked.iter().map(|x| (x.2, (-(x.0 - best) / CONSENSUS_TAU).exp())).collect();
         }
         if let (Layout::Enclosed(_), Some(inner)) = (r.layout, out.get(1).copied().flatten()) {
             let s = &self.forms.sources[inner as usize];
