@@ -90,6 +90,30 @@ pub struct IdsTable {
 static BUILTIN_TEXT: &str = include_str!("../data/ids.txt");
 /// BabelStone's replacement fragments for numbered components (see data/README.md).
 static BUILTIN_FRAGMENTS: &str = include_str!("../data/ids-fragments.txt");
+/// Components of one or two strokes (data/few-strokes.txt, from Unihan: see data/README.md).
+static FEW_STROKES_TEXT: &str = include_str!("../data/few-strokes.txt");
+
+/// The stroke count of a component of one or two strokes (十 2, 一 1, ⺀ 2, ㇒ 1), `None` for
+/// every other character. Such a part in a layout's slot says where strokes go, not where a
+/// component goes, and the planner wants the font's evidence before trusting it there
+/// (`plan::Distrusted`).
+pub fn few_strokes(c: char) -> Option<u8> {
+    static TABLE: OnceLock<HashMap<char, u8>> = OnceLock::new();
+    TABLE
+        .get_or_init(|| {
+            FEW_STROKES_TEXT
+                .lines()
+                .filter(|l| !l.starts_with('#'))
+                .filter_map(|l| {
+                    let mut f = l.split('\t').skip(1);
+                    let c = f.next()?.chars().next()?;
+                    Some((c, f.next()?.trim().parse().ok()?))
+                })
+                .collect()
+        })
+        .get(&c)
+        .copied()
+}
 
 impl IdsTable {
     /// The embedded table, parsed once.
@@ -315,6 +339,13 @@ fn parse_node(chars: &[char], pos: &mut usize, variant: &mut bool, depth: usize)
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn few_strokes_table() {
+        let n: Vec<Option<u8>> = "一丨十了⺀⺆㇒口木".chars().map(few_strokes).collect();
+        assert_eq!(n, vec![Some(1), Some(1), Some(2), Some(2), Some(2), Some(2), Some(1), None, None]);
+        assert!(FEW_STROKES_TEXT.lines().filter(|l| !l.starts_with('#')).count() > 150);
+    }
 
     #[test]
     fn parses_every_row_of_the_builtin_table() {

@@ -125,6 +125,9 @@ pub struct Distrusted {
     /// Every slot with at least `rebuild::MIN_REBUILDS` rebuilds → (median chamfer, % of the em;
     /// rebuilds): how well the font's own characters with that part there are rebuilt.
     pub rebuilt: HashMap<Slot, (f64, usize)>,
+    /// The font had enough compositions for its slots to be judged (`rebuild::MIN_COMPOSITIONS`).
+    /// Only then does a part of one or two strokes need a judged slot ([`Distrusted::why`]).
+    pub judged: bool,
 }
 
 impl Distrusted {
@@ -138,16 +141,36 @@ impl Distrusted {
         sum / parts.len().max(1) as f64 - self.font_median
     }
 
-    /// Why a sequence of `layout` with these operands is distrusted, if it is.
-    fn why(&self, layout: Layout, kids: &[Node]) -> Option<String> {
+    /// Why a sequence of `layout` with these operands is distrusted, if it is: a part in a slot
+    /// whose rebuilds are far off, or, in a character's own sequence (`top`), a part that says
+    /// where strokes go in a slot the font has too few characters with to judge (not in
+    /// [`Distrusted::rebuilt`]). A part says where strokes go when it is a single stroke (一 丨 𠄌
+    /// ⺄) or when every part of the sequence has one or two strokes (`ids::few_strokes`): 斗
+    /// ⿽十⺀, 月 ⿵⺆二, 孒 ⿰了一, 丩 ⿰𠄌丨, 引 ⿰弓丨 describe strokes that cross or touch, and a
+    /// pattern no other character of the font shares is most often a basic character drawn as one
+    /// shape. Intermediates (a missing component built for another character) are not held to it:
+    /// a small font that lacks 糹 or 罒 builds them that way for thousands of characters.
+    fn why(&self, layout: Layout, kids: &[Node], top: bool) -> Option<String> {
+        let all_small = kids.iter().all(|n| matches!(n, Node::Char(x) if crate::ids::few_strokes(*x).is_some()));
         kids.iter().enumerate().find_map(|(k, n)| {
             let Node::Char(c) = n else { return None };
-            let (median, count) = self.slots.get(&(layout, k, *c))?;
+            if let Some((median, count)) = self.slots.get(&(layout, k, *c)) {
+                return Some(format!(
+                    "{c} as part {} of {} is distrusted: the font's own {count} characters with it there rebuild {median:.1} % of the em off (median; the font's median is {:.1} %)",
+                    k + 1,
+                    layout.code(),
+                    self.font_median
+                ));
+            }
+            let strokes = crate::ids::few_strokes(*c).filter(|&s| s == 1 || all_small)?;
+            if !top || !self.judged || self.rebuilt.contains_key(&(layout, k, *c)) {
+                return None;
+            }
             Some(format!(
-                "{c} as part {} of {} is distrusted: the font's own {count} characters with it there rebuild {median:.1} % of the em off (median; the font's median is {:.1} %)",
+                "{c} as part {} of {} is unproven: the sequence names strokes ({}), and too few of the font's own characters have {c} there to judge it",
                 k + 1,
                 layout.code(),
-                self.font_median
+                if strokes == 1 { format!("{c} is a single stroke") } else { "every part has one or two strokes".into() },
             ))
         })
     }
@@ -416,7 +439,7 @@ impl Resolver<'_> {
     /// part cannot be resolved.
     fn op(&mut self, c: char, target: Option<char>, sequence: String, idc: Idc, kids: &[Node]) -> std::result::Result<Resolved, String> {
         let layout = idc.layout().ok_or_else(|| format!("{} layout is not buildable", idc.to_char()))?;
-        if let Some(why) = self.distrusted.and_then(|d| d.why(layout, kids)) {
+        if let Some(why) = self.distrusted.and_then(|d| d.why(layout, kids, target.is_some())) {
             return Err(why);
         }
         let parts = self.parts(c, kids)?;
@@ -649,6 +672,33 @@ mod tests {
         let p = plan_with(&h, 10, &t, &PlanOptions::default()).unwrap();
         assert_eq!(p.items[0].sequence, "⿱女子");
         assert!(p.skipped.is_empty());
+    }
+
+    #[test]
+    fn stroke_sequences_need_the_fonts_evidence() {
+        // 斗 ⿽十⺀ (every part of one or two strokes) and 引 ⿰弓丨 (a single stroke) put strokes
+        // in slots this font has no characters with: both skipped, counted with the reason.
+        // 𠮟 ⿰口⿱丨一 needs the unencoded ⿱丨一 as an intermediate: only a character's own
+        // sequence is held to this, so it is built.
+        let t = table("U+6597\t斗\t^⿽十⺀$(G)\nU+5F15\t引\t^⿰弓丨$(G)\nU+20B9F\t𠮟\t^⿰口⿱丨一$(G)\n");
+        let h = have("十⺀弓丨口一");
+        let bare = Distrusted { font_median: 1.0, judged: true, ..Distrusted::default() };
+        let opts = PlanOptions { distrusted: Some(Arc::new(bare.clone())), ..PlanOptions::default() };
+        let p = plan_with(&h, 10, &t, &opts).unwrap();
+        let built: Vec<&str> = p.items.iter().map(|i| i.sequence.as_str()).collect();
+        assert_eq!(built, vec!["⿱丨一", "⿰口⿱丨一"]);
+        let why = |p: &Plan, c: char| p.skipped.iter().find(|s| s.ch == c).map(|s| s.reason.clone()).unwrap_or_default();
+        assert!(why(&p, '斗').contains("十 as part 1 of NL03-LowerRight is unproven") && why(&p, '斗').contains("every part has one or two strokes"), "{}", why(&p, '斗'));
+        assert!(why(&p, '引').contains("丨 is a single stroke"), "{}", why(&p, '引'));
+        // Where the font's own characters have 丨 on the right (judged, not far off), 引 is built.
+        let rebuilt = [((Layout::LeftRight, 1, '丨'), (1.0, 5))].into_iter().collect();
+        let opts = PlanOptions { distrusted: Some(Arc::new(Distrusted { rebuilt, ..bare.clone() })), ..PlanOptions::default() };
+        let p = plan_with(&h, 10, &t, &opts).unwrap();
+        assert!(p.items.iter().any(|i| i.target == Some('引')));
+        assert!(why(&p, '斗').contains("unproven"));
+        // A font too small to be judged (the rebuild test's minimum) builds them all.
+        let opts = PlanOptions { distrusted: Some(Arc::new(Distrusted { judged: false, ..bare })), ..PlanOptions::default() };
+        assert_eq!(plan_with(&h, 10, &t, &opts).unwrap().items.len(), 4);
     }
 
     #[test]

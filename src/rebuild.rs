@@ -102,7 +102,7 @@ pub fn judge(comps: &[Composition], errors: &[Option<f64>], factor: f64, min: us
         .map(|(s, mut v)| (s, (median(&mut v), v.len())))
         .collect();
     let slots = rebuilt.iter().filter(|(_, (m, _))| *m > (factor * font_median).max(floor)).map(|(s, v)| (*s, *v)).collect();
-    Distrusted { slots, font_median, rebuilt }
+    Distrusted { slots, font_median, rebuilt, judged: true }
 }
 
 fn median(v: &mut [f64]) -> f64 {
