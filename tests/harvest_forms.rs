@@ -186,3 +186,41 @@ fn consensus_places_forms_closer_to_the_designers_glyph() {
     assert!(cons < 0.98 * one, "consensus {cons:.3} px against one source {one:.3} px");
     assert!(far[0] < far[1], "far off: consensus {} against one source {}", far[0], far[1]);
 }
+
+/// An enclosure's harvested inner part is its whole component: no contour fewer than the
+/// stand-alone component (a cut that gives the outer part a stroke group of the inner one, as
+/// 超's 刀 in Noto Sans CJK SC, leaves a piece), and the component's proportions
+/// (`harvest::INNER_ASPECT`). Checked on every inner form of the Smiley Sans compositions fixture.
+#[test]
+fn enclosure_inner_forms_are_whole_components() {
+    let (font, h, comps) = harvest(&common::fixture("SmileySans-compositions.ttf"), 0);
+    let filled = |p: &kurbo::BezPath| {
+        let mut n = 0;
+        let mut cur = kurbo::BezPath::new();
+        for el in p.elements().iter().copied().chain([kurbo::PathEl::MoveTo(kurbo::Point::ZERO)]) {
+            if matches!(el, kurbo::PathEl::MoveTo(_)) && !cur.elements().is_empty() {
+                n += (cur.area().abs() > 0.0) as usize;
+                cur = kurbo::BezPath::new();
+            }
+            cur.push(el);
+        }
+        n
+    };
+    let aspect = |r: kurbo::Rect| (r.width().max(1.0) / r.height().max(1.0)).ln();
+    let mut seen = std::collections::HashSet::new();
+    let mut checked = 0;
+    for c in comps.iter().filter(|c| matches!(c.layout, Layout::Enclosed(_))) {
+        let (inner, gid) = c.parts[1];
+        if !seen.insert((c.layout, inner)) {
+            continue;
+        }
+        let own = font.outline(gid).unwrap();
+        for f in h.forms(c.layout, 1, inner) {
+            checked += 1;
+            assert!(filled(f.outline) >= filled(&own), "{inner} inner form from {}: {} contours against {}", f.source, filled(f.outline), filled(&own));
+            let d = (aspect(f.bbox) - aspect(own.bounding_box())).abs();
+            assert!(d <= fontcomplete::place::harvest::INNER_ASPECT + 1e-9, "{inner} inner form from {}: aspect {d:.2} off", f.source);
+        }
+    }
+    assert!(checked >= 50, "only {checked} inner forms");
+}

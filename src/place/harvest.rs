@@ -70,6 +70,14 @@ pub const MIN_FORM_IOU: f64 = 0.75;
 /// The same for enclosures, whose outer parts change most between characters (NL03 held-out IoU
 /// 0.555 at 0.5, 0.547 at 0.7).
 pub const MIN_FORM_IOU_ENCLOSED: f64 = 0.5;
+/// The largest |ln| of the ratio between the aspect (width / height) of an enclosure's harvested
+/// inner part and its stand-alone component's. A cut that leaves the inner part a piece of its
+/// component, or adds a stroke of the outer part, changes its proportions, which the shape check
+/// does not see (a piece stretched onto its own box looks like the squeezed whole); an inner part
+/// is moved and scaled, not reshaped, by the designer. Chosen on the development fonts among 0.3,
+/// 0.5, 0.8 and none (share over 2 % of the em, Noto Serif CJK SC / TW-Kai): 2.70 / 13.96 %,
+/// 2.58 / 13.96, 2.58 / 14.01, 2.58 / 14.01 (and 1.0 for every slot: 2.67 / 14.01).
+pub const INNER_ASPECT: f64 = 0.5;
 /// Allowed ratio of a group's ink to its stand-alone component's ink stretched onto the group's box.
 pub const INK_RATIO: (f64, f64) = (0.4, 2.5);
 /// The upper ink ratio for the outer part of an enclosure. Its box is the whole surrounded side
@@ -723,6 +731,10 @@ fn harvest_one(font: &SourceFont, c: &Composition, standalone: &HashMap<char, St
         if !flat && !(INK_RATIO.0..=hi).contains(&ratio) {
             return Harvest::Rejected(true);
         }
+        // An enclosure's inner part keeps its proportions ([`INNER_ASPECT`]).
+        if matches!(c.layout, Layout::Enclosed(_)) && slot == 1 && (ln_aspect(gb) - ln_aspect(sf.bbox)).abs() > INNER_ASPECT {
+            return Harvest::Rejected(false);
+        }
         let a = raster::rasterize(g, rect_to_pixels(gb, RASTER), RASTER);
         let iou = shape_iou(&a, b, RASTER);
         boxes.push(gb);
@@ -732,7 +744,14 @@ fn harvest_one(font: &SourceFont, c: &Composition, standalone: &HashMap<char, St
     // The whole component and nothing else: a stroke group too few or too many (a wrong cut; the
     // ink and the stretched shape above do not see it, a piece stretched onto its own box looks
     // much like the squeezed whole).
-    if counts.iter().any(|&(g, s)| !contours_agree(g, s)) {
+    // An enclosure's inner part has no fewer contours than its stand-alone component: one
+    // contour fewer is a stroke group the outer part took (Noto Sans CJK SC's 召 from 超, whose
+    // cut gives 走 the 刀 and leaves 召 a 口: 2 contours against 3, inside `CONTOUR_RATIO`).
+    // The outer part's box is the whole character whatever the cut, so this is seen only in the
+    // inner part. Development fonts, share over 2 % of the em: Noto Serif CJK SC 2.58 → 2.58 %
+    // (mean chamfer 0.665 → 0.664 px), TW-Kai 13.96 → 13.94 %.
+    let inner_short = matches!(c.layout, Layout::Enclosed(_)) && counts.get(1).is_some_and(|&(g, s)| g < s);
+    if inner_short || counts.iter().any(|&(g, s)| !contours_agree(g, s)) {
         return Harvest::RejectedContours;
     }
     let min_iou = if matches!(c.layout, Layout::Enclosed(_)) { MIN_FORM_IOU_ENCLOSED } else { MIN_FORM_IOU };
