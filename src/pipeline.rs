@@ -179,7 +179,7 @@ impl<'a> Pipeline<'a> {
     fn fitted_compositions(&self) -> &[Composition] {
         self.fitted.get_or_init(|| {
             let mut v = self.compositions().to_vec();
-            v.extend(plan::three_part_compositions(self.compositions()));
+            v.extend(plan::three_part_compositions(self.compositions(), true));
             v
         })
     }

@@ -235,10 +235,20 @@ pub struct Composition {
 /// works, left or top first). A font has tens of characters whose own sequence is ⿲ or ⿳ and
 /// hundreds drawn in three columns or rows: the placers learn the three-part slots from these
 /// too, and `eval --three-part` measures the three-part path on them.
-pub fn three_part_compositions(comps: &[Composition]) -> Vec<Composition> {
-    let by_char: HashMap<char, &Composition> = comps.iter().map(|c| (c.ch, c)).collect();
+///
+/// With `strokes` false, readings whose sequence or split part names strokes (宀 ⿱丶冖 in 字, 土
+/// ⿱十一 in 垔, 𠮦 ⿱召乙: [`names_strokes`]) are left out: they are not three-part characters,
+/// and completion does not compose such sequences as written (`Distrusted::why`). Eval measures
+/// without them; the placers are fitted with them, since where their strokes sit still tells
+/// where the rows and columns of the font's three-part characters are (left out of the fitting
+/// too, the development fonts' ⿳ rows fell: Noto Serif CJK SC 0.367 → 0.341 IoU, TW-Kai 0.351
+/// → 0.329).
+pub fn three_part_compositions(comps: &[Composition], strokes: bool) -> Vec<Composition> {
+    let components = |c: &&Composition| strokes || !names_strokes(c.parts.iter().map(|p| p.0));
+    let by_char: HashMap<char, &Composition> = comps.iter().filter(components).map(|c| (c.ch, c)).collect();
     comps
         .iter()
+        .filter(components)
         .filter_map(|c| {
             let three = match c.layout {
                 Layout::LeftRight => Layout::LeftMiddleRight,
@@ -255,6 +265,13 @@ pub fn three_part_compositions(comps: &[Composition]) -> Vec<Composition> {
             })
         })
         .collect()
+}
+
+/// Whether a sequence with these parts names strokes rather than components: a part is a single
+/// stroke (一 丨 丶 ⺄), or every part has one or two strokes (十 ⺀, 了 一): `ids::few_strokes`.
+pub fn names_strokes(parts: impl Iterator<Item = char> + Clone) -> bool {
+    let small = |c: char| crate::ids::few_strokes(c);
+    parts.clone().any(|c| small(c) == Some(1)) || parts.clone().all(|c| small(c).is_some())
 }
 
 /// Every composition the font has (first usable candidate sequence per character), in code point order.
@@ -712,8 +729,12 @@ mod tests {
             c('化', Layout::LeftRight, &[('亻', 7), ('匕', 8)]),
             c('意', Layout::TopBottom, &[('音', 9), ('心', 10)]),
             c('音', Layout::TopBottom, &[('立', 11), ('日', 12)]),
+            // 宀 ⿱丶冖 names strokes: 字 has no three-part reading ⿳丶冖子.
+            c('字', Layout::TopBottom, &[('宀', 13), ('子', 14)]),
+            c('宀', Layout::TopBottom, &[('丶', 15), ('冖', 16)]),
         ];
-        let three = three_part_compositions(&comps);
+        let three = three_part_compositions(&comps, false);
+        assert_eq!(three_part_compositions(&comps, true).len(), 3, "with the stroke readings: 字 ⿳丶冖子 too");
         assert_eq!(three.len(), 2, "{three:?}");
         assert_eq!((three[0].ch, three[0].layout), ('湖', Layout::LeftMiddleRight));
         assert_eq!(three[0].parts.iter().map(|p| p.0).collect::<String>(), "氵古月");

@@ -107,7 +107,7 @@ pub fn evaluate(
     // --three-part: the held-out characters as three-part compositions of the font's leaves (a
     // leaf held out itself is not in the reduced font: those are not used).
     let flat: Vec<Composition> = if opts.three_part {
-        plan::three_part_compositions(&comps).into_iter().filter(|c| val_set.contains(&c.ch) && !c.parts.iter().any(|p| val_set.contains(&p.0))).collect()
+        plan::three_part_compositions(&comps, false).into_iter().filter(|c| val_set.contains(&c.ch) && !c.parts.iter().any(|p| val_set.contains(&p.0))).collect()
     } else {
         Vec::new()
     };
