@@ -134,21 +134,43 @@ pub(crate) fn squared_distance_transform(mask: &[bool], size: usize) -> Vec<f64>
     const INF: f64 = 1e12;
     let mut g: Vec<f64> = mask.iter().map(|&m| if m { 0.0 } else { INF }).collect();
     let mut col = vec![0f64; size];
-    let mut out = vec![0f64; size];
     let mut v = vec![0usize; size];
     let mut z = vec![0f64; size + 1];
-    for i in 0..size {
-        for j in 0..size {
-            col[j] = g[j * size + i];
-        }
-        dt1(&col, &mut out, &mut v, &mut z);
-        for j in 0..size {
-            g[j * size + i] = out[j];
+    // Columns: on a mask, the squared distance to the nearest ink pixel of the column is found by
+    // two scans (the same values `dt1` gives on 0 / INF input: the nearest ink pixel's (q − p)²,
+    // or INF in a column without ink), at a fraction of its cost. The chamfer of every glyph the
+    // self-check and the rebuild test measure goes through here.
+    let mut last = vec![usize::MAX; size];
+    for (j, row) in mask.chunks_exact(size).enumerate() {
+        for (i, &m) in row.iter().enumerate() {
+            if m {
+                last[i] = j;
+            }
+            g[j * size + i] = if last[i] == usize::MAX { INF } else { ((j - last[i]) * (j - last[i])) as f64 };
         }
     }
+    last.fill(usize::MAX);
+    for j in (0..size).rev() {
+        for i in 0..size {
+            if mask[j * size + i] {
+                last[i] = j;
+            }
+            if last[i] != usize::MAX {
+                let d = ((last[i] - j) * (last[i] - j)) as f64;
+                if d < g[j * size + i] {
+                    g[j * size + i] = d;
+                }
+            }
+        }
+    }
+    // Rows: the lower envelope of parabolas (`dt1`); a row of columns without ink stays INF.
     for j in 0..size {
-        col.copy_from_slice(&g[j * size..(j + 1) * size]);
-        dt1(&col, &mut g[j * size..(j + 1) * size], &mut v, &mut z);
+        let row = &mut g[j * size..(j + 1) * size];
+        if row.iter().all(|&x| x >= INF) {
+            continue;
+        }
+        col.copy_from_slice(row);
+        dt1(&col, row, &mut v, &mut z);
     }
     g.iter_mut().for_each(|v| *v = v.min(INF));
     g
@@ -267,6 +289,28 @@ impl MetricsAcc {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn distance_transform_matches_brute_force_on_random_masks() {
+        // Masks from sparse to dense, with empty rows and columns (a fixed LCG: repeatable).
+        let mut seed = 12345u64;
+        let size = 23;
+        for density in [0.0, 0.005, 0.05, 0.3, 0.9] {
+            let m: Vec<bool> = (0..size * size)
+                .map(|_| {
+                    seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+                    ((seed >> 33) as f64 / (1u64 << 31) as f64) < density
+                })
+                .collect();
+            let d = squared_distance_transform(&m, size);
+            for j in 0..size {
+                for i in 0..size {
+                    let want = (0..size * size).filter(|&k| m[k]).map(|k| (i as f64 - (k % size) as f64).powi(2) + (j as f64 - (k / size) as f64).powi(2)).fold(1e12, f64::min);
+                    assert_eq!(d[j * size + i], want, "density {density} at ({i},{j})");
+                }
+            }
+        }
+    }
 
     #[test]
     fn distance_transform_matches_brute_force() {

@@ -134,6 +134,29 @@ impl Conv3 {
     fn forward(&self, x: &Tensor) -> Result<Tensor> {
         let (n, c, h, w) = x.dims4()?;
         let o = self.weight.dim(0)?;
+        let wm = self.weight.reshape((o, c * 9))?;
+        if !x.track_op() && x.dtype() == DType::F32 {
+            // Inference: the same columns written in one pass over the input (the padded, shifted
+            // and stacked tensors below each cost a copy, and candle's stack and reshape of
+            // narrowed tensors two more), so the product is the same to the bit.
+            let xs: Vec<f32> = x.flatten_all()?.to_vec1()?;
+            let mut cols = vec![0f32; n * c * 9 * h * w];
+            for (img, out) in xs.chunks_exact(h * w).zip(cols.chunks_exact_mut(9 * h * w)) {
+                for (k, plane) in out.chunks_exact_mut(h * w).enumerate() {
+                    let (dy, dx) = (k / 3, k % 3);
+                    for y in 0..h {
+                        let Some(sy) = (y + dy).checked_sub(1).filter(|&sy| sy < h) else { continue };
+                        for xx in 0..w {
+                            if let Some(sx) = (xx + dx).checked_sub(1).filter(|&sx| sx < w) {
+                                plane[y * w + xx] = img[sy * w + sx];
+                            }
+                        }
+                    }
+                }
+            }
+            let cols = Tensor::from_vec(cols, (n, c * 9, h * w), x.device())?;
+            return wm.broadcast_matmul(&cols)?.reshape((n, o, h, w));
+        }
         let xp = x.pad_with_zeros(2, 1, 1)?.pad_with_zeros(3, 1, 1)?;
         let mut shifts = Vec::with_capacity(9);
         for dy in 0..3 {
@@ -142,7 +165,6 @@ impl Conv3 {
             }
         }
         let cols = Tensor::stack(&shifts, 2)?.reshape((n, c * 9, h * w))?;
-        let wm = self.weight.reshape((o, c * 9))?;
         wm.broadcast_matmul(&cols)?.reshape((n, o, h, w))
     }
 }
@@ -448,9 +470,17 @@ mod tests {
         let x = Tensor::rand(-1f32, 1f32, (2, 3, 7, 5), &dev).unwrap();
         let w = Tensor::rand(-1f32, 1f32, (4, 3, 3, 3), &dev).unwrap();
         let want = x.conv2d(&w, 1, 1, 1, 1).unwrap();
-        let got = Conv3 { weight: w }.forward(&x).unwrap();
-        let d = (want - got).unwrap().abs().unwrap().max_all().unwrap().to_scalar::<f32>().unwrap();
+        let got = Conv3 { weight: w.clone() }.forward(&x).unwrap();
+        let d = (want - &got).unwrap().abs().unwrap().max_all().unwrap().to_scalar::<f32>().unwrap();
         assert!(d < 1e-5, "max diff {d}");
+        // The inference path (plain tensors) and the training path (a variable input, through
+        // candle's ops for the gradient) give the same bits.
+        let var = candle_core::Var::from_tensor(&x).unwrap();
+        let tracked = Conv3 { weight: w }.forward(var.as_tensor()).unwrap();
+        assert!(var.as_tensor().track_op());
+        let a: Vec<f32> = got.flatten_all().unwrap().to_vec1().unwrap();
+        let b: Vec<f32> = tracked.flatten_all().unwrap().to_vec1().unwrap();
+        assert_eq!(a, b);
     }
 
     #[test]
