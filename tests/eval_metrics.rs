@@ -299,7 +299,8 @@ fn three_part_eval_rebuilds_side_by_side_characters_from_their_leaves() {
     let out = run(&["eval", f.to_str().unwrap(), "--placer", "geometric", "--three-part", "--json"]);
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
-    assert!(v["evaluated"].as_u64().unwrap() >= 10, "{}", v["evaluated"]);
+    // 8 on this fixture: readings whose sequence or split part names strokes are left out.
+    assert!(v["evaluated"].as_u64().unwrap() >= 5, "{}", v["evaluated"]);
     let chars = v["chars"].as_array().unwrap();
     let held: std::collections::HashSet<String> = chars.iter().map(|c| c["ch"].as_str().unwrap().to_string()).collect();
     for c in chars {
@@ -309,6 +310,7 @@ fn three_part_eval_rebuilds_side_by_side_characters_from_their_leaves() {
         assert_eq!(planned.len(), 4, "an IDC and three leaves: {c}");
         assert_eq!(planned[0], if layout == "NL04" { '⿲' } else { '⿳' });
         assert!(planned[1..].iter().all(|p| !held.contains(&p.to_string())), "a leaf is held out: {c}");
+        assert!(planned[1..].iter().all(|&p| fontcomplete::ids::few_strokes(p) != Some(1)), "a single-stroke leaf: {c}");
         let m = &c["metrics"][0];
         assert!(m["chamfer"].as_f64().unwrap() < 10.0, "{c}");
     }
