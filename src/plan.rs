@@ -151,7 +151,12 @@ impl Distrusted {
     /// shape. Intermediates (a missing component built for another character) are not held to it:
     /// a small font that lacks 糹 or 罒 builds them that way for thousands of characters.
     fn why(&self, layout: Layout, kids: &[Node], top: bool) -> Option<String> {
-        let all_small = kids.iter().all(|n| matches!(n, Node::Char(x) if crate::ids::few_strokes(*x).is_some()));
+        // The stroke parts matter only in a character's own sequence, in a judged font.
+        let strokes = if top && self.judged {
+            stroke_parts(&kids.iter().map(|n| if let Node::Char(c) = n { Some(*c) } else { None }).collect::<Vec<_>>())
+        } else {
+            vec![None; kids.len()]
+        };
         kids.iter().enumerate().find_map(|(k, n)| {
             let Node::Char(c) = n else { return None };
             if let Some((median, count)) = self.slots.get(&(layout, k, *c)) {
@@ -162,8 +167,8 @@ impl Distrusted {
                     self.font_median
                 ));
             }
-            let strokes = crate::ids::few_strokes(*c).filter(|&s| s == 1 || all_small)?;
-            if !top || !self.judged || self.rebuilt.contains_key(&(layout, k, *c)) {
+            let strokes = strokes[k]?;
+            if self.rebuilt.contains_key(&(layout, k, *c)) {
                 return None;
             }
             Some(format!(
@@ -244,7 +249,7 @@ pub struct Composition {
 /// too, the development fonts' ⿳ rows fell: Noto Serif CJK SC 0.367 → 0.341 IoU, TW-Kai 0.351
 /// → 0.329).
 pub fn three_part_compositions(comps: &[Composition], strokes: bool) -> Vec<Composition> {
-    let components = |c: &&Composition| strokes || !names_strokes(c.parts.iter().map(|p| p.0));
+    let components = |c: &&Composition| strokes || !names_strokes(&c.parts.iter().map(|p| p.0).collect::<Vec<_>>());
     let by_char: HashMap<char, &Composition> = comps.iter().filter(components).map(|c| (c.ch, c)).collect();
     comps
         .iter()
@@ -267,11 +272,18 @@ pub fn three_part_compositions(comps: &[Composition], strokes: bool) -> Vec<Comp
         .collect()
 }
 
-/// Whether a sequence with these parts names strokes rather than components: a part is a single
-/// stroke (一 丨 丶 ⺄), or every part has one or two strokes (十 ⺀, 了 一): `ids::few_strokes`.
-pub fn names_strokes(parts: impl Iterator<Item = char> + Clone) -> bool {
-    let small = |c: char| crate::ids::few_strokes(c);
-    parts.clone().any(|c| small(c) == Some(1)) || parts.clone().all(|c| small(c).is_some())
+/// Per part of a sequence (`None` for a nested sequence), its stroke count when it says where
+/// strokes go rather than where a component goes: a single stroke (一 丨 丶 ⺄), or any part when
+/// every part has one or two strokes (十 ⺀, 了 一): `ids::few_strokes`.
+fn stroke_parts(parts: &[Option<char>]) -> Vec<Option<u8>> {
+    let counts: Vec<Option<u8>> = parts.iter().map(|c| c.and_then(crate::ids::few_strokes)).collect();
+    let all_small = counts.iter().all(Option::is_some);
+    counts.into_iter().map(|n| n.filter(|&s| s == 1 || all_small)).collect()
+}
+
+/// Whether a sequence with these parts names strokes rather than components ([`stroke_parts`]).
+pub fn names_strokes(parts: &[char]) -> bool {
+    stroke_parts(&parts.iter().copied().map(Some).collect::<Vec<_>>()).iter().any(Option::is_some)
 }
 
 /// Every composition the font has (first usable candidate sequence per character), in code point order.

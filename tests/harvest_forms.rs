@@ -194,18 +194,8 @@ fn consensus_places_forms_closer_to_the_designers_glyph() {
 #[test]
 fn enclosure_inner_forms_are_whole_components() {
     let (font, h, comps) = harvest(&common::fixture("SmileySans-compositions.ttf"), 0);
-    let filled = |p: &kurbo::BezPath| {
-        let mut n = 0;
-        let mut cur = kurbo::BezPath::new();
-        for el in p.elements().iter().copied().chain([kurbo::PathEl::MoveTo(kurbo::Point::ZERO)]) {
-            if matches!(el, kurbo::PathEl::MoveTo(_)) && !cur.elements().is_empty() {
-                n += (cur.area().abs() > 0.0) as usize;
-                cur = kurbo::BezPath::new();
-            }
-            cur.push(el);
-        }
-        n
-    };
+    // Contours with ink, as the harvest counts them.
+    let filled = |p: &kurbo::BezPath| fontcomplete::place::geometric::contours(p).iter().filter(|c| c.area().abs() > 0.0).count();
     let aspect = |r: kurbo::Rect| (r.width().max(1.0) / r.height().max(1.0)).ln();
     let mut seen = std::collections::HashSet::new();
     let mut checked = 0;

@@ -716,6 +716,7 @@ fn harvest_one(font: &SourceFont, c: &Composition, standalone: &HashMap<char, St
     let mut boxes = Vec::with_capacity(groups.len());
     let mut ious = Vec::with_capacity(groups.len());
     let mut counts = Vec::with_capacity(groups.len());
+    let enclosed = matches!(c.layout, Layout::Enclosed(_));
     for (slot, (g, (pc, _))) in groups.iter().zip(&c.parts).enumerate() {
         let Some((_, sf, b, sn)) = standalone.get(pc) else { return Harvest::Rejected(false) };
         let gb = g.bounding_box();
@@ -726,13 +727,13 @@ fn harvest_one(font: &SourceFont, c: &Composition, standalone: &HashMap<char, St
         let stretch = (gb.area() / sf.bbox.area().max(1.0)).max(1e-6);
         let ratio = g.area().abs() / (sf.ink * stretch).max(1e-6);
         let flat = sf.bbox.width() < 1.0 || sf.bbox.height() < 1.0;
-        let outer = matches!(c.layout, Layout::Enclosed(_)) && slot == 0;
+        let outer = enclosed && slot == 0;
         let hi = if outer { INK_RATIO_OUTER } else { INK_RATIO.1 };
         if !flat && !(INK_RATIO.0..=hi).contains(&ratio) {
             return Harvest::Rejected(true);
         }
         // An enclosure's inner part keeps its proportions ([`INNER_ASPECT`]).
-        if matches!(c.layout, Layout::Enclosed(_)) && slot == 1 && (ln_aspect(gb) - ln_aspect(sf.bbox)).abs() > INNER_ASPECT {
+        if enclosed && slot == 1 && (ln_aspect(gb) - ln_aspect(sf.bbox)).abs() > INNER_ASPECT {
             return Harvest::Rejected(false);
         }
         let a = raster::rasterize(g, rect_to_pixels(gb, RASTER), RASTER);
@@ -750,11 +751,11 @@ fn harvest_one(font: &SourceFont, c: &Composition, standalone: &HashMap<char, St
     // The outer part's box is the whole character whatever the cut, so this is seen only in the
     // inner part. Development fonts, share over 2 % of the em: Noto Serif CJK SC 2.58 → 2.58 %
     // (mean chamfer 0.665 → 0.664 px), TW-Kai 13.96 → 13.94 %.
-    let inner_short = matches!(c.layout, Layout::Enclosed(_)) && counts.get(1).is_some_and(|&(g, s)| g < s);
+    let inner_short = enclosed && counts.get(1).is_some_and(|&(g, s)| g < s);
     if inner_short || counts.iter().any(|&(g, s)| !contours_agree(g, s)) {
         return Harvest::RejectedContours;
     }
-    let min_iou = if matches!(c.layout, Layout::Enclosed(_)) { MIN_FORM_IOU_ENCLOSED } else { MIN_FORM_IOU };
+    let min_iou = if enclosed { MIN_FORM_IOU_ENCLOSED } else { MIN_FORM_IOU };
     if ious.iter().any(|&x| x < min_iou) {
         return Harvest::Rejected(false);
     }
