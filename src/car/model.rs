@@ -136,26 +136,8 @@ impl Conv3 {
         let o = self.weight.dim(0)?;
         let wm = self.weight.reshape((o, c * 9))?;
         if !x.track_op() && x.dtype() == DType::F32 {
-            // Inference: the same columns written in one pass over the input (the padded, shifted
-            // and stacked tensors below each cost a copy, and candle's stack and reshape of
-            // narrowed tensors two more), so the product is the same to the bit.
             let xs: Vec<f32> = x.flatten_all()?.to_vec1()?;
-            let mut cols = vec![0f32; n * c * 9 * h * w];
-            for (img, out) in xs.chunks_exact(h * w).zip(cols.chunks_exact_mut(9 * h * w)) {
-                for (k, plane) in out.chunks_exact_mut(h * w).enumerate() {
-                    let (dy, dx) = (k / 3, k % 3);
-                    for y in 0..h {
-                        let Some(sy) = (y + dy).checked_sub(1).filter(|&sy| sy < h) else { continue };
-                        for xx in 0..w {
-                            if let Some(sx) = (xx + dx).checked_sub(1).filter(|&sx| sx < w) {
-                                plane[y * w + xx] = img[sy * w + sx];
-                            }
-                        }
-                    }
-                }
-            }
-            let cols = Tensor::from_vec(cols, (n, c * 9, h * w), x.device())?;
-            return wm.broadcast_matmul(&cols)?.reshape((n, o, h, w));
+            return Tensor::from_vec(self.infer(&xs, n, c, h, w)?, (n, o, h, w), x.device());
         }
         let xp = x.pad_with_zeros(2, 1, 1)?.pad_with_zeros(3, 1, 1)?;
         let mut shifts = Vec::with_capacity(9);
@@ -167,6 +149,131 @@ impl Conv3 {
         let cols = Tensor::stack(&shifts, 2)?.reshape((n, c * 9, h * w))?;
         wm.broadcast_matmul(&cols)?.reshape((n, o, h, w))
     }
+
+    /// Inference on plain data for a whole batch: `xs` is `n` images of `c` planes `h` × `w`,
+    /// the result `n` × (`h`·`w`) × `o` (channels last): one matrix product for the whole batch,
+    /// (n·h·w, 9c) × (9c, o), whose rows are the im2col columns of [`Conv3::forward`], so the
+    /// result is the same to the bit (tested).
+    fn infer_batch(&self, xs: &[f32], n: usize, c: usize, h: usize, w: usize) -> Result<Vec<f32>> {
+        let o = self.weight.dim(0)?;
+        let wm = self.weight.reshape((o, c * 9))?.t()?;
+        let k9 = c * 9;
+        let mut cols = vec![0f32; n * h * w * k9];
+        for (img, out) in xs.chunks_exact(c * h * w).zip(cols.chunks_exact_mut(h * w * k9)) {
+            for (p, row) in out.chunks_exact_mut(k9).enumerate() {
+                let (y, x) = (p / w, p % w);
+                // the 3×3 neighbourhood's offsets inside a plane (None: outside, zero)
+                let mut at = [None; 9];
+                for (k, a) in at.iter_mut().enumerate() {
+                    let (sy, sx) = ((y + k / 3).checked_sub(1), (x + k % 3).checked_sub(1));
+                    if let (Some(sy), Some(sx)) = (sy.filter(|&v| v < h), sx.filter(|&v| v < w)) {
+                        *a = Some(sy * w + sx);
+                    }
+                }
+                for (taps, plane) in row.chunks_exact_mut(9).zip(img.chunks_exact(h * w)) {
+                    for (t, a) in taps.iter_mut().zip(&at) {
+                        if let Some(i) = a {
+                            *t = plane[*i];
+                        }
+                    }
+                }
+            }
+        }
+        let cols = Tensor::from_vec(cols, (n * h * w, k9), &Device::Cpu)?;
+        cols.matmul(&wm)?.flatten_all()?.to_vec1()
+    }
+
+    /// Inference on plain data, `n` images of `c` × `h` × `w` → `n` × `o` × `h` × `w`: the im2col
+    /// columns written in one pass over the input (the padded, shifted and stacked tensors of
+    /// [`Conv3::forward`] each cost a copy, and candle's stack and reshape of narrowed tensors two
+    /// more), handed to the same matrix product, so the result is the same to the bit.
+    fn infer(&self, xs: &[f32], n: usize, c: usize, h: usize, w: usize) -> Result<Vec<f32>> {
+        let o = self.weight.dim(0)?;
+        let wm = self.weight.reshape((o, c * 9))?;
+        let mut cols = vec![0f32; n * c * 9 * h * w];
+        for (img, out) in xs.chunks_exact(h * w).zip(cols.chunks_exact_mut(9 * h * w)) {
+            for (k, plane) in out.chunks_exact_mut(h * w).enumerate() {
+                let (dy, dx) = (k / 3, k % 3);
+                for y in 0..h {
+                    let Some(sy) = (y + dy).checked_sub(1).filter(|&sy| sy < h) else { continue };
+                    let (src, dst) = (&img[sy * w..(sy + 1) * w], &mut plane[y * w..(y + 1) * w]);
+                    // dst[xx] = src[xx + dx - 1] where that is inside the row
+                    match dx {
+                        0 => dst[1..].copy_from_slice(&src[..w - 1]),
+                        1 => dst.copy_from_slice(src),
+                        _ => dst[..w - 1].copy_from_slice(&src[1..]),
+                    }
+                }
+            }
+        }
+        let cols = Tensor::from_vec(cols, (n, c * 9, h * w), &Device::Cpu)?;
+        wm.broadcast_matmul(&cols)?.flatten_all()?.to_vec1()
+    }
+}
+
+/// Batch norm at inference, ReLU and 2×2 max-pool in one pass over `x` (`n` channels-last
+/// images, `h` × `w` × `c`; the result channels first, `c` planes `h`/2 × `w`/2), each value computed with candle's f32 operations in candle's order
+/// (`BatchNorm::forward_eval`: `(x − mean) / √(var + eps) · weight + bias`; `relu` = `max(0)`;
+/// `max_pool2d`), so the result is the same to the bit as the three ops.
+fn bn_relu_pool(bn: &BatchNorm, x: &[f32], n: usize, c: usize, h: usize, w: usize) -> Result<Vec<f32>> {
+    let mean: Vec<f32> = bn.running_mean().to_vec1()?;
+    let eps = bn.eps() as f32;
+    let den: Vec<f32> = bn.running_var().to_vec1::<f32>()?.iter().map(|v| (v * 1.0 + eps).sqrt()).collect();
+    let (wt, bias): (Vec<f32>, Vec<f32>) = match bn.weight_and_bias() {
+        Some((a, b)) => (a.to_vec1()?, b.to_vec1()?),
+        None => (vec![1.0; c], vec![0.0; c]),
+    };
+    let affine = bn.weight_and_bias().is_some();
+    let f = |v: f32, ch: usize| -> f32 {
+        let y = (v - mean[ch]) / den[ch];
+        let y = if affine { y * wt[ch] + bias[ch] } else { y };
+        y.max(0f32)
+    };
+    let (ho, wo) = (h / 2, w / 2);
+    let plane = ho * wo;
+    let mut out = vec![0f32; n * plane * c];
+    for (src, dst) in x.chunks_exact(h * w * c).zip(out.chunks_exact_mut(plane * c)) {
+        for yy in 0..ho {
+            for xx in 0..wo {
+                let at = |y: usize, x: usize| (y * w + x) * c;
+                let (p0, p1, p2, p3) = (at(2 * yy, 2 * xx), at(2 * yy, 2 * xx + 1), at(2 * yy + 1, 2 * xx), at(2 * yy + 1, 2 * xx + 1));
+                for ch in 0..c {
+                    // candle starts from the first value and compares all four: the first
+                    // comparison is with itself
+                    let mut largest = f(src[p0 + ch], ch);
+                    for p in [p1, p2, p3] {
+                        let v = f(src[p + ch], ch);
+                        if largest < v {
+                            largest = v;
+                        }
+                    }
+                    dst[ch * plane + yy * wo + xx] = largest;
+                }
+            }
+        }
+    }
+    Ok(out)
+}
+
+/// `avg_pool2d(d)` of `n` single-channel `s` × `s` images, in candle's order of summation.
+fn avg_pool(x: &[f32], n: usize, s: usize, d: usize) -> Vec<f32> {
+    let so = s / d;
+    let scale = (1f64 / (d * d) as f64) as f32;
+    let mut out = vec![0f32; n * so * so];
+    for (src, dst) in x.chunks_exact(s * s).zip(out.chunks_exact_mut(so * so)) {
+        for y in 0..so {
+            for xx in 0..so {
+                let mut sum = 0f32;
+                for m in 0..d {
+                    for k in 0..d {
+                        sum += src[(d * y + m) * s + d * xx + k];
+                    }
+                }
+                dst[y * so + xx] = sum * scale;
+            }
+        }
+    }
+    out
 }
 
 #[allow(dead_code)]
@@ -244,6 +351,9 @@ impl Car {
 
     /// Feature maps of part images (N, 1, S, S) → (N, C, s, s).
     pub fn features(&self, imgs: &Tensor, train: bool) -> Result<Tensor> {
+        if !train && !imgs.track_op() && imgs.dtype() == DType::F32 {
+            return self.features_infer(imgs);
+        }
         let mut x = if self.config.cnn_downsample > 1 { imgs.avg_pool2d(self.config.cnn_downsample)? } else { imgs.clone() };
         for b in &self.blocks {
             x = b.conv.forward(&x)?;
@@ -251,6 +361,32 @@ impl Car {
             x = x.relu()?.max_pool2d(2)?;
         }
         Ok(x)
+    }
+
+    /// [`Car::features`] at inference on plain data: the same operations, without a tensor (and
+    /// its allocation and pass over the data) per operation. Same bits (tested).
+    fn features_infer(&self, imgs: &Tensor) -> Result<Tensor> {
+        let (n, c0, s, _) = imgs.dims4()?;
+        let d = self.config.cnn_downsample.max(1);
+        let mut x: Vec<f32> = imgs.flatten_all()?.to_vec1()?;
+        let (mut c, mut side) = (c0, s);
+        if d > 1 {
+            if c0 != 1 {
+                candle_core::bail!("part images have one channel, got {c0}");
+            }
+            x = avg_pool(&x, n, s, d);
+            side = s / d;
+        }
+        // Each block's convolution is one matrix product for the whole batch, its result channels
+        // last; batch norm, ReLU and pooling bring it back to planes.
+        for b in &self.blocks {
+            let o = b.conv.weight.dim(0)?;
+            let y = b.conv.infer_batch(&x, n, c, side, side)?;
+            x = bn_relu_pool(&b.bn, &y, n, o, side, side)?;
+            c = o;
+            side /= 2;
+        }
+        Tensor::from_vec(x, (n, c, side, side), imgs.device())
     }
 
     /// Fusion + regressor: one feature map (B, C, s, s) per part (IDS order) and the optional
@@ -481,6 +617,30 @@ mod tests {
         let a: Vec<f32> = got.flatten_all().unwrap().to_vec1().unwrap();
         let b: Vec<f32> = tracked.flatten_all().unwrap().to_vec1().unwrap();
         assert_eq!(a, b);
+    }
+
+    #[test]
+    fn inference_features_are_the_ops_bits() {
+        // A model with non-trivial batch-norm statistics: the fused inference path gives the same
+        // bits as candle's ops on a variable input (the training graph, evaluated).
+        let vm = VarMap::new();
+        let vb = VarBuilder::from_varmap(&vm, DType::F32, &Device::Cpu);
+        let car = Car::new(CarConfig::default_for("NL01"), vb).unwrap();
+        for (name, var) in vm.data().lock().unwrap().iter() {
+            if name.contains(".bn.") {
+                let shape = var.as_tensor().shape().clone();
+                let lo = if name.ends_with("running_var") { 0.2f32 } else { -0.5 };
+                var.set(&Tensor::rand(lo, 1.5f32, shape, &Device::Cpu).unwrap()).unwrap();
+            }
+        }
+        let imgs = Tensor::rand(-0.2f32, 1f32, (3, 1, 64, 64), &Device::Cpu).unwrap();
+        let fast: Vec<f32> = car.features(&imgs, false).unwrap().flatten_all().unwrap().to_vec1().unwrap();
+        let var = candle_core::Var::from_tensor(&imgs).unwrap();
+        let slow = car.features(var.as_tensor(), false).unwrap();
+        assert_eq!(slow.dims(), &[3, 64, 4, 4]);
+        let slow: Vec<f32> = slow.flatten_all().unwrap().to_vec1().unwrap();
+        assert!(fast.iter().any(|&v| v > 0.0));
+        assert_eq!(fast, slow);
     }
 
     #[test]
