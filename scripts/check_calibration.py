@@ -49,7 +49,10 @@ def load(path, placer):
 
 def features(r):
     k, l = r["check"], r["layout"]
-    return [k["disagree"], k["overlap"], k["harvested"], float(l == "NL02"), float(l in ("NL04", "NL05")), k["rebuilt"]]
+    # disagreement with the placer's own fallback, or with the reference (src/check.rs)
+    fb = k.get("by_fallback", False)
+    d = k["disagree"]
+    return [d if fb else 0.0, 0.0 if fb else d, k["overlap"], k["harvested"], float(l == "NL02"), float(l in ("NL04", "NL05")), k["rebuilt"]]
 
 
 def fit(rows):

@@ -4,13 +4,18 @@
 //!
 //! A glyph is measured on small rasters of its parts as placed ([`CHECK_SIZE`] px per em):
 //!
-//! * **disagreement** with a second placer, the *reference* (`Pipeline::reference`: for the
-//!   default its harvest placer's CAR fallback, for `harvest` its geometric fallback, geometric
-//!   for `car`, CAR for `geometric`): the glyph is also drawn with
-//!   every part's own outline where the reference puts it, and the chamfer distance between the
-//!   two drawings is taken (% of the em). Two placements built from different evidence that
+//! * **disagreement** with a second opinion: the glyph is also drawn with every part's own
+//!   outline where a second placer puts it, and the chamfer distance between the two drawings is
+//!   taken (% of the em). The second placer is the placer's own fallback where the placer asked
+//!   it about the glyph anyway (the default's CAR, for a glyph with a part that has no harvested
+//!   form), else the *reference* (`Pipeline::reference`: geometric for the default, `harvest`
+//!   and `car`, CAR for `geometric`). Two placements built from different evidence that
 //!   disagree by a lot mean one of them is off; a harvested form that is a piece of its component
-//!   or brings a foreign part disagrees with any placement of the whole component;
+//!   or brings a foreign part disagrees with any placement of the whole component. The two kinds
+//!   weigh differently ([`Check::by_fallback`]). Asking CAR about every glyph for the check alone
+//!   cost a quarter to a third of a full completion; against the geometric placement where CAR
+//!   was not asked anyway, the development fonts' catch rates stay within a point
+//!   (docs/results.md);
 //! * **overlap**: the largest share of one part's ink that another part covers (the parts of a
 //!   composed character meet but do not lie on each other);
 //! * **harvested**: the share of the parts that are positional forms drawn by the designer (fewer
@@ -43,11 +48,12 @@ use crate::raster;
 /// that a stroke is a pixel or two wide.
 pub const CHECK_SIZE: usize = 40;
 
-/// The logistic model (module docs): weights of glyph disagreement (% of the em), overlap (share),
-/// harvested share, stacked (⿱), three-part (⿲ ⿳), the slots' rebuild error (% of the em), and
-/// the bias. Fitted on the development fonts.
-const WEIGHTS: [f64; 6] = [0.8282, 0.5439, -1.8864, -0.3552, 0.3937, 3.4170];
-const BIAS: f64 = -2.2724;
+/// The logistic model (module docs): weights of glyph disagreement with the fallback and with the
+/// reference (% of the em; the other one 0), overlap (share), harvested share, stacked (⿱),
+/// three-part (⿲ ⿳), the slots' rebuild error (% of the em), and the bias. Fitted on the
+/// development fonts.
+const WEIGHTS: [f64; 7] = [0.6073, 0.8555, -0.0382, -2.4014, -0.3804, -0.6899, 3.6047];
+const BIAS: f64 = -1.8267;
 
 /// A glyph whose parts overlap more than this (share of a part's ink) is composed again with the
 /// placement of the placer's own fallback (the harvest placers hand it over), which is kept when
@@ -56,13 +62,15 @@ pub const RETRY_OVERLAP: f64 = 0.05;
 pub const RETRY_MARGIN: f64 = 0.02;
 
 /// Glyphs scoring below this are flagged (module docs).
-pub const FLAG_BELOW: f64 = 0.860;
+pub const FLAG_BELOW: f64 = 0.866;
 
 /// What the check measured on one glyph (module docs).
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
 pub struct Check {
-    /// Chamfer between the glyph and the glyph the reference placement draws, in % of the em.
+    /// Chamfer between the glyph and the glyph the second opinion draws, in % of the em.
     pub disagree: f64,
+    /// The second opinion is the placer's own fallback's (else the reference placer's).
+    pub by_fallback: bool,
     /// Largest share of a part's ink that another part covers.
     pub overlap: f64,
     /// Share of the parts that are harvested positional forms.
@@ -90,7 +98,7 @@ pub struct CheckPart<'a> {
 }
 
 /// Measures one glyph of layout `layout` (module docs). `em` is the font's em box.
-pub fn check(em: Rect, layout: Layout, parts: &[CheckPart<'_>], rebuilt: f64) -> Check {
+pub fn check(em: Rect, layout: Layout, parts: &[CheckPart<'_>], rebuilt: f64, by_fallback: bool) -> Check {
     let size = CHECK_SIZE;
     let to_px = raster::em_to_pixels(em, size);
     let placed: Vec<Vec<f32>> = parts.iter().map(|p| raster::rasterize(p.placed, to_px, size)).collect();
@@ -106,7 +114,7 @@ pub fn check(em: Rect, layout: Layout, parts: &[CheckPart<'_>], rebuilt: f64) ->
             *w = (*w + v).min(1.0);
         }
     }
-    let mut c = Check { disagree: chamfer(&whole, &reference, size) * 100.0 / size as f64, rebuilt, ..Check::default() };
+    let mut c = Check { disagree: chamfer(&whole, &reference, size) * 100.0 / size as f64, by_fallback, rebuilt, ..Check::default() };
     for (i, a) in placed.iter().enumerate() {
         let total: f64 = a.iter().map(|&v| v as f64).sum();
         if total <= 0.0 {
@@ -126,7 +134,8 @@ pub fn check(em: Rect, layout: Layout, parts: &[CheckPart<'_>], rebuilt: f64) ->
     }
     let stacked = matches!(layout, Layout::TopBottom) as u8 as f64;
     let three = matches!(layout, Layout::LeftMiddleRight | Layout::TopMiddleBottom) as u8 as f64;
-    let x = [c.disagree, c.overlap, c.harvested, stacked, three, c.rebuilt];
+    let (fallback, reference) = if by_fallback { (c.disagree, 0.0) } else { (0.0, c.disagree) };
+    let x = [fallback, reference, c.overlap, c.harvested, stacked, three, c.rebuilt];
     let logit = BIAS + WEIGHTS.iter().zip(&x).map(|(w, v)| w * v).sum::<f64>();
     c.score = 1.0 - 1.0 / (1.0 + (-logit).exp());
     c

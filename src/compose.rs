@@ -20,7 +20,6 @@
 //! again with the placer's own fallback placement (handed over in `Placed::reference`), which is
 //! kept when its parts overlap less.
 
-use std::borrow::Cow;
 use std::collections::HashMap;
 use std::sync::Arc;
 
@@ -257,73 +256,121 @@ pub fn compose_with(font: &SourceFont, plan: &Plan, placer: &dyn Placer, referen
             if transforms.iter().zip(&requests).any(|(ts, r)| ts.len() != r.parts.len()) {
                 return Err(Error::Internal(format!("placer '{}' returned the wrong number of transforms", placer.name())));
             }
-            // The self-check's second opinion for the same parts: the placer's own when it has them for every part (harvest: its
-            // fallback's), else the reference placer is asked. Only the placer's own may replace
-            // its placement (the overlap retry below): `--placer geometric` stays geometric.
-            // Unchecked (no reference): nothing is gathered.
-            let (references, retry) = match reference {
-                None => (None, false),
-                Some(r) => match transforms.iter().map(|ts| ts.iter().map(|t| t.reference).collect()).collect::<Option<Vec<Vec<Affine>>>>() {
-                    Some(own) => (Some(own), true),
-                    None => {
-                        let refs = r.place(em, &requests)?;
-                        if refs.len() != requests.len() || refs.iter().zip(&requests).any(|(ts, r)| ts.len() != r.parts.len()) {
-                            return Err(Error::Internal(format!("reference placer '{}' returned the wrong number of transforms", r.name())));
-                        }
-                        (Some(refs), false)
+            // The self-check's second opinion for the same parts: the placer's own where it has
+            // one for every part (the harvest placers' fallback, for the requests they asked it
+            // about), else the reference placer's placement of every part's own outline, asked
+            // for those requests only. Unchecked (no reference): nothing is gathered.
+            let own: Vec<Option<Vec<Affine>>> = transforms.iter().map(|ts| ts.iter().map(|t| t.reference).collect()).collect();
+            let references: Option<Vec<(Vec<Affine>, bool)>> = match reference {
+                None => None,
+                Some(r) => {
+                    let ask: Vec<usize> = (0..own.len()).filter(|&k| own[k].is_none()).collect();
+                    let sub: Vec<PlaceRequest<'_>> = ask.iter().map(|&k| requests[k].clone()).collect();
+                    let mut refs = if sub.is_empty() { Vec::new() } else { r.place(em, &sub)? };
+                    if refs.len() != sub.len() || refs.iter().zip(&sub).any(|(ts, r)| ts.len() != r.parts.len()) {
+                        return Err(Error::Internal(format!("reference placer '{}' returned the wrong number of transforms", r.name())));
                     }
-                },
+                    let mut asked = ask.into_iter().zip(refs.drain(..)).peekable();
+                    let mut all = Vec::with_capacity(own.len());
+                    for (k, o) in own.iter().enumerate() {
+                        match o {
+                            Some(o) => all.push((o.clone(), true)),
+                            None => match asked.next_if(|(j, _)| *j == k) {
+                                Some((_, t)) => all.push((t, false)),
+                                None => return Err(Error::Internal("reference placements out of order".into())),
+                            },
+                        }
+                    }
+                    Some(all)
+                }
             };
-            let composed: Vec<ComposedGlyph> = chunk
+            // The parts of item `i` drawn with placements `ts`: (outlines, whether one was emboldened).
+            let draw = |i: usize, req: &PlaceRequest<'_>, ts: &[Placed]| -> (Vec<BezPath>, bool) {
+                let mut emboldened = false;
+                let mut drawn: Vec<BezPath> = Vec::with_capacity(ts.len());
+                for ((p, t), src) in req.parts.iter().zip(ts).zip(&plan.items[i].parts) {
+                    match &t.outline {
+                        // A harvested positional form: drawn at its weight already.
+                        Some(own) => drawn.push(transform_path(own, t.transform)),
+                        None => {
+                            let stats = match src.source {
+                                Source::Existing(g) => existing[&g].2,
+                                Source::Planned(j) => planned_bbox[&j].1,
+                            };
+                            let (moved, bold) = place_part(p.outline, t.transform, stats, opts.stroke_compensation);
+                            emboldened |= bold;
+                            drawn.push(moved);
+                        }
+                    }
+                }
+                (drawn, emboldened)
+            };
+            let rebuilt = |i: usize, req: &PlaceRequest<'_>| -> f64 {
+                plan.rebuilds.as_ref().map_or(0.0, |d| {
+                    let chars: Vec<Option<char>> = plan.items[i].parts.iter().map(|p| p.ch).collect();
+                    d.slot_error(req.layout, &chars)
+                })
+            };
+            // Drawn and checked: (outlines, emboldened, placements, check).
+            type Drawing = (Vec<BezPath>, bool, Vec<Placed>, Option<Check>);
+            let mut drawings: Vec<Drawing> = chunk
                 .par_iter()
-                .zip(requests.par_iter().zip(transforms.par_iter()))
+                .zip(requests.par_iter().zip(transforms.into_par_iter()))
                 .enumerate()
                 .map(|(k, (&i, (req, ts)))| {
-                    // The parts drawn with placements `ts`: (outlines, whether one was emboldened).
-                    let draw = |ts: &[Placed]| -> (Vec<BezPath>, bool) {
-                        let mut emboldened = false;
-                        let mut drawn: Vec<BezPath> = Vec::with_capacity(ts.len());
-                        for ((p, t), src) in req.parts.iter().zip(ts).zip(&plan.items[i].parts) {
-                            match &t.outline {
-                                // A harvested positional form: drawn at its weight already.
-                                Some(own) => drawn.push(transform_path(own, t.transform)),
-                                None => {
-                                    let stats = match src.source {
-                                        Source::Existing(g) => existing[&g].2,
-                                        Source::Planned(j) => planned_bbox[&j].1,
-                                    };
-                                    let (moved, bold) = place_part(p.outline, t.transform, stats, opts.stroke_compensation);
-                                    emboldened |= bold;
-                                    drawn.push(moved);
-                                }
-                            }
-                        }
-                        (drawn, emboldened)
-                    };
-                    let (mut drawn, mut emboldened) = draw(ts);
-                    let mut ts: Cow<'_, [Placed]> = Cow::Borrowed(ts.as_slice());
+                    let (drawn, emboldened) = draw(i, req, &ts);
                     let check = references.as_ref().map(|refs| {
-                        let rebuilt = plan.rebuilds.as_ref().map_or(0.0, |d| {
-                            let chars: Vec<Option<char>> = plan.items[i].parts.iter().map(|p| p.ch).collect();
-                            d.slot_error(req.layout, &chars)
-                        });
-                        let own: Vec<(&BezPath, Affine)> = req.parts.iter().zip(&refs[k]).map(|(p, r)| (p.outline, *r)).collect();
-                        let mut c = check::check(em, req.layout, &check_parts(&drawn, &own, &ts), rebuilt);
-                        // Parts lying on each other are a defect the check sees directly (unlike a
-                        // disagreement, which does not say which placement is off): the placer's
-                        // fallback placement is tried, and kept when its parts overlap less.
-                        if retry && c.overlap > check::RETRY_OVERLAP {
-                            let alt: Vec<Placed> = refs[k].iter().map(|&r| Placed::from(r)).collect();
-                            let (alt_drawn, alt_bold) = draw(&alt);
-                            let first: Vec<(&BezPath, Affine)> = drawn.iter().map(|d| (d, Affine::IDENTITY)).collect();
-                            let a = check::check(em, req.layout, &check_parts(&alt_drawn, &first, &alt), rebuilt);
-                            if a.overlap < c.overlap - check::RETRY_MARGIN {
-                                (drawn, emboldened, c) = (alt_drawn, alt_bold, a);
-                                ts = Cow::Owned(alt);
-                            }
-                        }
-                        c
+                        let (second, by_fallback) = &refs[k];
+                        let other: Vec<(&BezPath, Affine)> = req.parts.iter().zip(second).map(|(p, r)| (p.outline, *r)).collect();
+                        check::check(em, req.layout, &check_parts(&drawn, &other, &ts), rebuilt(i, req), *by_fallback)
                     });
+                    (drawn, emboldened, ts, check)
+                })
+                .collect();
+            // Parts lying on each other are a defect the check sees directly (unlike a
+            // disagreement, which does not say which placement is off): the placer's fallback
+            // placement is tried, and kept when its parts overlap less. Only the placer's own
+            // fallback may replace its placement: `--placer geometric` stays geometric. The
+            // fallback is asked about the glyphs whose placement it was not asked for already.
+            if let (Some(fallback), true) = (placer.fallback(), references.is_some()) {
+                let retry: Vec<usize> = (0..chunk.len()).filter(|&k| drawings[k].3.is_some_and(|c| c.overlap > check::RETRY_OVERLAP)).collect();
+                if !retry.is_empty() {
+                    let ask: Vec<usize> = retry.iter().copied().filter(|&k| own[k].is_none()).collect();
+                    let sub: Vec<PlaceRequest<'_>> = ask.iter().map(|&k| requests[k].clone()).collect();
+                    let asked = if sub.is_empty() { Vec::new() } else { fallback.place(em, &sub)? };
+                    if asked.len() != sub.len() || asked.iter().zip(&sub).any(|(ts, r)| ts.len() != r.parts.len()) {
+                        return Err(Error::Internal(format!("fallback placer '{}' returned the wrong number of placements", fallback.name())));
+                    }
+                    let mut asked: HashMap<usize, Vec<Affine>> = ask.into_iter().zip(asked).collect();
+                    let alts: Vec<Vec<Affine>> = retry
+                        .iter()
+                        .map(|&k| own[k].clone().or_else(|| asked.remove(&k)).ok_or_else(|| Error::Internal("no fallback placement to retry with".into())))
+                        .collect::<Result<_>>()?;
+                    let better: Vec<Option<Drawing>> = retry
+                        .par_iter()
+                        .zip(alts.into_par_iter())
+                        .map(|(&k, alt)| {
+                            let (i, req) = (chunk[k], &requests[k]);
+                            let (drawn, _, _, c) = &drawings[k];
+                            let c = c.expect("checked");
+                            let alt: Vec<Placed> = alt.into_iter().map(Placed::from).collect();
+                            let (alt_drawn, alt_bold) = draw(i, req, &alt);
+                            let first: Vec<(&BezPath, Affine)> = drawn.iter().map(|d| (d, Affine::IDENTITY)).collect();
+                            let a = check::check(em, req.layout, &check_parts(&alt_drawn, &first, &alt), rebuilt(i, req), true);
+                            (a.overlap < c.overlap - check::RETRY_MARGIN).then_some((alt_drawn, alt_bold, alt, Some(a)))
+                        })
+                        .collect();
+                    for (k, b) in retry.into_iter().zip(better) {
+                        if let Some(d) = b {
+                            drawings[k] = d;
+                        }
+                    }
+                }
+            }
+            let composed: Vec<ComposedGlyph> = chunk
+                .par_iter()
+                .zip(drawings.into_par_iter())
+                .map(|(&i, (drawn, emboldened, ts, check))| {
                     let mut outline = BezPath::new();
                     for d in drawn {
                         outline.extend(d);

@@ -277,8 +277,8 @@ impl<'a> Pipeline<'a> {
     /// geometric; none for `naive`.
     pub fn reference(&self, name: &str, models: &[PathBuf]) -> Result<Option<Arc<dyn Placer>>> {
         Ok(match name {
-            "auto" | "geometric" => Some(self.placer("car", models)?),
-            "car" | "harvest" => Some(self.placer("geometric", models)?),
+            "geometric" => Some(self.placer("car", models)?),
+            "auto" | "car" | "harvest" => Some(self.placer("geometric", models)?),
             _ => None,
         })
     }
@@ -384,6 +384,9 @@ impl Placer for Shared {
     }
     fn place_forms(&self, em: kurbo::Rect, requests: &[crate::place::PlaceRequest<'_>]) -> Result<Vec<Vec<crate::place::Placed>>> {
         self.0.place_forms(em, requests)
+    }
+    fn fallback(&self) -> Option<&dyn Placer> {
+        self.0.fallback()
     }
 }
 

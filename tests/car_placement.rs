@@ -243,3 +243,33 @@ fn builtin_nl03_variant_scale_zero_keeps_the_prior() {
     }
     assert!(corrected >= 5, "only {corrected} variants corrected");
 }
+
+/// A request's CAR placement does not depend on the other requests of the call: the default's
+/// harvest placer asks CAR only about the requests with a part it has no form for, and the
+/// composer retries a few glyphs on their own. (Without the regressor's fixed row count, a call
+/// with one request summed differently from one with many: last-bit differences that moved
+/// points by a font unit.)
+#[test]
+fn car_placement_does_not_depend_on_the_batch() {
+    let font = SourceFont::open(fixture("LXGWWenKai-subset.ttf"), 0).unwrap();
+    let em = font.em_box();
+    let comps = fontcomplete::plan::font_compositions(&font, fontcomplete::ids::IdsTable::builtin(), Default::default());
+    let placer = CarPlacer::builtin().unwrap().with_prior(GeometricPlacer::from_compositions(&font, &comps, em));
+    let outlines: Vec<Vec<BezPath>> = comps.iter().take(90).map(|c| c.parts.iter().map(|p| font.outline(p.1).unwrap()).collect()).collect();
+    let reqs: Vec<PlaceRequest<'_>> = comps
+        .iter()
+        .zip(&outlines)
+        .map(|(c, o)| PlaceRequest { layout: c.layout, parts: o.iter().zip(&c.parts).map(|(o, p)| Part { outline: o, bbox: o.bounding_box(), ch: Some(p.0) }).collect(), target: None })
+        .collect();
+    assert!(reqs.len() >= 70, "{} compositions", reqs.len());
+    let all = placer.place(em, &reqs).unwrap();
+    for (k, r) in reqs.iter().enumerate().step_by(7) {
+        let alone = placer.place(em, std::slice::from_ref(r)).unwrap();
+        assert_eq!(alone[0], all[k], "request {k} ({:?}) placed alone", r.layout);
+    }
+    let some: Vec<PlaceRequest<'_>> = reqs.iter().skip(3).step_by(5).cloned().collect();
+    let part = placer.place(em, &some).unwrap();
+    for (j, k) in (3..reqs.len()).step_by(5).enumerate() {
+        assert_eq!(part[j], all[k], "request {k} among a few");
+    }
+}

@@ -7,7 +7,9 @@ use fontcomplete::ids::{IdsTable, Region};
 use fontcomplete::layout::Layout;
 use fontcomplete::place::{GeometricPlacer, HarvestPlacer, Part, PlaceRequest, Placer};
 use fontcomplete::plan::{compositions_in, inked_chars};
-use kurbo::Shape;
+use kurbo::{Affine, Rect, Shape};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicUsize, Ordering};
 
 fn harvest(path: &std::path::Path, index: u32) -> (SourceFont, HarvestPlacer, Vec<fontcomplete::plan::Composition>) {
     let font = SourceFont::open(path, index).unwrap();
@@ -213,4 +215,57 @@ fn enclosure_inner_forms_are_whole_components() {
         }
     }
     assert!(checked >= 50, "only {checked} inner forms");
+}
+
+/// A fallback that counts the requests it is asked about.
+struct Counting(GeometricPlacer, Arc<AtomicUsize>);
+
+impl Placer for Counting {
+    fn name(&self) -> &str {
+        "counting"
+    }
+    fn place(&self, em: Rect, requests: &[PlaceRequest<'_>]) -> fontcomplete::error::Result<Vec<Vec<Affine>>> {
+        self.1.fetch_add(requests.len(), Ordering::Relaxed);
+        self.0.place(em, requests)
+    }
+}
+
+/// The fallback (CAR for the default, most of a completion's time) is asked only about the
+/// requests with a part that has no harvested form, and a request places the same whether it is
+/// asked about alone or among others; the fallback's placement goes along (the self-check's
+/// second opinion) exactly where it was asked.
+#[test]
+fn the_fallback_is_asked_only_where_a_part_needs_it() {
+    let font = SourceFont::open(common::fixture("LXGWWenKai-subset.ttf"), 0).unwrap();
+    let table = IdsTable::builtin();
+    let comps = compositions_in(&inked_chars(&font), table, Region::default());
+    let em = font.em_box();
+    let asked = Arc::new(AtomicUsize::new(0));
+    let h = HarvestPlacer::from_compositions(&font, &comps, em, Box::new(Counting(GeometricPlacer::from_compositions(&font, &comps, em), asked.clone())));
+    // Rebuild the font's own compositions (none harvested from itself).
+    let outlines: Vec<Vec<kurbo::BezPath>> = comps.iter().map(|c| c.parts.iter().map(|p| font.outline(p.1).unwrap()).collect()).collect();
+    let reqs: Vec<PlaceRequest<'_>> = comps
+        .iter()
+        .zip(&outlines)
+        .map(|(c, o)| PlaceRequest { layout: c.layout, parts: o.iter().zip(&c.parts).map(|(o, p)| Part { outline: o, bbox: o.bounding_box(), ch: Some(p.0) }).collect(), target: Some(c.ch) })
+        .collect();
+    let all = h.place_forms(em, &reqs).unwrap();
+    let needing = all.iter().filter(|ps| ps.iter().any(|p| p.outline.is_none())).count();
+    let n = asked.load(Ordering::Relaxed);
+    assert!(needing > 0 && needing < reqs.len(), "{needing} of {} requests with a fallback part", reqs.len());
+    assert!(n >= needing && n < reqs.len(), "fallback asked about {n} of {} requests ({needing} have a fallback part)", reqs.len());
+    // The second opinion goes along on every request the fallback was asked about, and those
+    // include every request with a fallback part.
+    for ps in &all {
+        assert!(ps.iter().all(|p| p.reference.is_some()) || ps.iter().all(|p| p.reference.is_none()));
+        if ps.iter().any(|p| p.outline.is_none()) {
+            assert!(ps[0].reference.is_some(), "a fallback part without the fallback's placement");
+        }
+    }
+    assert_eq!(all.iter().filter(|ps| ps[0].reference.is_some()).count(), n);
+    for (k, r) in reqs.iter().enumerate().step_by(11) {
+        let alone = h.place_forms(em, std::slice::from_ref(r)).unwrap();
+        let key = |ps: &[fontcomplete::place::Placed]| -> Vec<(Affine, Option<char>, Option<usize>)> { ps.iter().map(|p| (p.transform, p.from, p.outline.as_ref().map(|o| o.elements().len()))).collect() };
+        assert_eq!(key(&alone[0]), key(&all[k]), "{} placed alone", comps[k].ch);
+    }
 }

@@ -70,6 +70,9 @@ fn outline_key(model: &str, path: &BezPath, em: Rect, prior: Option<Affine>) -> 
     h.finish()
 }
 
+/// Rows of every regressor call (the default batch): see `CarPlacer::run`.
+const HEAD_ROWS: usize = 64;
+
 /// One model invocation (two parts, or three for a three-part model).
 struct Job<'a> {
     model: &'static str,
@@ -230,16 +233,28 @@ impl CarPlacer {
         let outlines: Vec<(&BezPath, Affine, bool)> =
             jobs.iter().flat_map(|j| j.parts.iter().zip(&j.prior).map(move |(p, a)| (p.as_ref(), *a, j.cache))).collect();
         let feats = self.features(class, em, &outlines)?;
-        let per_slot: Vec<Tensor> =
-            (0..np).map(|s| Tensor::stack(&feats.iter().skip(s).step_by(np).collect::<Vec<_>>(), 0)).collect::<candle_core::Result<_>>().map_err(merr)?;
+        // The regressor always sees HEAD_ROWS rows (zeros after the jobs): the matrix product
+        // takes other paths for fewer rows, whose sums differ in the last bit, and a job's
+        // placement must not depend on which other jobs share its batch (the harvest placer asks
+        // its fallback for some requests only, the composer retries a few glyphs).
+        let rows = jobs.len().max(HEAD_ROWS);
+        let pad = feats.first().map(|f| f.zeros_like()).transpose().map_err(merr)?;
+        let per_slot: Vec<Tensor> = (0..np)
+            .map(|s| {
+                let mut v: Vec<&Tensor> = feats.iter().skip(s).step_by(np).collect();
+                v.extend(pad.iter().cycle().take(rows - jobs.len()));
+                Tensor::stack(&v, 0)
+            })
+            .collect::<candle_core::Result<_>>()
+            .map_err(merr)?;
         let variant = if car.config.variants > 0 {
-            let mut v = vec![0f32; jobs.len() * car.config.variants];
+            let mut v = vec![0f32; rows * car.config.variants];
             for (k, j) in jobs.iter().enumerate() {
                 if let Some(i) = j.variant {
                     v[k * car.config.variants + i] = 1.0;
                 }
             }
-            Some(Tensor::from_vec(v, (jobs.len(), car.config.variants), &Device::Cpu).map_err(merr)?)
+            Some(Tensor::from_vec(v, (rows, car.config.variants), &Device::Cpu).map_err(merr)?)
         } else {
             None
         };

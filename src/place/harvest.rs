@@ -422,10 +422,6 @@ impl HarvestPlacer {
         self.forms.sources.len()
     }
 
-    pub fn fallback(&self) -> &dyn Placer {
-        self.fallback.as_ref()
-    }
-
     /// The chosen source (index into `sources`) for every slot of a request, `None` to fall back;
     /// `excluded` (slot, source) pairs are not candidates.
     fn choose(&self, em: Rect, r: &PlaceRequest<'_>, excluded: &[(usize, u32)]) -> (Vec<Option<u32>>, Vec<Peers>) {
@@ -480,7 +476,10 @@ impl HarvestPlacer {
 
     /// Fits the chosen forms (and the fallback's placements) together. Also returns the slots whose
     /// harvested form needed a fit beyond its limits ([`CLAMP_EVIDENCE`]).
-    fn fit(&self, em: Rect, r: &PlaceRequest<'_>, choice: &[Option<u32>], peers: &[Peers], fb: &[Placed]) -> (Vec<Placed>, Vec<usize>) {
+    ///
+    /// `None` when a slot needs the fallback's placement and `fb` is `None` (the fallback is
+    /// asked only for the requests that need it: [`HarvestPlacer::place_one`]).
+    fn fit(&self, em: Rect, r: &PlaceRequest<'_>, choice: &[Option<u32>], peers: &[Peers], fb: Option<&[Placed]>) -> Option<(Vec<Placed>, Vec<usize>)> {
         let m = if (self.forms.em.x0 - em.x0).abs() < 1e-6 && (self.forms.em.y1 - em.y1).abs() < 1e-6 && (self.forms.em.width() - em.width()).abs() < 1e-6 {
             Affine::IDENTITY
         } else {
@@ -498,7 +497,7 @@ impl HarvestPlacer {
                     boxes.push(m.transform_rect_bbox(s.boxes[slot]));
                 }
                 None => {
-                    let p = fb[slot].clone();
+                    let p = fb?[slot].clone();
                     let b = p.outline.as_deref().map(|o| o.bounding_box()).unwrap_or(r.parts[slot].bbox);
                     boxes.push(p.transform.transform_rect_bbox(b));
                     placed.push(p);
@@ -507,7 +506,7 @@ impl HarvestPlacer {
         }
         let mut strained = Vec::new();
         if choice.iter().all(|c| c.is_none()) {
-            return (placed, strained);
+            return Some((placed, strained));
         }
         let src_box = |k: u32, slot: usize| m.transform_rect_bbox(self.forms.sources[k as usize].boxes[slot]);
         // The candidates' weighted mean box of `slot`.
@@ -590,18 +589,21 @@ impl HarvestPlacer {
             }
             Layout::Single => {}
         }
-        (placed, strained)
+        Some((placed, strained))
     }
 
     /// Chooses and fits one request: a form whose fit is strained is refused and the slot chosen
-    /// again without it (another source's form, or the fallback once none is left).
-    fn place_one(&self, em: Rect, r: &PlaceRequest<'_>, fb: &[Placed]) -> Vec<Placed> {
+    /// again without it (another source's form, or the fallback once none is left). `None` when
+    /// the fallback's placement `fb` is needed and not given: the same steps run again with it
+    /// give what they would have given with it from the start, and a request that never needs it
+    /// never reads it.
+    fn place_one(&self, em: Rect, r: &PlaceRequest<'_>, fb: Option<&[Placed]>) -> Option<Vec<Placed>> {
         let mut excluded: Vec<(usize, u32)> = Vec::new();
         let (mut choice, mut peers) = self.choose(em, r, &excluded);
         for round in 0..=MAX_RECHOICE {
-            let (placed, strained) = self.fit(em, r, &choice, &peers, fb);
+            let (placed, strained) = self.fit(em, r, &choice, &peers, fb)?;
             if strained.is_empty() {
-                return placed;
+                return Some(placed);
             }
             for &s in &strained {
                 if let Some(k) = choice[s] {
@@ -617,7 +619,7 @@ impl HarvestPlacer {
             }
             (choice, peers) = self.choose(em, r, &excluded);
         }
-        self.fit(em, r, &choice, &peers, fb).0
+        self.fit(em, r, &choice, &peers, fb).map(|f| f.0)
     }
 }
 
@@ -774,26 +776,41 @@ impl Placer for HarvestPlacer {
     }
 
     fn place_forms(&self, em: Rect, requests: &[PlaceRequest<'_>]) -> Result<Vec<Vec<Placed>>> {
-        // Every request may need the fallback (a slot without forms, or forms refused for their fit).
-        let fb = self.fallback.place_forms(em, requests)?;
-        if fb.len() != requests.len() {
-            return Err(Error::Internal(format!("fallback placer '{}' returned {} placements for {} requests", self.fallback.name(), fb.len(), requests.len())));
+        // The fallback (CAR for the default: most of a completion's cost) is asked only for the
+        // requests with a slot that needs it; the others never read it.
+        let mut out: Vec<Option<Vec<Placed>>> = requests.par_iter().map(|r| self.place_one(em, r, None)).collect();
+        let need: Vec<usize> = (0..requests.len()).filter(|&i| out[i].is_none()).collect();
+        if need.is_empty() {
+            return Ok(out.into_iter().flatten().collect());
         }
-        if fb.iter().zip(requests).any(|(p, r)| p.len() != r.parts.len()) {
+        let sub: Vec<PlaceRequest<'_>> = need.iter().map(|&i| requests[i].clone()).collect();
+        let fb = self.fallback.place_forms(em, &sub)?;
+        if fb.len() != sub.len() {
+            return Err(Error::Internal(format!("fallback placer '{}' returned {} placements for {} requests", self.fallback.name(), fb.len(), sub.len())));
+        }
+        if fb.iter().zip(&sub).any(|(p, r)| p.len() != r.parts.len()) {
             return Err(Error::Internal(format!("fallback placer '{}' returned the wrong number of placements", self.fallback.name())));
         }
         // The fallback's placements go along as the self-check's second opinion.
-        Ok(requests
+        let placed: Vec<Option<Vec<Placed>>> = sub
             .par_iter()
             .zip(fb.par_iter())
             .map(|(r, f)| {
-                let mut placed = self.place_one(em, r, f);
+                let mut placed = self.place_one(em, r, Some(f))?;
                 for (p, f) in placed.iter_mut().zip(f) {
                     p.reference = Some(f.transform);
                 }
-                placed
+                Some(placed)
             })
-            .collect())
+            .collect();
+        for (i, p) in need.into_iter().zip(placed) {
+            out[i] = Some(p.ok_or_else(|| Error::Internal("harvest placement with its fallback's placement given still asked for it".into()))?);
+        }
+        Ok(out.into_iter().flatten().collect())
+    }
+
+    fn fallback(&self) -> Option<&dyn Placer> {
+        Some(self.fallback.as_ref())
     }
 }
 

@@ -43,8 +43,9 @@ pub struct Placed {
     /// The character the replacement outline was taken from (for the report).
     pub from: Option<char>,
     /// A second opinion the placer already has: where its fallback placer puts the part's own
-    /// outline (`harvest` asks its fallback for every part). The self-check compares with it
-    /// instead of asking the reference placer again (`compose::compose_with`).
+    /// outline, for the requests it asked its fallback about (`harvest` asks only for those with
+    /// a part it has no form for). The self-check compares with it instead of asking the
+    /// reference placer (`compose::compose_with`).
     pub reference: Option<Affine>,
 }
 
@@ -66,6 +67,13 @@ pub trait Placer: Send + Sync {
     /// the default moves every part by `place`'s affines.
     fn place_forms(&self, em: Rect, requests: &[PlaceRequest<'_>]) -> Result<Vec<Vec<Placed>>> {
         Ok(self.place(em, requests)?.into_iter().map(|ts| ts.into_iter().map(Placed::from).collect()).collect())
+    }
+
+    /// The placer this one falls back to for the parts it has no form of its own for (the
+    /// harvest placers'). The composer tries its placement of a glyph whose parts lie on each
+    /// other (`compose::compose_with`).
+    fn fallback(&self) -> Option<&dyn Placer> {
+        None
     }
 }
 

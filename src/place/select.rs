@@ -47,6 +47,14 @@ impl Placer for PerLayout {
         }
         Ok(out.into_iter().map(|p| p.unwrap_or_default()).collect())
     }
+    /// The fallback of a single placer (`auto` is one harvest placer under its own name); a
+    /// mixture per layout has no one placer to fall back to.
+    fn fallback(&self) -> Option<&dyn Placer> {
+        match self.placers.as_slice() {
+            [one] => one.fallback(),
+            _ => None,
+        }
+    }
 }
 
 #[cfg(test)]
