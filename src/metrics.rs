@@ -92,61 +92,19 @@ pub(crate) fn boundary(mask: &[bool], size: usize) -> Vec<bool> {
     out
 }
 
-/// 1-D squared distance transform (Felzenszwalb & Huttenlocher 2012) of `f` into `d`; `v` and `z`
-/// are scratch space of at least `f.len()` and `f.len() + 1` (reused across the rows and columns of
-/// an image: allocating them per call was most of the check's cost).
-fn dt1(f: &[f64], d: &mut [f64], v: &mut [usize], z: &mut [f64]) {
-    let n = f.len();
-    if n == 0 {
-        return;
-    }
-    v[0] = 0;
-    let mut k = 0usize;
-    z[0] = f64::NEG_INFINITY;
-    z[1] = f64::INFINITY;
-    for q in 1..n {
-        let qf = q as f64;
-        let mut s;
-        loop {
-            let p = v[k] as f64;
-            s = ((f[q] + qf * qf) - (f[v[k]] + p * p)) / (2.0 * qf - 2.0 * p);
-            // z[0] = −∞: k never goes below 0.
-            if s <= z[k] { k -= 1 } else { break }
-        }
-        k += 1;
-        v[k] = q;
-        z[k] = s;
-        z[k + 1] = f64::INFINITY;
-    }
-    k = 0;
-    for (q, out) in d.iter_mut().enumerate() {
-        while z[k + 1] < q as f64 {
-            k += 1;
-        }
-        let p = v[k];
-        *out = (q as f64 - p as f64).powi(2) + f[p];
-    }
-}
-
-/// Exact squared Euclidean distance (in pixels, between pixel centres) from every pixel to the
-/// nearest `true` pixel of `mask`. All values are "infinite" (1e12) when the mask is empty.
-pub(crate) fn squared_distance_transform(mask: &[bool], size: usize) -> Vec<f64> {
-    const INF: f64 = 1e12;
-    let mut g: Vec<f64> = mask.iter().map(|&m| if m { 0.0 } else { INF }).collect();
-    let mut col = vec![0f64; size];
-    let mut v = vec![0usize; size];
-    let mut z = vec![0f64; size + 1];
-    // Columns: on a mask, the squared distance to the nearest ink pixel of the column is found by
-    // two scans (the same values `dt1` gives on 0 / INF input: the nearest ink pixel's (q − p)²,
-    // or INF in a column without ink), at a fraction of its cost. The chamfer of every glyph the
-    // self-check and the rebuild test measure goes through here.
+/// Squared distance (pixels, along the column) from every pixel to the nearest `true` pixel of
+/// its column in `mask` (two linear scans; [`FAR`] in a column without one).
+fn column_distances(mask: &[bool], size: usize) -> Vec<u32> {
+    let mut g = vec![FAR; mask.len()];
     let mut last = vec![usize::MAX; size];
     for (j, row) in mask.chunks_exact(size).enumerate() {
         for (i, &m) in row.iter().enumerate() {
             if m {
                 last[i] = j;
             }
-            g[j * size + i] = if last[i] == usize::MAX { INF } else { ((j - last[i]) * (j - last[i])) as f64 };
+            if last[i] != usize::MAX {
+                g[j * size + i] = ((j - last[i]) * (j - last[i])) as u32;
+            }
         }
     }
     last.fill(usize::MAX);
@@ -156,25 +114,19 @@ pub(crate) fn squared_distance_transform(mask: &[bool], size: usize) -> Vec<f64>
                 last[i] = j;
             }
             if last[i] != usize::MAX {
-                let d = ((last[i] - j) * (last[i] - j)) as f64;
+                let d = ((last[i] - j) * (last[i] - j)) as u32;
                 if d < g[j * size + i] {
                     g[j * size + i] = d;
                 }
             }
         }
     }
-    // Rows: the lower envelope of parabolas (`dt1`); a row of columns without ink stays INF.
-    for j in 0..size {
-        let row = &mut g[j * size..(j + 1) * size];
-        if row.iter().all(|&x| x >= INF) {
-            continue;
-        }
-        col.copy_from_slice(row);
-        dt1(&col, row, &mut v, &mut z);
-    }
-    g.iter_mut().for_each(|v| *v = v.min(INF));
     g
 }
+
+/// "No pixel in this column": larger than any squared distance in an image, small enough to add
+/// one to.
+const FAR: u32 = 1 << 30;
 
 /// Chamfer distance between the ink of two `size × size` images, in pixels.
 ///
@@ -198,12 +150,28 @@ pub fn chamfer(a: &[f32], b: &[f32], size: usize) -> f64 {
         (0, _) | (_, 0) => return size as f64 * std::f64::consts::SQRT_2,
         _ => {}
     }
-    let da = squared_distance_transform(&ba, size);
-    let db = squared_distance_transform(&bb, size);
-    let directed = |from: &[bool], n: usize, to: &[f64]| -> f64 {
-        from.iter().zip(to).filter(|(f, _)| **f).map(|(_, d)| d.sqrt()).sum::<f64>() / n as f64
+    // The exact distance from each boundary pixel of one image to the other's boundary: the
+    // nearest of the other's column distances on the pixel's row, each plus its horizontal offset
+    // squared. Only the boundary pixels are asked (a few hundred of the 1,600 at the self-check's
+    // 40 px), so this costs a fraction of a full distance transform (which gives the same values:
+    // test `chamfer_matches_brute_force`); the self-check and the rebuild test take one chamfer
+    // per glyph.
+    let (ca, cb) = (column_distances(&ba, size), column_distances(&bb, size));
+    let offsets: Vec<u32> = (0..size * size).map(|k| ((k / size).abs_diff(k % size) * (k / size).abs_diff(k % size)) as u32).collect();
+    let directed = |from: &[bool], n: usize, to: &[u32]| -> f64 {
+        from.iter()
+            .enumerate()
+            .filter(|(_, f)| **f)
+            .map(|(k, _)| {
+                let (y, x) = (k / size, k % size);
+                let row = &to[y * size..(y + 1) * size];
+                let d = row.iter().zip(&offsets[x * size..(x + 1) * size]).map(|(g, o)| g + o).min().unwrap_or(FAR);
+                (d as f64).sqrt()
+            })
+            .sum::<f64>()
+            / n as f64
     };
-    0.5 * (directed(&ba, na, &db) + directed(&bb, nb, &da))
+    0.5 * (directed(&ba, na, &cb) + directed(&bb, nb, &ca))
 }
 
 /// Means over images: MAE, RMSE (root of the mean MSE), IoU, chamfer (NaN when not measured,
@@ -290,41 +258,46 @@ impl MetricsAcc {
 mod tests {
     use super::*;
 
-    #[test]
-    fn distance_transform_matches_brute_force_on_random_masks() {
-        // Masks from sparse to dense, with empty rows and columns (a fixed LCG: repeatable).
-        let mut seed = 12345u64;
-        let size = 23;
-        for density in [0.0, 0.005, 0.05, 0.3, 0.9] {
-            let m: Vec<bool> = (0..size * size)
-                .map(|_| {
-                    seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-                    ((seed >> 33) as f64 / (1u64 << 31) as f64) < density
-                })
-                .collect();
-            let d = squared_distance_transform(&m, size);
-            for j in 0..size {
-                for i in 0..size {
-                    let want = (0..size * size).filter(|&k| m[k]).map(|k| (i as f64 - (k % size) as f64).powi(2) + (j as f64 - (k / size) as f64).powi(2)).fold(1e12, f64::min);
-                    assert_eq!(d[j * size + i], want, "density {density} at ({i},{j})");
-                }
-            }
+    /// The chamfer by its definition: every boundary pixel against every boundary pixel.
+    fn brute_chamfer(a: &[f32], b: &[f32], size: usize) -> f64 {
+        let (ba, bb) = (boundary(&ink_mask(a), size), boundary(&ink_mask(b), size));
+        let pts = |m: &[bool]| -> Vec<(f64, f64)> { (0..m.len()).filter(|&k| m[k]).map(|k| ((k % size) as f64, (k / size) as f64)).collect() };
+        let (pa, pb) = (pts(&ba), pts(&bb));
+        match (pa.len(), pb.len()) {
+            (0, 0) => return 0.0,
+            (0, _) | (_, 0) => return size as f64 * std::f64::consts::SQRT_2,
+            _ => {}
         }
+        let directed = |from: &[(f64, f64)], to: &[(f64, f64)]| -> f64 {
+            from.iter().map(|p| to.iter().map(|q| (p.0 - q.0).powi(2) + (p.1 - q.1).powi(2)).fold(f64::MAX, f64::min).sqrt()).sum::<f64>() / from.len() as f64
+        };
+        0.5 * (directed(&pa, &pb) + directed(&pb, &pa))
     }
 
     #[test]
-    fn distance_transform_matches_brute_force() {
-        let size = 9;
-        let mut m = vec![false; size * size];
-        m[2 * size + 3] = true;
-        m[7 * size + 8] = true;
-        let d = squared_distance_transform(&m, size);
-        for j in 0..size {
-            for i in 0..size {
-                let want = [(3.0, 2.0), (8.0, 7.0)].iter().map(|(x, y)| (i as f64 - x).powi(2) + (j as f64 - y).powi(2)).fold(f64::MAX, f64::min);
-                assert_eq!(d[j * size + i], want, "({i},{j})");
+    fn chamfer_matches_brute_force() {
+        // Images from sparse to dense, with empty rows and columns (a fixed LCG: repeatable).
+        let mut seed = 12345u64;
+        let mut image = |size: usize, density: f64| -> Vec<f32> {
+            (0..size * size)
+                .map(|_| {
+                    seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+                    if ((seed >> 33) as f64 / (1u64 << 31) as f64) < density { 1.0 } else { 0.0 }
+                })
+                .collect()
+        };
+        for size in [9, 23, 40] {
+            for (da, db) in [(0.0, 0.0), (0.0, 0.3), (0.005, 0.05), (0.05, 0.3), (0.3, 0.9), (0.9, 0.6), (0.6, 0.6)] {
+                let (a, b) = (image(size, da), image(size, db));
+                assert_eq!(chamfer(&a, &b, size), brute_chamfer(&a, &b, size), "size {size}, densities {da} / {db}");
             }
         }
+        // A filled square shifted by two pixels.
+        let size = 16;
+        let sq = |x0: usize| -> Vec<f32> { (0..size * size).map(|k| if (4..10).contains(&(k / size)) && (x0..x0 + 6).contains(&(k % size)) { 1.0 } else { 0.0 }).collect() };
+        let c = chamfer(&sq(3), &sq(5), size);
+        assert_eq!(c, brute_chamfer(&sq(3), &sq(5), size));
+        assert!(c > 0.0 && c < 2.0, "{c}");
     }
 
     #[test]
