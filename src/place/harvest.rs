@@ -489,8 +489,8 @@ impl HarvestPlacer {
         // base placement and the placed ink box of every slot
         let mut placed: Vec<Placed> = Vec::with_capacity(n);
         let mut boxes: Vec<Rect> = Vec::with_capacity(n);
-        for slot in 0..n {
-            match choice[slot] {
+        for (slot, c) in choice.iter().enumerate().take(n) {
+            match *c {
                 Some(k) => {
                     let s = &self.forms.sources[k as usize];
                     placed.push(Placed { transform: m, outline: Some(s.outlines[slot].clone()), from: Some(s.ch), reference: None });
