@@ -336,6 +336,7 @@ pub fn compose_with(font: &SourceFont, plan: &Plan, placer: &dyn Placer, referen
                 let retry: Vec<usize> = (0..chunk.len()).filter(|&k| drawings[k].3.is_some_and(|c| c.overlap > check::RETRY_OVERLAP)).collect();
                 if !retry.is_empty() {
                     let ask: Vec<usize> = retry.iter().copied().filter(|&k| own[k].is_none()).collect();
+                    log::debug!("overlap retry: {} of {} glyphs, the fallback asked about {}", retry.len(), chunk.len(), ask.len());
                     let sub: Vec<PlaceRequest<'_>> = ask.iter().map(|&k| requests[k].clone()).collect();
                     let asked = if sub.is_empty() { Vec::new() } else { fallback.place(em, &sub)? };
                     if asked.len() != sub.len() || asked.iter().zip(&sub).any(|(ts, r)| ts.len() != r.parts.len()) {
