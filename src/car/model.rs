@@ -158,9 +158,11 @@ impl Conv3 {
         let o = self.weight.dim(0)?;
         let wm = self.weight.reshape((o, c * 9))?.t()?;
         let k9 = c * 9;
-        let mut cols = vec![0f32; n * h * w * k9];
-        for (img, out) in xs.chunks_exact(c * h * w).zip(cols.chunks_exact_mut(h * w * k9)) {
-            for (p, row) in out.chunks_exact_mut(k9).enumerate() {
+        // Every value written once, zeros included (no zeroed buffer first: at 64 parts a batch
+        // these are megabytes per block).
+        let mut cols: Vec<f32> = Vec::with_capacity(n * h * w * k9);
+        for img in xs.chunks_exact(c * h * w) {
+            for p in 0..h * w {
                 let (y, x) = (p / w, p % w);
                 // the 3×3 neighbourhood's offsets inside a plane (None: outside, zero)
                 let mut at = [None; 9];
@@ -170,12 +172,8 @@ impl Conv3 {
                         *a = Some(sy * w + sx);
                     }
                 }
-                for (taps, plane) in row.chunks_exact_mut(9).zip(img.chunks_exact(h * w)) {
-                    for (t, a) in taps.iter_mut().zip(&at) {
-                        if let Some(i) = a {
-                            *t = plane[*i];
-                        }
-                    }
+                for plane in img.chunks_exact(h * w) {
+                    cols.extend(at.iter().map(|a| a.map_or(0.0, |i| plane[i])));
                 }
             }
         }
