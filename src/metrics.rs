@@ -93,32 +93,27 @@ pub(crate) fn boundary(mask: &[bool], size: usize) -> Vec<bool> {
 }
 
 /// Squared distance (pixels, along the column) from every pixel to the nearest `true` pixel of
-/// its column in `mask` (two linear scans; [`FAR`] in a column without one).
+/// its column in `mask` ([`FAR`] in a column without one): the rows above and the rows below,
+/// each in one pass over the rows that treats all columns alike (no branch: the compiler
+/// vectorises it).
 fn column_distances(mask: &[bool], size: usize) -> Vec<u32> {
-    let mut g = vec![FAR; mask.len()];
-    let mut last = vec![usize::MAX; size];
-    for (j, row) in mask.chunks_exact(size).enumerate() {
-        for (i, &m) in row.iter().enumerate() {
-            if m {
-                last[i] = j;
-            }
-            if last[i] != usize::MAX {
-                g[j * size + i] = ((j - last[i]) * (j - last[i])) as u32;
-            }
+    // Rows to the nearest pixel above (then below); from NONE up, no pixel yet.
+    const NONE: u32 = 1 << 15;
+    let mut run = vec![NONE; size];
+    let mut above = vec![0u32; mask.len()];
+    for (row, out) in mask.chunks_exact(size).zip(above.chunks_exact_mut(size)) {
+        for ((r, &m), o) in run.iter_mut().zip(row).zip(out.iter_mut()) {
+            *r = if m { 0 } else { (*r + 1).min(NONE) };
+            *o = *r;
         }
     }
-    last.fill(usize::MAX);
-    for j in (0..size).rev() {
-        for i in 0..size {
-            if mask[j * size + i] {
-                last[i] = j;
-            }
-            if last[i] != usize::MAX {
-                let d = ((last[i] - j) * (last[i] - j)) as u32;
-                if d < g[j * size + i] {
-                    g[j * size + i] = d;
-                }
-            }
+    run.fill(NONE);
+    let mut g = above;
+    for (row, out) in mask.chunks_exact(size).zip(g.chunks_exact_mut(size)).rev() {
+        for ((r, &m), o) in run.iter_mut().zip(row).zip(out.iter_mut()) {
+            *r = if m { 0 } else { (*r + 1).min(NONE) };
+            let d = (*o).min(*r);
+            *o = if d >= NONE { FAR } else { d * d };
         }
     }
     g
