@@ -55,6 +55,9 @@ def features(r):
     return [d if fb else 0.0, 0.0 if fb else d, k["overlap"], k["harvested"], float(l == "NL02"), float(l in ("NL04", "NL05")), k["rebuilt"]]
 
 
+NONNEG = [0, 1, 2, 6]
+
+
 def fit(rows):
     import numpy as np
     X = np.array([features(r) for r in rows])
@@ -65,6 +68,11 @@ def fit(rows):
     for _ in range(20000):
         p = 1 / (1 + np.exp(-Z @ w))
         w -= Z.T @ (p - y) / len(y) + 1e-3 * np.r_[w[:-1], 0]
+        # Disagreement, overlap and the rebuild error are evidence of a defect only: more of them
+        # never raises a glyph's score (the overlap retry has already acted on overlap, which can
+        # leave its fitted weight below 0 on held-out characters; a glyph with parts on each
+        # other must still not score better for it).
+        w[NONNEG] = np.maximum(w[NONNEG], 0.0)
     wr = w[:-1] / sd
     b = w[-1] - float(np.sum(w[:-1] * mu / sd))
     scores = 1 - 1 / (1 + np.exp(-(X @ wr + b)))

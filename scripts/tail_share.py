@@ -46,7 +46,8 @@ def main(paths):
     if len(reports) == 2 and reports[0]['font'] == reports[1]['font'] and reports[0].get('index') == reports[1].get('index'):
         a = {c["ch"]: c for c in reports[0]["chars"]}
         b = {c["ch"]: c for c in reports[1]["chars"]}
-        d = [(b[k]["metrics"][0]["chamfer"] - a[k]["metrics"][0]["chamfer"], k, a[k]["held_out"]) for k in a if k in b]
+        d = [(b[k]["metrics"][0]["chamfer"] - a[k]["metrics"][0]["chamfer"], k, a[k]["held_out"]) for k in a
+             if k in b and a[k]["metrics"][0] is not None and b[k]["metrics"][0] is not None]
         d.sort()
         print(f"  {reports[0]['placers'][0]}: chamfer improved most: " + " ".join(f"{k}{ids} {x:+.2f}" for x, k, ids in d[:15]))
         print(f"  {reports[0]['placers'][0]}: chamfer worsened most: " + " ".join(f"{k}{ids} {x:+.2f}" for x, k, ids in d[::-1][:15]))

@@ -51,9 +51,10 @@ pub const CHECK_SIZE: usize = 40;
 /// The logistic model (module docs): weights of glyph disagreement with the fallback and with the
 /// reference (% of the em; the other one 0), overlap (share), harvested share, stacked (⿱),
 /// three-part (⿲ ⿳), the slots' rebuild error (% of the em), and the bias. Fitted on the
-/// development fonts.
-const WEIGHTS: [f64; 7] = [0.6073, 0.8555, -0.0382, -2.4014, -0.3804, -0.6899, 3.6047];
-const BIAS: f64 = -1.8267;
+/// development fonts, the weights of disagreement, overlap and rebuild error held at 0 or above
+/// (evidence of a defect only: a glyph must not score better for parts on each other).
+const WEIGHTS: [f64; 7] = [0.5424, 0.7836, 0.0000, -2.6987, -0.4215, -0.7254, 3.8981];
+const BIAS: f64 = -1.6657;
 
 /// A glyph whose parts overlap more than this (share of a part's ink) is composed again with the
 /// placement of the placer's own fallback (the harvest placers hand it over), which is kept when
@@ -62,7 +63,7 @@ pub const RETRY_OVERLAP: f64 = 0.05;
 pub const RETRY_MARGIN: f64 = 0.02;
 
 /// Glyphs scoring below this are flagged (module docs).
-pub const FLAG_BELOW: f64 = 0.866;
+pub const FLAG_BELOW: f64 = 0.874;
 
 /// What the check measured on one glyph (module docs).
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]

@@ -137,29 +137,35 @@ fn list_forms() {
     }
 }
 
-/// Consensus: a harvested form placed where its slot's best candidates put the component (their
-/// mean box) is closer to the designer's glyph than the same form where its one source drew it.
-/// Every ⿰ and ⿱ character of the Smiley Sans compositions fixture whose parts both have forms
-/// from other characters is rebuilt without its own glyph as a source (`PlaceRequest::target`),
-/// both ways, and compared with the real glyph (chamfer at 64 px, as `eval`). Measured: 404
-/// characters, 0.803 px against 0.829, 36 against 43 over 2 % of the em (the fixture has few
-/// candidates per slot; on whole fonts the gain is larger, docs/results.md).
+/// Consensus and partner effects: a harvested form placed where its slot's best candidates put
+/// the component (their mean box), each candidate's boundary corrected for its partner
+/// (`PartEffects`), is closer to the designer's glyph than the same form where its one source
+/// drew it, and closer than the consensus without the correction. Every ⿰ and ⿱ character of
+/// the Smiley Sans compositions fixture whose parts both have forms from other characters is
+/// rebuilt without its own glyph as a source (`PlaceRequest::target`), each way, and compared with
+/// the real glyph (chamfer at 64 px, as `eval`). Measured: 404 characters; mean 0.751 px (default),
+/// 0.829 (one source where it drew it), 0.798 (consensus without the partner effects); over 2 %
+/// of the em 23, 43 and 34 (the fixture has few candidates per slot; on whole fonts
+/// docs/results.md).
 #[test]
 fn consensus_places_forms_closer_to_the_designers_glyph() {
     let (font, h, comps) = harvest(&common::fixture("SmileySans-compositions.ttf"), 0);
     let em = font.em_box();
-    let single = h.with_fallback(Box::new(GeometricPlacer::from_compositions(&font, &comps, em))).with_consensus(1);
+    let geo = || Box::new(GeometricPlacer::from_compositions(&font, &comps, em));
+    let single = h.with_fallback(geo()).with_consensus(1).with_partner_effects(false);
+    let plain = h.with_fallback(geo()).with_partner_effects(false);
+    let placers = [&h, &single, &plain];
     let size = 64;
-    let mut sums = [0.0f64; 2];
-    let mut far = [0usize; 2];
+    let mut sums = [0.0f64; 3];
+    let mut far = [0usize; 3];
     let mut n = 0;
     for c in comps.iter().filter(|c| matches!(c.layout, Layout::LeftRight | Layout::TopBottom)) {
         let outlines: Vec<_> = c.parts.iter().map(|p| font.outline(p.1).unwrap()).collect();
         let parts: Vec<Part<'_>> = outlines.iter().zip(&c.parts).map(|(o, p)| Part { outline: o, bbox: o.bounding_box(), ch: Some(p.0) }).collect();
         let req = PlaceRequest { layout: c.layout, parts, target: Some(c.ch) };
         let truth = fontcomplete::raster::rasterize_em(&font.outline(c.gid).unwrap(), em, size);
-        let mut row = [0.0; 2];
-        for (i, p) in [&h, &single].into_iter().enumerate() {
+        let mut row = [0.0; 3];
+        for (i, p) in placers.into_iter().enumerate() {
             let placed = p.place_forms(em, std::slice::from_ref(&req)).unwrap().remove(0);
             if placed.iter().any(|x| x.outline.is_none()) {
                 row[i] = f64::NAN; // a part fell back: not a comparison of harvested forms
@@ -177,16 +183,17 @@ fn consensus_places_forms_closer_to_the_designers_glyph() {
             continue;
         }
         n += 1;
-        for i in 0..2 {
+        for i in 0..3 {
             sums[i] += row[i];
             far[i] += (row[i] > 0.02 * size as f64) as usize;
         }
     }
     assert!(n >= 300, "only {n} characters rebuilt from harvested forms");
-    let (cons, one) = (sums[0] / n as f64, sums[1] / n as f64);
-    eprintln!("{n} characters: mean chamfer {cons:.3} px with the consensus, {one:.3} px with one source; over 2 % of the em {} and {}", far[0], far[1]);
-    assert!(cons < 0.98 * one, "consensus {cons:.3} px against one source {one:.3} px");
-    assert!(far[0] < far[1], "far off: consensus {} against one source {}", far[0], far[1]);
+    let [best, one, plain] = sums.map(|s| s / n as f64);
+    eprintln!("{n} characters: mean chamfer {best:.3} px (default), {one:.3} (one source), {plain:.3} (no partner effects); over 2 % of the em {far:?}");
+    assert!(best < 0.98 * one, "consensus {best:.3} px against one source {one:.3} px");
+    assert!(best < 0.98 * plain, "partner effects {best:.3} px against none {plain:.3} px");
+    assert!(far[0] < far[1] && far[0] < far[2], "far off: {far:?} (default, one source, no partner effects)");
 }
 
 /// An enclosure's harvested inner part is its whole component: no contour fewer than the

@@ -113,9 +113,12 @@ const RASTER: usize = 24;
 /// error has about twice the variance of the mean's). Chosen on the development fonts (`eval
 /// --placer auto`, share over 2 % of the em, Noto Serif CJK SC / TW-Kai): one source 3.57 % /
 /// 20.86 %; 3 sources unweighted 3.61 / 17.50; 5: 3.35 / 15.48; 9: 2.94 / 15.38; 20: 3.16 /
-/// 14.67; 40: 3.23 / 14.88; 20 weighted (τ 0.5) 3.11 / 14.38; **12 weighted 3.01 / 14.66**, with the
-/// enclosures' inner box from the outer part's candidates too 2.92 / 14.23.
-pub const CONSENSUS: usize = 12;
+/// 14.67; 40: 3.23 / 14.88; 20 weighted (τ 0.5) 3.11 / 14.38; 12 weighted 3.01 / 14.66, with the
+/// enclosures' inner box from the outer part's candidates too 2.92 / 14.23. With the partner
+/// effects (which correct each candidate's boundary for its partner, so fewer candidates suffice;
+/// docs/results.md, "Partner effects"): 1 source 2.35 / 17.62; 5: 2.32 / 13.18; **8: 2.51 /
+/// 12.64**; 12: 2.60 / 12.79; 20: 2.60 / 12.67.
+pub const CONSENSUS: usize = 8;
 /// Weight scale of the consensus (score units; see [`CONSENSUS`]).
 pub const CONSENSUS_TAU: f64 = 0.5;
 
@@ -302,6 +305,91 @@ struct Forms {
     feats: HashMap<char, Feat>,
     /// The em box of the harvest font.
     em: Rect,
+    /// Where each component puts the boundaries of side-by-side characters ([`PartEffects`]).
+    effects: PartEffects,
+}
+
+/// How far each component pushes the boundary between two neighbouring slots of side-by-side
+/// characters, fitted on the harvested sources: the boundary of a source (layout, k: between slots
+/// k and k+1) is modelled as `mean + before[c_k] + after[c_k+1]` (fractions of the em along the
+/// layout axis; ridge [`EFFECT_RIDGE`], a few alternating passes). A consensus candidate shares one
+/// component with the character being placed and has another partner; the boundary it measured is
+/// corrected by the difference of the two partners' effects (a tall bottom part pushes the boundary
+/// up whichever top part it has), so the estimate is of this pairing, not of the candidates'.
+#[derive(Default)]
+struct PartEffects {
+    /// (layout, boundary k, component before it) → effect.
+    before: HashMap<(Layout, usize, char), f64>,
+    /// (layout, boundary k, component after it) → effect.
+    after: HashMap<(Layout, usize, char), f64>,
+}
+
+/// Ridge of the part effects, in sources: a component seen in n sources keeps n / (n + ridge) of
+/// its mean residual.
+pub const EFFECT_RIDGE: f64 = 3.0;
+/// How much of the partners' difference of effects a candidate's boundary is moved by, side by
+/// side (⿰) and stacked (⿱). Chosen on the development fonts (`eval --placer auto`, IoU / share
+/// over 2 % of the em, Noto Serif CJK SC / TW-Kai; see docs/results.md, "Partner effects").
+pub const EFFECT_WEIGHT: (f64, f64) = (1.0, 0.5);
+
+/// Position of a boundary between slots `k` and `k + 1` of a side-by-side source, as a fraction of
+/// the em along the layout axis (from the left, or from the top).
+fn boundary_at(layout: Layout, boxes: &[Rect], k: usize, em: Rect) -> f64 {
+    if matches!(layout, Layout::LeftRight | Layout::LeftMiddleRight) {
+        ((boxes[k].x1 + boxes[k + 1].x0) / 2.0 - em.x0) / em.width().max(1e-9)
+    } else {
+        (em.y1 - (boxes[k].y0 + boxes[k + 1].y1) / 2.0) / em.height().max(1e-9)
+    }
+}
+
+impl PartEffects {
+    fn fit(sources: &[SourceChar], layouts: &[Layout], em: Rect) -> PartEffects {
+        // (layout, k, before, after, boundary)
+        let mut obs: Vec<(Layout, usize, char, char, f64)> = Vec::new();
+        for (s, &layout) in sources.iter().zip(layouts) {
+            if !matches!(layout, Layout::LeftRight | Layout::TopBottom) {
+                continue;
+            }
+            for k in 0..s.parts.len().saturating_sub(1) {
+                obs.push((layout, k, s.parts[k], s.parts[k + 1], boundary_at(layout, &s.boxes, k, em)));
+            }
+        }
+        let mut mean: HashMap<(Layout, usize), (f64, f64)> = HashMap::new();
+        for o in &obs {
+            let e = mean.entry((o.0, o.1)).or_default();
+            e.0 += o.4;
+            e.1 += 1.0;
+        }
+        let mean: HashMap<(Layout, usize), f64> = mean.into_iter().map(|(k, v)| (k, v.0 / v.1)).collect();
+        let mut fx = PartEffects::default();
+        for _ in 0..8 {
+            let mut acc: HashMap<(Layout, usize, char), (f64, f64)> = HashMap::new();
+            for o in &obs {
+                let r = o.4 - mean[&(o.0, o.1)] - fx.after.get(&(o.0, o.1, o.3)).copied().unwrap_or(0.0);
+                let e = acc.entry((o.0, o.1, o.2)).or_default();
+                e.0 += r;
+                e.1 += 1.0;
+            }
+            fx.before = acc.into_iter().map(|(k, v)| (k, v.0 / (v.1 + EFFECT_RIDGE))).collect();
+            let mut acc: HashMap<(Layout, usize, char), (f64, f64)> = HashMap::new();
+            for o in &obs {
+                let r = o.4 - mean[&(o.0, o.1)] - fx.before.get(&(o.0, o.1, o.2)).copied().unwrap_or(0.0);
+                let e = acc.entry((o.0, o.1, o.3)).or_default();
+                e.0 += r;
+                e.1 += 1.0;
+            }
+            fx.after = acc.into_iter().map(|(k, v)| (k, v.0 / (v.1 + EFFECT_RIDGE))).collect();
+        }
+        fx
+    }
+
+    fn before(&self, layout: Layout, k: usize, c: Option<char>) -> f64 {
+        c.and_then(|c| self.before.get(&(layout, k, c)).copied()).unwrap_or(0.0)
+    }
+
+    fn after(&self, layout: Layout, k: usize, c: Option<char>) -> f64 {
+        c.and_then(|c| self.after.get(&(layout, k, c)).copied()).unwrap_or(0.0)
+    }
 }
 
 /// The `harvest` placer (see the module documentation).
@@ -310,6 +398,8 @@ pub struct HarvestPlacer {
     fallback: Box<dyn Placer>,
     /// Candidates averaged per slot ([`CONSENSUS`]; 1: the chosen form where its source drew it).
     consensus: usize,
+    /// Candidates' boundaries corrected for their partners ([`PartEffects`]).
+    partner_effects: bool,
     pub stats: HarvestStats,
 }
 
@@ -359,6 +449,7 @@ impl HarvestPlacer {
             .collect();
         let mut stats = HarvestStats::default();
         let mut sources = Vec::new();
+        let mut layouts = Vec::new();
         let mut index: HashMap<(Layout, usize, char), Vec<u32>> = HashMap::new();
         for (layout, h) in results {
             let e = stats.per_layout.entry(layout.code()).or_default();
@@ -384,23 +475,35 @@ impl HarvestPlacer {
                         index.entry((layout, slot, p)).or_default().push(k);
                     }
                     sources.push(s);
+                    layouts.push(layout);
                 }
             }
         }
         let feats = standalone.into_iter().map(|(c, (_, f, _, _))| (c, f)).collect();
+        let effects = PartEffects::fit(&sources, &layouts, em);
         stats.seconds = t0.elapsed().as_secs_f64();
-        HarvestPlacer { forms: Arc::new(Forms { sources, index, feats, em }), fallback, consensus: CONSENSUS, stats }
+        HarvestPlacer { forms: Arc::new(Forms { sources, index, feats, em, effects }), fallback, consensus: CONSENSUS, partner_effects: true, stats }
     }
 
     /// The same harvested forms with another fallback placer (the forms are not harvested again).
     pub fn with_fallback(&self, fallback: Box<dyn Placer>) -> HarvestPlacer {
-        HarvestPlacer { forms: self.forms.clone(), fallback, consensus: self.consensus, stats: self.stats.clone() }
+        HarvestPlacer { forms: self.forms.clone(), fallback, consensus: self.consensus, partner_effects: self.partner_effects, stats: self.stats.clone() }
     }
 
-    /// The same placer averaging `k` candidates per slot ([`CONSENSUS`]); 1 places every form
-    /// where its source drew it (the behaviour before the consensus, for comparison).
+    /// The same placer averaging `k` candidates per slot ([`CONSENSUS`]); 1 takes each slot's
+    /// boundary from the chosen form's source alone (the behaviour before the consensus, for
+    /// comparison; still corrected for its partner unless [`HarvestPlacer::with_partner_effects`]
+    /// turns that off).
     pub fn with_consensus(mut self, k: usize) -> HarvestPlacer {
         self.consensus = k.max(1);
+        self
+    }
+
+    /// The same placer with or without the partner effects ([`PartEffects`]; with them by
+    /// default). `with_consensus(1).with_partner_effects(false)` places every form where its
+    /// source drew it.
+    pub fn with_partner_effects(mut self, on: bool) -> HarvestPlacer {
+        self.partner_effects = on;
         self
     }
 
@@ -539,10 +642,20 @@ impl HarvestPlacer {
                 let mut bounds: Vec<(f64, f64)> = Vec::new();
                 for k in 0..n - 1 {
                     let mut est = Vec::new();
+                    let fx = &self.forms.effects;
                     for s in [k, k + 1] {
                         for &(src, w) in &peers[s] {
                             let (a, b) = (src_box(src, k), src_box(src, k + 1));
-                            est.push(((hi(&a) + lo(&b)) / 2.0, lo(&b) - hi(&a), w));
+                            // The candidate's partner is not ours: correct by the two partners' effects.
+                            let parts = &self.forms.sources[src as usize].parts;
+                            let shift = if n != 2 || !self.partner_effects {
+                                0.0
+                            } else if s == k {
+                                fx.after(r.layout, k, r.parts[k + 1].ch) - fx.after(r.layout, k, Some(parts[k + 1]))
+                            } else {
+                                fx.before(r.layout, k, r.parts[k].ch) - fx.before(r.layout, k, Some(parts[k]))
+                            };
+                            est.push(((hi(&a) + lo(&b)) / 2.0 + if horizontal { EFFECT_WEIGHT.0 } else { EFFECT_WEIGHT.1 } * shift * extent, lo(&b) - hi(&a), w));
                         }
                     }
                     if est.is_empty() {
