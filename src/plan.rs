@@ -357,6 +357,22 @@ fn is_stroke(c: char) -> bool {
 }
 
 /// Whether a top-level sequence has a single-stroke part.
+/// ⿸(⿸A B)C → ⿸A⿱BC: an upper-left enclosure whose outer part is itself one around other
+/// ink (麻 = ⿸广林 in 麾 ⿸麻毛, 厭 = ⿸厂猒 in 㱘 ⿸厭止) is drawn with that ink and the new inner
+/// part stacked inside the outer stroke; placing C inside the whole outer part lays it on B (the
+/// overlap the self-check sees in ⿸麻X on every font). Only the outer part's first sequence, and
+/// only ⿸: on the development fonts (held-out ⿸ rows, IoU / chamfer / share over 2 % of the em)
+/// Noto Serif CJK SC 0.558 / 0.724 / 2.38 % → 0.565 / 0.703 / 2.38 %, TW-Kai 0.342 / 1.215 /
+/// 35.97 % → 0.349 / 1.186 / 31.65 % (⿸麻X −0.3 to −0.8 px); the same for ⿵ changed one
+/// character, 威 ⿵戌女 → ⿵戊⿱一女, 0.9 px further off.
+fn regrouped(table: &IdsTable, region: Region, node: &Node) -> Option<Node> {
+    let Node::Op(Idc::SurroundUpperLeft, kids) = node else { return None };
+    let [Node::Char(outer), inner] = kids.as_slice() else { return None };
+    let Node::Op(Idc::SurroundUpperLeft, okids) = table.candidates(*outer, region).into_iter().next()? else { return None };
+    let [a, b] = okids.as_slice() else { return None };
+    Some(Node::Op(Idc::SurroundUpperLeft, vec![a.clone(), Node::Op(Idc::TopBottom, vec![b.clone(), inner.clone()])]))
+}
+
 fn has_stroke_part(node: &Node) -> bool {
     match node {
         Node::Op(_, kids) => kids.iter().any(|k| matches!(k, Node::Char(x) if is_stroke(*x))),
@@ -387,6 +403,12 @@ impl Resolver<'_> {
             let why = format!("{}: a single-stroke part (the sequence names strokes, not the parts the character is drawn with)", self.table.candidates(c, self.region)[0]);
             self.states.insert(c, State::Done(None, Some(why.clone())));
             return (None, Some(why));
+        }
+        // An upper-left enclosure whose outer part encloses ink of its own is tried regrouped
+        // first ([`regrouped`]); the sequence as written stays the next candidate.
+        let regroup: Vec<(usize, Node)> = candidates.iter().enumerate().filter_map(|(i, n)| regrouped(self.table, self.region, n).map(|r| (i, r))).collect();
+        for (i, r) in regroup.into_iter().rev() {
+            candidates.insert(i, r);
         }
         let mut reason = if candidates.is_empty() {
             if self.table.get(c).is_empty() { "no decomposition in the table".to_string() } else { "atomic or variant-only decomposition".to_string() }
@@ -667,6 +689,23 @@ mod tests {
         assert_eq!(p.items[3].depth, 2);
         assert_eq!(p.skipped.len(), 1, "⿻ is not buildable: {:?}", p.skipped);
         assert!(p.skipped[0].reason.contains("not buildable"));
+    }
+
+    #[test]
+    fn upper_left_enclosures_around_ink_are_regrouped() {
+        // The built-in table: 麾 ⿸麻毛 and 麻 ⿸广林. With 广 and 林 in the font, 毛 goes under 林
+        // inside 广; without 广 the sequence as written is used.
+        let t = IdsTable::builtin();
+        let opts = PlanOptions { chars: Some(vec!['麾']), ..PlanOptions::default() };
+        let p = plan_with(&have("广林毛麻"), 100, t, &opts).unwrap();
+        let item = p.items.iter().find(|i| i.target == Some('麾')).unwrap();
+        assert_eq!(item.sequence, "⿸广⿱林毛");
+        let p = plan_with(&have("林毛麻"), 100, t, &opts).unwrap();
+        assert_eq!(p.items.iter().find(|i| i.target == Some('麾')).unwrap().sequence, "⿸麻毛");
+        // Only ⿸: 威 ⿵戌女 (戌 ⿵戊一) is left as written.
+        let opts = PlanOptions { chars: Some(vec!['威']), ..PlanOptions::default() };
+        let p = plan_with(&have("戊一女戌"), 100, t, &opts).unwrap();
+        assert_eq!(p.items.iter().find(|i| i.target == Some('威')).unwrap().sequence, "⿵戌女");
     }
 
     #[test]
