@@ -30,6 +30,7 @@ use skrifa::GlyphId;
 use crate::check::{self, Check, CheckPart};
 use crate::error::{Error, Result};
 use crate::font::SourceFont;
+use crate::layout::Layout;
 use crate::place::{Part, PlaceRequest, Placed, Placer};
 use crate::plan::{Plan, Skipped, Source};
 
@@ -361,9 +362,53 @@ pub fn compose_with(font: &SourceFont, plan: &Plan, placer: &dyn Placer, referen
                             (a.overlap < c.overlap - check::RETRY_MARGIN).then_some((alt_drawn, alt_bold, alt, Some(a)))
                         })
                         .collect();
-                    for (k, b) in retry.into_iter().zip(better) {
+                    for (k, b) in retry.iter().zip(better) {
                         if let Some(d) = b {
-                            drawings[k] = d;
+                            drawings[*k] = d;
+                        }
+                    }
+                    // A lower-left enclosure still lying on its outer part, when the font has fewer
+                    // than `rebuild::MIN_REBUILDS` characters with that outer part there: the outer
+                    // part is most often a left part whose last stroke runs under the right one (光
+                    // 先 支 瓦 in 𣆥 ⿺光日, 𠒑 ⿺先元, 㲍 ⿺支毛), which no affine of the whole part
+                    // draws. Placed side by side instead (the placer's ⿰ placement), both parts
+                    // read; the font's own wrapping is kept where it has enough such characters
+                    // (辶 鬼 風 虎). Chosen on the development fonts (docs/results.md, "Lower-left
+                    // enclosures that are left parts").
+                    {
+                        let side: Vec<usize> = retry
+                            .iter()
+                            .copied()
+                            .filter(|&k| unwrapped(requests[k].layout).is_some() && drawings[k].3.is_some_and(|c| c.overlap > check::RETRY_OVERLAP))
+                            .filter(|&k| match (plan.rebuilds.as_ref(), plan.items[chunk[k]].parts[0].ch) {
+                                (Some(d), Some(outer)) if d.judged => !d.rebuilt.contains_key(&(requests[k].layout, 0, outer)),
+                                _ => false, // nothing says how often the font wraps this part
+                            })
+                            .collect();
+                        if !side.is_empty() {
+                            let sub: Vec<PlaceRequest<'_>> = side.iter().map(|&k| PlaceRequest { layout: unwrapped(requests[k].layout).unwrap_or(Layout::LeftRight), ..requests[k].clone() }).collect();
+                            let placed = placer.place_forms(em, &sub)?;
+                            if placed.len() != sub.len() || placed.iter().zip(&sub).any(|(ts, r)| ts.len() != r.parts.len()) {
+                                return Err(Error::Internal(format!("placer '{}' returned the wrong number of placements", placer.name())));
+                            }
+                            let better: Vec<Option<Drawing>> = side
+                                .par_iter()
+                                .zip(placed.into_par_iter())
+                                .map(|(&k, alt)| {
+                                    let (i, req) = (chunk[k], &requests[k]);
+                                    let (drawn, _, _, c) = &drawings[k];
+                                    let c = c.expect("checked");
+                                    let (alt_drawn, alt_bold) = draw(i, req, &alt);
+                                    let first: Vec<(&BezPath, Affine)> = drawn.iter().map(|d| (d, Affine::IDENTITY)).collect();
+                                    let a = check::check(em, req.layout, &check_parts(&alt_drawn, &first, &alt), rebuilt(i, req), true);
+                                    (a.overlap < c.overlap - check::RETRY_MARGIN).then_some((alt_drawn, alt_bold, alt, Some(a)))
+                                })
+                                .collect();
+                            for (k, b) in side.into_iter().zip(better) {
+                                if let Some(d) = b {
+                                    drawings[k] = d;
+                                }
+                            }
                         }
                     }
                 }
@@ -430,6 +475,18 @@ pub fn compose_with(font: &SourceFont, plan: &Plan, placer: &dyn Placer, referen
 /// whether it is a harvested form.
 fn check_parts<'a>(drawn: &'a [BezPath], other: &[(&'a BezPath, Affine)], ts: &[Placed]) -> Vec<CheckPart<'a>> {
     drawn.iter().zip(other).zip(ts).map(|((d, &(o, moved)), t)| CheckPart { placed: d, reference: o, moved, harvested: t.outline.is_some() }).collect()
+}
+
+/// The two-part layout an enclosure is placed as when its outer part is not an enclosing
+/// component in this font (`compose_with`): ⿺ side by side. (⿸ and ⿹ stacked were tried: no
+/// held-out character of the development fonts changed, and in TW-Kai's full completion the
+/// 100 that did, ⿹𢦏X most, read as two stacked components rather than as their characters.)
+fn unwrapped(layout: Layout) -> Option<Layout> {
+    use crate::layout::Enclosure;
+    match layout {
+        Layout::Enclosed(Enclosure::LowerLeft) => Some(Layout::LeftRight),
+        _ => None,
+    }
 }
 
 /// Applies an affine to every control point (the outline stays exactly as drawn, only moved).
