@@ -8,7 +8,7 @@
 //! the placer's affine, each moved part is made heavier by `k · (1 − s) · w` along each axis
 //! ([`embolden`]), `s` the affine's scale along that axis, `w` the part's stroke width
 //! ([`stroke_width`]) and `k` = [`ComposeOptions::stroke_compensation`] (0.75 by default, chosen on
-//! the development fonts: docs/results.md, "Stroke compensation") — but never more than half of
+//! the development fonts: docs/results.md, "Stroke compensation") — but never more than 30 % of
 //! the part's moved counters along that axis ([`counters`]), so a part squeezed hard keeps its
 //! counters open rather than its full weight. Harvested positional forms are
 //! drawn at their weight already and are left alone. An emboldened part is no longer an affine
@@ -153,8 +153,11 @@ pub fn compose(font: &SourceFont, plan: &Plan, placer: &dyn Placer, em: Rect, pr
     compose_with(font, plan, placer, None, em, &ComposeOptions::default(), progress)
 }
 
-/// Share of a moved part's counter that emboldening may fill.
-const MAX_COUNTER_FILL: f64 = 0.5;
+/// Share of a moved part's counter that emboldening may fill. 0.5 before 2026-12-19: a dense part
+/// squeezed hard (義 on top of 𧕶 ⿱義䖵) still closed into a dark band at 150 px; at 0.3 its
+/// counters stay visible, and the development fonts' held-out figures are unchanged (Noto Serif
+/// CJK SC and TW-Kai: the same shares over 2 % and 4 % of the em, IoU and chamfer within 0.001).
+const MAX_COUNTER_FILL: f64 = 0.3;
 
 /// The part moved by `t`, with its stroke weight compensated (module docs): (outline, emboldened).
 fn place_part(own: &BezPath, t: Affine, stats: StrokeStats, k: f64) -> (BezPath, bool) {
@@ -164,7 +167,7 @@ fn place_part(own: &BezPath, t: Affine, stats: StrokeStats, k: f64) -> (BezPath,
     }
     let c = t.as_coeffs();
     let (sx, sy) = (c[0].hypot(c[1]), c[2].hypot(c[3]));
-    // The weight given back, but at most half of each (moved) counter: a part squeezed hard
+    // The weight given back, but at most 30 % of each (moved) counter: a part squeezed hard
     // (貝貝 at the top of 嬰) keeps its counters open rather than its full weight.
     let give = |s: f64, counter: f64| (k * (1.0 - s) * stats.width).min(MAX_COUNTER_FILL * s * counter);
     let (dx, dy) = (give(sx, stats.counter_x), give(sy, stats.counter_y));
