@@ -828,6 +828,63 @@ type Standalone = (Arc<BezPath>, Feat, Vec<f32>, usize);
 fn harvest_one(font: &SourceFont, c: &Composition, standalone: &HashMap<char, Standalone>) -> Harvest {
     let Ok(outline) = font.outline(c.gid) else { return Harvest::NoSplit };
     let Some(groups) = split_contour_groups(&outline, c.layout) else { return Harvest::NoSplit };
+    let first = judge_groups(c, groups.clone(), standalone);
+    // Only ⿺: on the development fonts ⿸ and ⿹ came out worse (虍 疒 气, whose inner strokes
+    // are the inner part's), ⿵ changed little (docs/results.md, "Detached strokes of ⿺ outer parts").
+    if matches!(first, Harvest::Ok(_)) || c.layout != Layout::Enclosed(crate::layout::Enclosure::LowerLeft) {
+        return first;
+    }
+    match detached_to_outer(c, &groups, standalone).map(|g| judge_groups(c, g, standalone)) {
+        Some(h @ Harvest::Ok(_)) => h,
+        _ => first,
+    }
+}
+
+/// An enclosure's outer part with a stroke of its own inside the enclosed space (瓦's dot in
+/// 瓩 ⿺瓦千) is cut by `split_contour_groups` with that stroke in the inner group: the outer group
+/// has fewer contours than its stand-alone component and the inner one more. The groups again
+/// with the missing number of the inner group's filled contours (those farthest from its largest,
+/// hole-free ones only) moved to the outer part; `None` when the counts do not say so.
+fn detached_to_outer(c: &Composition, groups: &[BezPath], standalone: &HashMap<char, Standalone>) -> Option<Vec<BezPath>> {
+    let (outer_sn, inner_sn) = (standalone.get(&c.parts[0].0)?.3, standalone.get(&c.parts[1].0)?.3);
+    let (outer_n, inner_n) = (inked_contours(&groups[0]), inked_contours(&groups[1]));
+    let m = outer_sn.checked_sub(outer_n)?;
+    if m == 0 || inner_n < inner_sn + m {
+        return None;
+    }
+    let cs: Vec<BezPath> = contours(&groups[1]).into_iter().filter(|c| c.area().abs() > 0.0).collect();
+    let sign = cs.iter().max_by(|a, b| a.bounding_box().area().total_cmp(&b.bounding_box().area()))?.area().signum();
+    let filled: Vec<usize> = (0..cs.len()).filter(|&i| cs[i].area().signum() == sign).collect();
+    let holes: Vec<usize> = (0..cs.len()).filter(|&i| cs[i].area().signum() != sign).collect();
+    let main = *filled.iter().max_by(|&&a, &&b| cs[a].bounding_box().area().total_cmp(&cs[b].bounding_box().area()))?;
+    let mc = cs[main].bounding_box().center();
+    let contains_hole = |i: usize| {
+        let b = cs[i].bounding_box();
+        holes.iter().any(|&h| {
+            let hb = cs[h].bounding_box();
+            b.x0 <= hb.x0 && b.y0 <= hb.y0 && b.x1 >= hb.x1 && b.y1 >= hb.y1
+        })
+    };
+    let mut far: Vec<usize> = filled.iter().copied().filter(|&i| i != main && !contains_hole(i)).collect();
+    far.sort_by(|&a, &b| (cs[b].bounding_box().center() - mc).hypot().total_cmp(&(cs[a].bounding_box().center() - mc).hypot()));
+    if far.len() < m {
+        return None;
+    }
+    let moved = &far[..m];
+    let mut outer = groups[0].clone();
+    let mut inner = BezPath::new();
+    for (i, c) in cs.iter().enumerate() {
+        if moved.contains(&i) {
+            outer.extend(c.elements().iter().copied());
+        } else {
+            inner.extend(c.elements().iter().copied());
+        }
+    }
+    Some(vec![outer, inner])
+}
+
+/// The checks of [`harvest_one`] on one cut of the character.
+fn judge_groups(c: &Composition, groups: Vec<BezPath>, standalone: &HashMap<char, Standalone>) -> Harvest {
     let mut boxes = Vec::with_capacity(groups.len());
     let mut ious = Vec::with_capacity(groups.len());
     let mut counts = Vec::with_capacity(groups.len());
@@ -930,6 +987,34 @@ impl Placer for HarvestPlacer {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// 辶-like: an outer part whose dot lies inside the enclosed space is cut with the dot in
+    /// the inner group; the contour counts of the stand-alone parts move it back.
+    #[test]
+    fn a_detached_stroke_of_the_outer_part_goes_back_to_it() {
+        let mut body = BezPath::new(); // an L along the left and the bottom
+        for (k, p) in [(0.0, 0.0), (1000.0, 0.0), (1000.0, 150.0), (150.0, 150.0), (150.0, 1000.0), (0.0, 1000.0)].into_iter().enumerate() {
+            if k == 0 { body.move_to(p) } else { body.line_to(p) }
+        }
+        body.close_path();
+        let (dot, inner) = (rect(220.0, 700.0, 320.0, 800.0, true), rect(450.0, 300.0, 950.0, 950.0, true));
+        let mut ch = body.clone();
+        ch.extend(dot.clone());
+        ch.extend(inner.clone());
+        let layout = Layout::Enclosed(crate::layout::Enclosure::LowerLeft);
+        let groups = split_contour_groups(&ch, layout).unwrap();
+        assert_eq!((inked_contours(&groups[0]), inked_contours(&groups[1])), (1, 2), "the cut puts the dot with the inner part");
+        let mut outer = body.clone();
+        outer.extend(dot.clone());
+        let sa = |p: &BezPath| -> Standalone { (Arc::new(p.clone()), feat(p, p.bounding_box()), Vec::new(), inked_contours(p)) };
+        let standalone: HashMap<char, Standalone> = [('辶', sa(&outer)), ('口', sa(&inner))].into_iter().collect();
+        let c = crate::plan::Composition { ch: '这', gid: skrifa::GlyphId::new(1), layout, parts: vec![('辶', skrifa::GlyphId::new(2)), ('口', skrifa::GlyphId::new(3))] };
+        let fixed = detached_to_outer(&c, &groups, &standalone).unwrap();
+        assert_eq!((inked_contours(&fixed[0]), inked_contours(&fixed[1])), (2, 1));
+        assert_eq!(fixed[1].bounding_box(), inner.bounding_box());
+        // Counts that already agree: nothing to move.
+        assert!(detached_to_outer(&c, &fixed, &standalone).is_none());
+    }
 
     fn rect(x0: f64, y0: f64, x1: f64, y1: f64, ccw: bool) -> BezPath {
         let mut p = BezPath::new();
