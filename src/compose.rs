@@ -848,14 +848,14 @@ mod tests {
         assert!(!bold);
         assert_eq!(plain, transform_path(&bars, squeeze));
         // k · (1 − s) · w = 0.75 · 0.5 · w ≈ 21 total in x (w ≈ 56: the bar ends count in the
-        // perimeter), under half the moved counter (50).
+        // perimeter), under 30 % of the moved counter (100 · 0.3 = 30).
         let (out, bold) = place_part(&bars, squeeze, stats, 0.75);
         assert!(bold);
         let b = out.bounding_box();
         assert!((b.width() - (160.0 + 0.375 * stats.width)).abs() < 1e-6, "{b:?}");
         assert!((b.height() - 800.0).abs() < 1e-6, "no change along y (scale 1): {b:?}");
-        // Squeezed to 0.1: the weight given back would be 40.5, but half the counter is 10.
+        // Squeezed to 0.1: the weight given back would be 40.5, but 30 % of the counter is 6.
         let (out, _) = place_part(&bars, Affine::scale_non_uniform(0.1, 1.0), stats, 0.75);
-        assert!((out.bounding_box().width() - (32.0 + 10.0)).abs() < 1.5, "{:?}", out.bounding_box());
+        assert!((out.bounding_box().width() - (32.0 + 6.0)).abs() < 1.5, "{:?}", out.bounding_box());
     }
 }
