@@ -271,7 +271,7 @@ pub fn compose_with(font: &SourceFont, plan: &Plan, placer: &dyn Placer, referen
                     let ask: Vec<usize> = (0..own.len()).filter(|&k| own[k].is_none()).collect();
                     let sub: Vec<PlaceRequest<'_>> = ask.iter().map(|&k| requests[k].clone()).collect();
                     let mut refs = if sub.is_empty() { Vec::new() } else { r.place(em, &sub)? };
-                    if refs.len() != sub.len() || refs.iter().zip(&sub).any(|(ts, r)| ts.len() != r.parts.len()) {
+                    if !placements_fit(&refs, &sub) {
                         return Err(Error::Internal(format!("reference placer '{}' returned the wrong number of transforms", r.name())));
                     }
                     let mut asked = ask.into_iter().zip(refs.drain(..)).peekable();
@@ -331,6 +331,28 @@ pub fn compose_with(font: &SourceFont, plan: &Plan, placer: &dyn Placer, referen
                     (drawn, emboldened, ts, check)
                 })
                 .collect();
+            // Each glyph `k` composed again with `alt` (another placement of the same parts); the
+            // drawing is replaced when its parts overlap less by [`check::RETRY_MARGIN`].
+            let keep_less_overlapping = |drawings: &mut [Drawing], alts: Vec<(usize, Vec<Placed>)>| {
+                let current: &[Drawing] = drawings;
+                let better: Vec<(usize, Option<Drawing>)> = alts
+                    .into_par_iter()
+                    .map(|(k, alt)| {
+                        let (i, req) = (chunk[k], &requests[k]);
+                        let (drawn, _, _, c) = &current[k];
+                        let c = c.expect("checked");
+                        let (alt_drawn, alt_bold) = draw(i, req, &alt);
+                        let first: Vec<(&BezPath, Affine)> = drawn.iter().map(|d| (d, Affine::IDENTITY)).collect();
+                        let a = check::check(em, req.layout, &check_parts(&alt_drawn, &first, &alt), rebuilt(i, req), true);
+                        (k, (a.overlap < c.overlap - check::RETRY_MARGIN).then_some((alt_drawn, alt_bold, alt, Some(a))))
+                    })
+                    .collect();
+                for (k, b) in better {
+                    if let Some(d) = b {
+                        drawings[k] = d;
+                    }
+                }
+            };
             // Parts lying on each other are a defect the check sees directly (unlike a
             // disagreement, which does not say which placement is off): the placer's fallback
             // placement is tried, and kept when its parts overlap less. Only the placer's own
@@ -343,33 +365,18 @@ pub fn compose_with(font: &SourceFont, plan: &Plan, placer: &dyn Placer, referen
                     log::debug!("overlap retry: {} of {} glyphs, the fallback asked about {}", retry.len(), chunk.len(), ask.len());
                     let sub: Vec<PlaceRequest<'_>> = ask.iter().map(|&k| requests[k].clone()).collect();
                     let asked = if sub.is_empty() { Vec::new() } else { fallback.place(em, &sub)? };
-                    if asked.len() != sub.len() || asked.iter().zip(&sub).any(|(ts, r)| ts.len() != r.parts.len()) {
+                    if !placements_fit(&asked, &sub) {
                         return Err(Error::Internal(format!("fallback placer '{}' returned the wrong number of placements", fallback.name())));
                     }
                     let mut asked: HashMap<usize, Vec<Affine>> = ask.into_iter().zip(asked).collect();
-                    let alts: Vec<Vec<Affine>> = retry
+                    let alts: Vec<(usize, Vec<Placed>)> = retry
                         .iter()
-                        .map(|&k| own[k].clone().or_else(|| asked.remove(&k)).ok_or_else(|| Error::Internal("no fallback placement to retry with".into())))
-                        .collect::<Result<_>>()?;
-                    let better: Vec<Option<Drawing>> = retry
-                        .par_iter()
-                        .zip(alts.into_par_iter())
-                        .map(|(&k, alt)| {
-                            let (i, req) = (chunk[k], &requests[k]);
-                            let (drawn, _, _, c) = &drawings[k];
-                            let c = c.expect("checked");
-                            let alt: Vec<Placed> = alt.into_iter().map(Placed::from).collect();
-                            let (alt_drawn, alt_bold) = draw(i, req, &alt);
-                            let first: Vec<(&BezPath, Affine)> = drawn.iter().map(|d| (d, Affine::IDENTITY)).collect();
-                            let a = check::check(em, req.layout, &check_parts(&alt_drawn, &first, &alt), rebuilt(i, req), true);
-                            (a.overlap < c.overlap - check::RETRY_MARGIN).then_some((alt_drawn, alt_bold, alt, Some(a)))
+                        .map(|&k| {
+                            let alt = own[k].clone().or_else(|| asked.remove(&k)).ok_or_else(|| Error::Internal("no fallback placement to retry with".into()))?;
+                            Ok((k, alt.into_iter().map(Placed::from).collect()))
                         })
-                        .collect();
-                    for (k, b) in retry.iter().zip(better) {
-                        if let Some(d) = b {
-                            drawings[*k] = d;
-                        }
-                    }
+                        .collect::<Result<_>>()?;
+                    keep_less_overlapping(&mut drawings, alts);
                     // A lower-left enclosure still lying on its outer part, when the font has fewer
                     // than `rebuild::MIN_REBUILDS` characters with that outer part there: the outer
                     // part is most often a left part whose last stroke runs under the right one (光
@@ -378,41 +385,22 @@ pub fn compose_with(font: &SourceFont, plan: &Plan, placer: &dyn Placer, referen
                     // read; the font's own wrapping is kept where it has enough such characters
                     // (辶 鬼 風 虎). Chosen on the development fonts (docs/results.md, "Lower-left
                     // enclosures that are left parts").
-                    {
-                        let side: Vec<usize> = retry
-                            .iter()
-                            .copied()
-                            .filter(|&k| unwrapped(requests[k].layout).is_some() && drawings[k].3.is_some_and(|c| c.overlap > check::RETRY_OVERLAP))
-                            .filter(|&k| match (plan.rebuilds.as_ref(), plan.items[chunk[k]].parts[0].ch) {
-                                (Some(d), Some(outer)) if d.judged => !d.rebuilt.contains_key(&(requests[k].layout, 0, outer)),
-                                _ => false, // nothing says how often the font wraps this part
-                            })
-                            .collect();
-                        if !side.is_empty() {
-                            let sub: Vec<PlaceRequest<'_>> = side.iter().map(|&k| PlaceRequest { layout: unwrapped(requests[k].layout).unwrap_or(Layout::LeftRight), ..requests[k].clone() }).collect();
-                            let placed = placer.place_forms(em, &sub)?;
-                            if placed.len() != sub.len() || placed.iter().zip(&sub).any(|(ts, r)| ts.len() != r.parts.len()) {
-                                return Err(Error::Internal(format!("placer '{}' returned the wrong number of placements", placer.name())));
-                            }
-                            let better: Vec<Option<Drawing>> = side
-                                .par_iter()
-                                .zip(placed.into_par_iter())
-                                .map(|(&k, alt)| {
-                                    let (i, req) = (chunk[k], &requests[k]);
-                                    let (drawn, _, _, c) = &drawings[k];
-                                    let c = c.expect("checked");
-                                    let (alt_drawn, alt_bold) = draw(i, req, &alt);
-                                    let first: Vec<(&BezPath, Affine)> = drawn.iter().map(|d| (d, Affine::IDENTITY)).collect();
-                                    let a = check::check(em, req.layout, &check_parts(&alt_drawn, &first, &alt), rebuilt(i, req), true);
-                                    (a.overlap < c.overlap - check::RETRY_MARGIN).then_some((alt_drawn, alt_bold, alt, Some(a)))
-                                })
-                                .collect();
-                            for (k, b) in side.into_iter().zip(better) {
-                                if let Some(d) = b {
-                                    drawings[k] = d;
-                                }
-                            }
+                    let side: Vec<(usize, Layout)> = retry
+                        .iter()
+                        .filter_map(|&k| unwrapped(requests[k].layout).map(|l| (k, l)))
+                        .filter(|&(k, _)| drawings[k].3.is_some_and(|c| c.overlap > check::RETRY_OVERLAP))
+                        .filter(|&(k, _)| match (plan.rebuilds.as_ref(), plan.items[chunk[k]].parts[0].ch) {
+                            (Some(d), Some(outer)) if d.judged => !d.rebuilt.contains_key(&(requests[k].layout, 0, outer)),
+                            _ => false, // nothing says how often the font wraps this part
+                        })
+                        .collect();
+                    if !side.is_empty() {
+                        let sub: Vec<PlaceRequest<'_>> = side.iter().map(|&(k, layout)| PlaceRequest { layout, ..requests[k].clone() }).collect();
+                        let placed = placer.place_forms(em, &sub)?;
+                        if !placements_fit(&placed, &sub) {
+                            return Err(Error::Internal(format!("placer '{}' returned the wrong number of placements", placer.name())));
                         }
+                        keep_less_overlapping(&mut drawings, side.into_iter().map(|(k, _)| k).zip(placed).collect());
                     }
                 }
             }
@@ -478,6 +466,11 @@ pub fn compose_with(font: &SourceFont, plan: &Plan, placer: &dyn Placer, referen
 /// whether it is a harvested form.
 fn check_parts<'a>(drawn: &'a [BezPath], other: &[(&'a BezPath, Affine)], ts: &[Placed]) -> Vec<CheckPart<'a>> {
     drawn.iter().zip(other).zip(ts).map(|((d, &(o, moved)), t)| CheckPart { placed: d, reference: o, moved, harvested: t.outline.is_some() }).collect()
+}
+
+/// Whether a placer answered `asked` with one placement per part of every request.
+fn placements_fit<T>(placed: &[Vec<T>], asked: &[PlaceRequest<'_>]) -> bool {
+    placed.len() == asked.len() && placed.iter().zip(asked).all(|(ts, r)| ts.len() == r.parts.len())
 }
 
 /// The two-part layout an enclosure is placed as when its outer part is not an enclosing

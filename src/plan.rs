@@ -356,7 +356,6 @@ fn is_stroke(c: char) -> bool {
     matches!(c as u32, 0x31C0..=0x31EF) || matches!(c, '丶' | '丿' | '乀' | '乁' | '亅')
 }
 
-/// Whether a top-level sequence has a single-stroke part.
 /// ⿸(⿸A B)C → ⿸A⿱BC: an upper-left enclosure whose outer part is itself one around other
 /// ink (麻 = ⿸广林 in 麾 ⿸麻毛, 厭 = ⿸厂猒 in 㱘 ⿸厭止) is drawn with that ink and the new inner
 /// part stacked inside the outer stroke; placing C inside the whole outer part lays it on B (the
@@ -373,6 +372,7 @@ fn regrouped(table: &IdsTable, region: Region, node: &Node) -> Option<Node> {
     Some(Node::Op(Idc::SurroundUpperLeft, vec![a.clone(), Node::Op(Idc::TopBottom, vec![b.clone(), inner.clone()])]))
 }
 
+/// Whether a top-level sequence has a single-stroke part.
 fn has_stroke_part(node: &Node) -> bool {
     match node {
         Node::Op(_, kids) => kids.iter().any(|k| matches!(k, Node::Char(x) if is_stroke(*x))),

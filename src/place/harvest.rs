@@ -342,10 +342,27 @@ fn boundary_at(layout: Layout, boxes: &[Rect], k: usize, em: Rect) -> f64 {
     }
 }
 
+/// A boundary observation of [`PartEffects::fit`]: (layout, boundary k, component before it,
+/// component after it, boundary).
+type BoundaryObs = (Layout, usize, char, char, f64);
+
+/// One pass of [`PartEffects::fit`]: each component's ridge-shrunk mean residual on its side of
+/// the boundaries (`mine`), the effects of the components on the other side (`theirs`, in
+/// `other`) taken out.
+fn ridge_pass(obs: &[BoundaryObs], mean: &HashMap<(Layout, usize), f64>, other: &HashMap<(Layout, usize, char), f64>, mine: impl Fn(&BoundaryObs) -> char, theirs: impl Fn(&BoundaryObs) -> char) -> HashMap<(Layout, usize, char), f64> {
+    let mut acc: HashMap<(Layout, usize, char), (f64, f64)> = HashMap::new();
+    for o in obs {
+        let r = o.4 - mean[&(o.0, o.1)] - other.get(&(o.0, o.1, theirs(o))).copied().unwrap_or(0.0);
+        let e = acc.entry((o.0, o.1, mine(o))).or_default();
+        e.0 += r;
+        e.1 += 1.0;
+    }
+    acc.into_iter().map(|(k, v)| (k, v.0 / (v.1 + EFFECT_RIDGE))).collect()
+}
+
 impl PartEffects {
     fn fit(sources: &[SourceChar], layouts: &[Layout], em: Rect) -> PartEffects {
-        // (layout, k, before, after, boundary)
-        let mut obs: Vec<(Layout, usize, char, char, f64)> = Vec::new();
+        let mut obs: Vec<BoundaryObs> = Vec::new();
         for (s, &layout) in sources.iter().zip(layouts) {
             if !matches!(layout, Layout::LeftRight | Layout::TopBottom) {
                 continue;
@@ -363,22 +380,8 @@ impl PartEffects {
         let mean: HashMap<(Layout, usize), f64> = mean.into_iter().map(|(k, v)| (k, v.0 / v.1)).collect();
         let mut fx = PartEffects::default();
         for _ in 0..8 {
-            let mut acc: HashMap<(Layout, usize, char), (f64, f64)> = HashMap::new();
-            for o in &obs {
-                let r = o.4 - mean[&(o.0, o.1)] - fx.after.get(&(o.0, o.1, o.3)).copied().unwrap_or(0.0);
-                let e = acc.entry((o.0, o.1, o.2)).or_default();
-                e.0 += r;
-                e.1 += 1.0;
-            }
-            fx.before = acc.into_iter().map(|(k, v)| (k, v.0 / (v.1 + EFFECT_RIDGE))).collect();
-            let mut acc: HashMap<(Layout, usize, char), (f64, f64)> = HashMap::new();
-            for o in &obs {
-                let r = o.4 - mean[&(o.0, o.1)] - fx.before.get(&(o.0, o.1, o.2)).copied().unwrap_or(0.0);
-                let e = acc.entry((o.0, o.1, o.3)).or_default();
-                e.0 += r;
-                e.1 += 1.0;
-            }
-            fx.after = acc.into_iter().map(|(k, v)| (k, v.0 / (v.1 + EFFECT_RIDGE))).collect();
+            fx.before = ridge_pass(&obs, &mean, &fx.after, |o| o.2, |o| o.3);
+            fx.after = ridge_pass(&obs, &mean, &fx.before, |o| o.3, |o| o.2);
         }
         fx
     }
@@ -828,10 +831,13 @@ type Standalone = (Arc<BezPath>, Feat, Vec<f32>, usize);
 fn harvest_one(font: &SourceFont, c: &Composition, standalone: &HashMap<char, Standalone>) -> Harvest {
     let Ok(outline) = font.outline(c.gid) else { return Harvest::NoSplit };
     let Some(groups) = split_contour_groups(&outline, c.layout) else { return Harvest::NoSplit };
-    let first = judge_groups(c, groups.clone(), standalone);
     // Only ⿺: on the development fonts ⿸ and ⿹ came out worse (虍 疒 气, whose inner strokes
     // are the inner part's), ⿵ changed little (docs/results.md, "Detached strokes of ⿺ outer parts").
-    if matches!(first, Harvest::Ok(_)) || c.layout != Layout::Enclosed(crate::layout::Enclosure::LowerLeft) {
+    if c.layout != Layout::Enclosed(crate::layout::Enclosure::LowerLeft) {
+        return judge_groups(c, groups, standalone);
+    }
+    let first = judge_groups(c, groups.clone(), standalone);
+    if matches!(first, Harvest::Ok(_)) {
         return first;
     }
     match detached_to_outer(c, &groups, standalone).map(|g| judge_groups(c, g, standalone)) {
@@ -853,10 +859,11 @@ fn detached_to_outer(c: &Composition, groups: &[BezPath], standalone: &HashMap<c
         return None;
     }
     let cs: Vec<BezPath> = contours(&groups[1]).into_iter().filter(|c| c.area().abs() > 0.0).collect();
-    let sign = cs.iter().max_by(|a, b| a.bounding_box().area().total_cmp(&b.bounding_box().area()))?.area().signum();
+    // The largest contour is filled: it gives the winding of the filled ones.
+    let main = (0..cs.len()).max_by(|&a, &b| cs[a].bounding_box().area().total_cmp(&cs[b].bounding_box().area()))?;
+    let sign = cs[main].area().signum();
     let filled: Vec<usize> = (0..cs.len()).filter(|&i| cs[i].area().signum() == sign).collect();
     let holes: Vec<usize> = (0..cs.len()).filter(|&i| cs[i].area().signum() != sign).collect();
-    let main = *filled.iter().max_by(|&&a, &&b| cs[a].bounding_box().area().total_cmp(&cs[b].bounding_box().area()))?;
     let mc = cs[main].bounding_box().center();
     let contains_hole = |i: usize| {
         let b = cs[i].bounding_box();
