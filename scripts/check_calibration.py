@@ -52,7 +52,9 @@ def features(r):
     # disagreement with the placer's own fallback, or with the reference (src/check.rs)
     fb = k.get("by_fallback", False)
     d = k["disagree"]
-    return [d if fb else 0.0, 0.0 if fb else d, k["overlap"], k["harvested"], float(l == "NL02"), float(l in ("NL04", "NL05")), k["rebuilt"]]
+    # ink over the font's median, as a logarithm (a ratio; 1 when the font's is not known)
+    ink = math.log(max(k.get("ink", 1.0), 1e-3))
+    return [d if fb else 0.0, 0.0 if fb else d, k["overlap"], k["harvested"], float(l == "NL02"), float(l in ("NL04", "NL05")), k["rebuilt"], ink]
 
 
 NONNEG = [0, 1, 2, 6]

@@ -28,6 +28,12 @@
 //!   ways, or a slot whose characters are drawn otherwise than their sequence says, is rebuilt
 //!   far off there, and so is a new glyph with it — the strongest single figure on the
 //!   development fonts (AUC 0.82 / 0.75 alone; with the others 0.88 → 0.92 and 0.70 → 0.79);
+//! * **ink**: the glyph's ink over the median of the font's own characters (those the rebuild
+//!   test draws). A character of few strokes is far off more often than a dense one placed as
+//!   well: each stroke is a larger share of its outline, and the designer draws its parts more
+//!   freely (AUC 0.70–0.77 alone on the development fonts; with the others, share of the tail
+//!   caught at 10 % of the other glyphs flagged 67 → 80 % and 48 → 52 %). The stroke width
+//!   against the font's (ink over outline length) was tried with it and added nothing;
 //! * **outside**: how far the ink reaches beyond the em box (reported, not scored: too rare on
 //!   the development fonts to weigh).
 //!
@@ -50,11 +56,12 @@ pub const CHECK_SIZE: usize = 40;
 
 /// The logistic model (module docs): weights of glyph disagreement with the fallback and with the
 /// reference (% of the em; the other one 0), overlap (share), harvested share, stacked (⿱),
-/// three-part (⿲ ⿳), the slots' rebuild error (% of the em), and the bias. Fitted on the
+/// three-part (⿲ ⿳), the slots' rebuild error (% of the em), the logarithm of the ink over the
+/// font's, and the bias. Fitted on the
 /// development fonts, the weights of disagreement, overlap and rebuild error held at 0 or above
 /// (evidence of a defect only: a glyph must not score better for parts on each other).
-const WEIGHTS: [f64; 7] = [0.5424, 0.7836, 0.0000, -2.6987, -0.4215, -0.7254, 3.8981];
-const BIAS: f64 = -1.6657;
+const WEIGHTS: [f64; 8] = [0.5328, 0.5999, 0.4514, -2.5836, -0.6743, -0.9806, 3.6182, -3.7810];
+const BIAS: f64 = -1.7403;
 
 /// A glyph whose parts overlap more than this (share of a part's ink) is composed again with the
 /// placement of the placer's own fallback (the harvest placers hand it over), which is kept when
@@ -63,7 +70,7 @@ pub const RETRY_OVERLAP: f64 = 0.05;
 pub const RETRY_MARGIN: f64 = 0.02;
 
 /// Glyphs scoring below this are flagged (module docs).
-pub const FLAG_BELOW: f64 = 0.874;
+pub const FLAG_BELOW: f64 = 0.872;
 
 /// What the check measured on one glyph (module docs).
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
@@ -82,8 +89,24 @@ pub struct Check {
     /// of the median rebuild errors of the glyph's slots over the font's median, % of the em
     /// (`plan::Distrusted::slot_error`; 0 without the rebuild test).
     pub rebuilt: f64,
+    /// The glyph's ink over the median ink of the font's own characters (1 when the font's is not
+    /// known).
+    pub ink: f64,
     /// 1 − the estimated chance that the glyph is far off (module docs); higher is better.
     pub score: f64,
+}
+
+/// The ink of one image (`size × size`, coverage in [0, 1]) as a share of the em.
+pub fn ink_share(img: &[f32], size: usize) -> f64 {
+    img.iter().map(|&v| v as f64).sum::<f64>() / (size * size) as f64
+}
+
+/// The font's own figures a glyph's are measured against: medians over the characters the
+/// rebuild test compares with (`rebuild::rebuild_errors`; 0 = not known).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct FontFigures {
+    /// Median ink share of the em.
+    pub ink: f64,
 }
 
 /// One part of a glyph to check.
@@ -99,7 +122,7 @@ pub struct CheckPart<'a> {
 }
 
 /// Measures one glyph of layout `layout` (module docs). `em` is the font's em box.
-pub fn check(em: Rect, layout: Layout, parts: &[CheckPart<'_>], rebuilt: f64, by_fallback: bool) -> Check {
+pub fn check(em: Rect, layout: Layout, parts: &[CheckPart<'_>], rebuilt: f64, font: FontFigures, by_fallback: bool) -> Check {
     let size = CHECK_SIZE;
     let to_px = raster::em_to_pixels(em, size);
     let placed: Vec<Vec<f32>> = parts.iter().map(|p| raster::rasterize(p.placed, to_px, size)).collect();
@@ -115,7 +138,10 @@ pub fn check(em: Rect, layout: Layout, parts: &[CheckPart<'_>], rebuilt: f64, by
             *w = (*w + v).min(1.0);
         }
     }
-    let mut c = Check { disagree: chamfer(&whole, &reference, size) * 100.0 / size as f64, by_fallback, rebuilt, ..Check::default() };
+    let mut c = Check { disagree: chamfer(&whole, &reference, size) * 100.0 / size as f64, by_fallback, rebuilt, ink: 1.0, ..Check::default() };
+    if font.ink > 0.0 {
+        c.ink = ink_share(&whole, size) / font.ink;
+    }
     for (i, a) in placed.iter().enumerate() {
         let total: f64 = a.iter().map(|&v| v as f64).sum();
         if total <= 0.0 {
@@ -136,7 +162,7 @@ pub fn check(em: Rect, layout: Layout, parts: &[CheckPart<'_>], rebuilt: f64, by
     let stacked = matches!(layout, Layout::TopBottom) as u8 as f64;
     let three = matches!(layout, Layout::LeftMiddleRight | Layout::TopMiddleBottom) as u8 as f64;
     let (fallback, reference) = if by_fallback { (c.disagree, 0.0) } else { (0.0, c.disagree) };
-    let x = [fallback, reference, c.overlap, c.harvested, stacked, three, c.rebuilt];
+    let x = [fallback, reference, c.overlap, c.harvested, stacked, three, c.rebuilt, c.ink.max(1e-3).ln()];
     let logit = BIAS + WEIGHTS.iter().zip(&x).map(|(w, v)| w * v).sum::<f64>();
     c.score = 1.0 - 1.0 / (1.0 + (-logit).exp());
     c
@@ -160,6 +186,11 @@ impl Check {
         if self.rebuilt >= 0.5 {
             r.push(format!("the font's own characters with these parts there rebuild {:.1} % of the em further off than its median", self.rebuilt));
         }
+        // A glyph of little ink is far off more often with the same other figures (module docs);
+        // said when it is under 75 % of the font's median (a twentieth of held-out glyphs).
+        if self.ink < 0.75 {
+            r.push(format!("little ink ({:.0} % of the font's median): each part a little off shows", 100.0 * self.ink));
+        }
         if self.outside >= 1.0 {
             r.push(format!("ink {:.1} % of the em beyond the em box", self.outside));
         }
@@ -167,5 +198,38 @@ impl Check {
             r.push("no single figure stands out: its layout and figures together are often far off".into());
         }
         r
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use kurbo::Shape;
+
+    /// Two side-by-side bars: a glyph of some ink.
+    fn bars() -> (BezPath, BezPath) {
+        (Rect::new(100.0, 100.0, 300.0, 900.0).to_path(0.1), Rect::new(600.0, 100.0, 800.0, 900.0).to_path(0.1))
+    }
+
+    #[test]
+    fn ink_is_measured_against_the_fonts() {
+        let em = Rect::new(0.0, 0.0, 1000.0, 1000.0);
+        let (a, b) = bars();
+        let parts = [
+            CheckPart { placed: &a, reference: &a, moved: kurbo::Affine::IDENTITY, harvested: true },
+            CheckPart { placed: &b, reference: &b, moved: kurbo::Affine::IDENTITY, harvested: true },
+        ];
+        // 2 × 200 × 800 of 1000²: 32 % of the em.
+        let ink = |c: &Check| c.ink;
+        let unknown = check(em, Layout::LeftRight, &parts, 0.0, FontFigures::default(), false);
+        assert_eq!(ink(&unknown), 1.0);
+        let dense_font = check(em, Layout::LeftRight, &parts, 0.0, FontFigures { ink: 0.64 }, false);
+        let light_font = check(em, Layout::LeftRight, &parts, 0.0, FontFigures { ink: 0.16 }, false);
+        assert!((dense_font.ink - 0.5).abs() < 0.02, "{}", dense_font.ink);
+        assert!((light_font.ink - 2.0).abs() < 0.05, "{}", light_font.ink);
+        // The same glyph is likelier far off where it has little ink for its font.
+        assert!(dense_font.score < unknown.score && unknown.score < light_font.score);
+        assert!(dense_font.reasons().iter().any(|r| r.starts_with("little ink")));
+        assert!(!light_font.reasons().iter().any(|r| r.starts_with("little ink")));
     }
 }

@@ -315,6 +315,7 @@ pub fn compose_with(font: &SourceFont, plan: &Plan, placer: &dyn Placer, referen
                     d.slot_error(req.layout, &chars)
                 })
             };
+            let figures = plan.rebuilds.as_ref().map_or_else(check::FontFigures::default, |d| d.figures);
             // Drawn and checked: (outlines, emboldened, placements, check).
             type Drawing = (Vec<BezPath>, bool, Vec<Placed>, Option<Check>);
             let mut drawings: Vec<Drawing> = chunk
@@ -326,7 +327,7 @@ pub fn compose_with(font: &SourceFont, plan: &Plan, placer: &dyn Placer, referen
                     let check = references.as_ref().map(|refs| {
                         let (second, by_fallback) = &refs[k];
                         let other: Vec<(&BezPath, Affine)> = req.parts.iter().zip(second).map(|(p, r)| (p.outline, *r)).collect();
-                        check::check(em, req.layout, &check_parts(&drawn, &other, &ts), rebuilt(i, req), *by_fallback)
+                        check::check(em, req.layout, &check_parts(&drawn, &other, &ts), rebuilt(i, req), figures, *by_fallback)
                     });
                     (drawn, emboldened, ts, check)
                 })
@@ -343,7 +344,7 @@ pub fn compose_with(font: &SourceFont, plan: &Plan, placer: &dyn Placer, referen
                         let c = c.expect("checked");
                         let (alt_drawn, alt_bold) = draw(i, req, &alt);
                         let first: Vec<(&BezPath, Affine)> = drawn.iter().map(|d| (d, Affine::IDENTITY)).collect();
-                        let a = check::check(em, req.layout, &check_parts(&alt_drawn, &first, &alt), rebuilt(i, req), true);
+                        let a = check::check(em, req.layout, &check_parts(&alt_drawn, &first, &alt), rebuilt(i, req), figures, true);
                         (k, (a.overlap < c.overlap - check::RETRY_MARGIN).then_some((alt_drawn, alt_bold, alt, Some(a))))
                     })
                     .collect();

@@ -13,6 +13,7 @@ use rayon::prelude::*;
 use serde::Serialize;
 use skrifa::GlyphId;
 
+use crate::check::FontFigures;
 use crate::font::SourceFont;
 use crate::ids::{IdsTable, Node, Region};
 use crate::layout::{Idc, Layout};
@@ -128,6 +129,8 @@ pub struct Distrusted {
     /// The font had enough compositions for its slots to be judged (`rebuild::MIN_COMPOSITIONS`).
     /// Only then does a part of one or two strokes need a judged slot ([`Distrusted::why`]).
     pub judged: bool,
+    /// The median ink of the font's own characters (the self-check's measure, `check::FontFigures`).
+    pub figures: FontFigures,
 }
 
 impl Distrusted {

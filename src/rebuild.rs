@@ -20,6 +20,7 @@ use std::collections::HashMap;
 
 use rayon::prelude::*;
 
+use crate::check::{self, FontFigures};
 use crate::compose::{self, ComposeOptions};
 use crate::error::Result;
 use crate::font::SourceFont;
@@ -30,7 +31,7 @@ use crate::raster;
 
 /// Raster size of the comparison (px per em; the self-check's). Drawn without anti-aliasing: the
 /// chamfer thresholds the ink anyway.
-pub const SIZE: usize = 40;
+pub const SIZE: usize = check::CHECK_SIZE;
 /// A slot is distrusted when the median chamfer of its rebuilds is over this many times the
 /// font's median. With [`MIN_REBUILDS`], chosen on the development fonts among 2, 2.5, 3 × 2, 3
 /// rebuilds (docs/results.md, "The rebuild test"): the one that halves their share of held-out
@@ -59,29 +60,33 @@ pub fn distrusted(font: &SourceFont, comps: &[Composition], placer: &dyn Placer,
         log::info!("rebuild test: {} compositions, fewer than {MIN_COMPOSITIONS}: no slot is judged", comps.len());
         return Ok(Distrusted::default());
     }
-    let errors = rebuild_errors(font, comps, placer, opts)?;
-    let d = judge(comps, &errors, FACTOR, MIN_REBUILDS, FLOOR);
+    let (errors, figures) = rebuild_errors(font, comps, placer, opts)?;
+    let d = Distrusted { figures, ..judge(comps, &errors, FACTOR, MIN_REBUILDS, FLOOR) };
     log::info!("rebuild test: {} compositions rebuilt by {}, {} parts-in-slots distrusted (font median {:.1} % of the em)", comps.len(), placer.name(), d.slots.len(), d.font_median);
     Ok(d)
 }
 
 /// The chamfer of each composition's rebuild against the font's own glyph, % of the em (`None`
-/// when a glyph cannot be drawn).
-pub fn rebuild_errors(font: &SourceFont, comps: &[Composition], placer: &dyn Placer, opts: &ComposeOptions) -> Result<Vec<Option<f64>>> {
+/// when a glyph cannot be drawn), and the median ink of the own glyphs (what the self-check
+/// measures a new glyph's against, `check::FontFigures`).
+pub fn rebuild_errors(font: &SourceFont, comps: &[Composition], placer: &dyn Placer, opts: &ComposeOptions) -> Result<(Vec<Option<f64>>, FontFigures)> {
     let em = font.em_box();
     let items = comps.iter().map(|c| PlanItem::of_composition(c, String::new())).collect();
     let plan = Plan { items, ..Plan::default() };
     let glyphs = compose::compose_with(font, &plan, placer, None, em, opts, &|_, _| {})?;
-    Ok(comps
+    let measured: Vec<Option<(f64, f64)>> = comps
         .par_iter()
         .zip(&glyphs)
         .map(|(c, g)| {
             let truth = font.outline(c.gid).ok()?;
             let t = raster::rasterize_em_aliased(&truth, em, SIZE);
             let r = raster::rasterize_em_aliased(&g.outline, em, SIZE);
-            Some(100.0 * metrics::chamfer(&r, &t, SIZE) / SIZE as f64)
+            Some((100.0 * metrics::chamfer(&r, &t, SIZE) / SIZE as f64, check::ink_share(&t, SIZE)))
         })
-        .collect())
+        .collect();
+    let mut inks: Vec<f64> = measured.iter().flatten().map(|&(_, ink)| ink).collect();
+    let figures = FontFigures { ink: median(&mut inks) };
+    Ok((measured.into_iter().map(|m| m.map(|(e, _)| e)).collect(), figures))
 }
 
 /// The slots whose rebuilds' median error is over `factor` × the font's median and over `floor`
@@ -102,7 +107,7 @@ pub fn judge(comps: &[Composition], errors: &[Option<f64>], factor: f64, min: us
         .map(|(s, mut v)| (s, (median(&mut v), v.len())))
         .collect();
     let slots = rebuilt.iter().filter(|(_, (m, _))| *m > (factor * font_median).max(floor)).map(|(s, v)| (*s, *v)).collect();
-    Distrusted { slots, font_median, rebuilt, judged: true }
+    Distrusted { slots, font_median, rebuilt, judged: true, ..Distrusted::default() }
 }
 
 fn median(v: &mut [f64]) -> f64 {

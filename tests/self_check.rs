@@ -84,7 +84,7 @@ fn every_new_glyph_is_scored_and_piled_parts_are_flagged() {
         let mut reference: Vec<BezPath> = vec![BezPath::new(); piled.len()];
         reference[0] = g.outline.clone();
         let parts: Vec<check::CheckPart<'_>> = piled.iter().zip(&reference).map(|(p, r)| check::CheckPart { placed: p, reference: r, moved: Affine::IDENTITY, harvested: false }).collect();
-        let b = check::check(em, item.layout, &parts, k.rebuilt, false);
+        let b = check::check(em, item.layout, &parts, k.rebuilt, check::FontFigures::default(), false);
         assert!(b.overlap > 0.1, "{ch}: piled parts overlap only {:.2}", b.overlap);
         assert!(b.flagged(), "{ch}: piled parts not flagged (score {:.3})", b.score);
         assert!(b.score < k.score, "{ch}: piled {:.3} not below the glyph's {:.3}", b.score, k.score);
