@@ -66,6 +66,12 @@ RENAMED_NAME_IDS = {1, 3, 4, 6, 16, 17, 18, 21, 22}
 # above have 215): Smiley Sans's GB 2312 level-1 characters that are a single-level G composition
 # of level-1 characters, and those parts (composition_chars).
 COMPOSITIONS_FIXTURE = ("SmileySans-compositions.ttf", SMILEY, -1, FIXTURES[2][3])
+# The enclosure fixture (tests/harvest_own_outer.rs): Smiley Sans's characters ⿸鹿X and ⿸虍X (its
+# first G-row IDS, single-level), 鹿 and 虍, their inner parts, and the parts of a few ⿸鹿X / ⿸虍X
+# characters the font lacks (ENCLOSURE_TARGETS, left out), so that they are buildable.
+ENCLOSURES_FIXTURE = ("SmileySans-enclosures.ttf", SMILEY, -1, FIXTURES[2][3])
+ENCLOSURE_OUTERS = "鹿虍"
+ENCLOSURE_TARGETS = "䴟麀麃麐麖虖虜膚"
 
 # Licence files written next to the fixtures: (file, Debian package, source font, face, notes).
 # The text is the OFL-1.1 stanza of the package's /usr/share/doc/PACKAGE/copyright, preceded by the
@@ -473,8 +479,31 @@ def main():
     make_subset(src, face, ASCII + composition_chars(table, src, face), out, renames)
     report(out, table, (src, face))
     ok &= verify(out)
+    name, src, face, renames = ENCLOSURES_FIXTURE
+    out = os.path.join(args.out, name)
+    make_subset(src, face, ASCII + enclosure_chars(table, src, face), out, renames)
+    report(out, table, (src, face))
+    ok &= verify(out, text="鹿麋虎")
     write_licences(args.out)
     return 0 if ok else 1
+
+
+def enclosure_chars(table, src, face):
+    """The characters of ENCLOSURES_FIXTURE, sorted (see there)."""
+    font = TTFont(src, fontNumber=face, lazy=True)
+    have = {chr(c) for c in font.getBestCmap()}
+    keep = set(ENCLOSURE_OUTERS)
+    for ch, rows in table.items():
+        for tree, _ in g_rows(rows)[:1]:
+            if not (single_level(tree) and tree[0] == "\u2FF8" and tree[1][0] in ENCLOSURE_OUTERS):
+                continue
+            if ch in ENCLOSURE_TARGETS:
+                keep.update(tree[1][1:])
+            elif ch in have and all(k in have for k in tree[1]):
+                keep.add(ch)
+                keep.update(tree[1])
+    keep -= set(ENCLOSURE_TARGETS)
+    return "".join(sorted(keep & have, key=ord))
 
 
 def composition_chars(table, src, face):

@@ -42,6 +42,15 @@
 //! would need a scale well beyond its limit ([`CLAMP_EVIDENCE`]) is refused for that character:
 //! the slot is chosen again among the other sources' forms, then falls back.
 //!
+//! **Outer parts drawn without their own inner part.** Some designs put a new part *in place of*
+//! the outer component's own inner part: 麋 麇 麈 ⿸鹿X have X where 鹿's 比 was, 虞 ⿸虍吴 drops
+//! 虍's inner strokes. An enclosure's outer group is therefore also compared with the outer group
+//! of its component's own glyph cut the same way (when that inner group holds at least
+//! [`OWN_INNER_SHARE`] of its ink), and passes as that when it fits it better; the inner group
+//! must then hold the new part contour for contour, and may take the proportions of the inner
+//! part it replaces. Such forms are kept only where most of the font's characters with that outer
+//! part there are drawn so (`References`).
+//!
 //! **Fallback.** Slot by slot: parts without a character (unencoded intermediates), components
 //! with no harvested form in that slot, and NL00 are placed by the fallback placer (CAR when
 //! available, else geometric), then moved along the layout axis to meet the harvested neighbours.
@@ -121,6 +130,9 @@ const RASTER: usize = 24;
 pub const CONSENSUS: usize = 8;
 /// Weight scale of the consensus (score units; see [`CONSENSUS`]).
 pub const CONSENSUS_TAU: f64 = 0.5;
+/// An enclosure's outer part is also compared with its own outer group ([`References`]) when its
+/// own inner group holds at least this share of its ink.
+pub const OWN_INNER_SHARE: f64 = 0.2;
 
 /// A slot's consensus candidates: (source index, weight), the chosen form first (weight 1).
 type Peers = Vec<(u32, f64)>;
@@ -254,6 +266,8 @@ fn rect_to_pixels(r: Rect, size: usize) -> Affine {
 struct SourceChar {
     ch: char,
     parts: Vec<char>,
+    /// The outer part passed as its own outer group, not as the whole component ([`References`]).
+    own_outer: bool,
     /// Per slot: the group's ink box (font units, in the em of the harvest font).
     boxes: Vec<Rect>,
     outlines: Vec<Arc<BezPath>>,
@@ -445,11 +459,51 @@ impl HarvestPlacer {
                 Some((c, (Arc::new(p), f, img, n)))
             })
             .collect();
+        // Each enclosure's outer part as it surrounds its own inner part, where its glyph has one
+        // (鹿 ⿸{55}比 → the 鹿 without 比): the other whole form such a part takes.
+        let mut outers: Vec<(Layout, char, skrifa::GlyphId)> =
+            comps.iter().filter(|c| matches!(c.layout, Layout::Enclosed(_))).map(|c| (c.layout, c.parts[0].0, c.parts[0].1)).collect();
+        outers.sort_unstable_by_key(|x| (x.0.code(), x.1));
+        outers.dedup_by_key(|x| (x.0, x.1));
+        let own_outer: HashMap<(Layout, char), (Standalone, Rect)> = outers
+            .par_iter()
+            .filter_map(|&(layout, c, g)| {
+                let p = font.outline(g).ok()?;
+                let groups = split_contour_groups(&p, layout)?;
+                let (outer, inner) = (groups.first()?, groups.get(1)?);
+                if inked_contours(inner) == 0 || inked_contours(outer) == 0 {
+                    return None;
+                }
+                // Only a real inner part: a dot or a short stroke (辶 疒 气, a tenth of the ink)
+                // the cut may hand to the new part, and the inner part's checks would not see it.
+                if inner.area().abs() < OWN_INNER_SHARE * p.area().abs() {
+                    return None;
+                }
+                let b = outer.bounding_box();
+                let img = raster::rasterize(outer, rect_to_pixels(b, RASTER), RASTER);
+                Some(((layout, c), ((Arc::new(outer.clone()), feat(outer, b), img, inked_contours(outer)), inner.bounding_box())))
+            })
+            .collect();
+        let refs = References { whole: standalone, own_outer };
         let results: Vec<(Layout, Harvest)> = comps
             .par_iter()
             .filter(|c| c.layout != Layout::Single)
-            .map(|c| (c.layout, harvest_one(font, c, &standalone)))
+            .map(|c| (c.layout, harvest_one(font, c, &refs)))
             .collect();
+        let standalone = refs.whole;
+        // An outer part's own outer group is its form in a slot only where most of the font's
+        // characters with it there draw it so (麋 麇 麈 麂 for ⿸鹿); where most keep the whole
+        // component (虎 虐 for ⿸虍), the few that pass without its inner part are cut oddly.
+        let mut drawn_as: HashMap<(Layout, char), (usize, usize)> = HashMap::new();
+        for (layout, h) in &results {
+            if let Harvest::Ok(s) = h
+                && matches!(layout, Layout::Enclosed(_))
+            {
+                let e = drawn_as.entry((*layout, s.parts[0])).or_default();
+                if s.own_outer { e.1 += 1 } else { e.0 += 1 }
+            }
+        }
+        let minority = |layout: Layout, s: &SourceChar| s.own_outer && drawn_as.get(&(layout, s.parts[0])).is_some_and(|&(whole, own)| own <= whole);
         let mut stats = HarvestStats::default();
         let mut sources = Vec::new();
         let mut layouts = Vec::new();
@@ -467,6 +521,10 @@ impl HarvestPlacer {
                 Harvest::RejectedContours => {
                     e.1 += 1;
                     *stats.rejected_contours.entry(layout.code()).or_default() += 1;
+                }
+                Harvest::Ok(s) if minority(layout, &s) => {
+                    e.1 += 1;
+                    stats.rejected.entry(layout.code()).or_default().1 += 1;
                 }
                 Harvest::Ok(s) => {
                     e.1 += 1;
@@ -828,7 +886,21 @@ pub fn shape_iou(a: &[f32], b: &[f32], size: usize) -> f64 {
 /// A stand-alone component: its outline, shape features, small raster and contour count.
 type Standalone = (Arc<BezPath>, Feat, Vec<f32>, usize);
 
-fn harvest_one(font: &SourceFont, c: &Composition, standalone: &HashMap<char, Standalone>) -> Harvest {
+/// What a harvested group is compared with: the stand-alone component, and for an enclosure's
+/// outer part also its own outer group (its glyph cut in the same layout). A designer draws
+/// 麋 麇 麈 麂 ⿸鹿X with the new part *in place of* 鹿's own inner 比: the outer group of such a
+/// character is 鹿 without 比, which is not a piece cut by mistake (the inner group would then
+/// hold the missing strokes, which its own checks refuse) but the form 鹿 takes there. Composed
+/// whole instead, 鹿 kept its 比 under the new part: a foreign part (Smiley Sans: 129 glyphs of
+/// its full completion).
+struct References {
+    whole: HashMap<char, Standalone>,
+    /// (layout, outer component) → its outer group in its own glyph, and the box of its own inner
+    /// group (the room a new part takes in its place).
+    own_outer: HashMap<(Layout, char), (Standalone, Rect)>,
+}
+
+fn harvest_one(font: &SourceFont, c: &Composition, standalone: &References) -> Harvest {
     let Ok(outline) = font.outline(c.gid) else { return Harvest::NoSplit };
     let Some(groups) = split_contour_groups(&outline, c.layout) else { return Harvest::NoSplit };
     // Only ⿺: on the development fonts ⿸ and ⿹ came out worse (虍 疒 气, whose inner strokes
@@ -851,8 +923,8 @@ fn harvest_one(font: &SourceFont, c: &Composition, standalone: &HashMap<char, St
 /// has fewer contours than its stand-alone component and the inner one more. The groups again
 /// with the missing number of the inner group's filled contours (those farthest from its largest,
 /// hole-free ones only) moved to the outer part; `None` when the counts do not say so.
-fn detached_to_outer(c: &Composition, groups: &[BezPath], standalone: &HashMap<char, Standalone>) -> Option<Vec<BezPath>> {
-    let (outer_sn, inner_sn) = (standalone.get(&c.parts[0].0)?.3, standalone.get(&c.parts[1].0)?.3);
+fn detached_to_outer(c: &Composition, groups: &[BezPath], standalone: &References) -> Option<Vec<BezPath>> {
+    let (outer_sn, inner_sn) = (standalone.whole.get(&c.parts[0].0)?.3, standalone.whole.get(&c.parts[1].0)?.3);
     let (outer_n, inner_n) = (inked_contours(&groups[0]), inked_contours(&groups[1]));
     let m = outer_sn.checked_sub(outer_n)?;
     if m == 0 || inner_n < inner_sn + m {
@@ -891,54 +963,111 @@ fn detached_to_outer(c: &Composition, groups: &[BezPath], standalone: &HashMap<c
 }
 
 /// The checks of [`harvest_one`] on one cut of the character.
-fn judge_groups(c: &Composition, groups: Vec<BezPath>, standalone: &HashMap<char, Standalone>) -> Harvest {
+fn judge_groups(c: &Composition, groups: Vec<BezPath>, refs: &References) -> Harvest {
+    let enclosed = matches!(c.layout, Layout::Enclosed(_));
     let mut boxes = Vec::with_capacity(groups.len());
     let mut ious = Vec::with_capacity(groups.len());
-    let mut counts = Vec::with_capacity(groups.len());
-    let enclosed = matches!(c.layout, Layout::Enclosed(_));
+    let mut verdicts = Vec::with_capacity(groups.len());
+    // The outer part is drawn without its own inner part ([`References`]): the box the new part
+    // takes is that inner part's.
+    let mut in_place_of: Option<Rect> = None;
     for (slot, (g, (pc, _))) in groups.iter().zip(&c.parts).enumerate() {
-        let Some((_, sf, b, sn)) = standalone.get(pc) else { return Harvest::Rejected(false) };
+        let Some(whole) = refs.whole.get(pc) else { return Harvest::Rejected(false) };
         let gb = g.bounding_box();
         if gb.width() <= 0.0 || gb.height() <= 0.0 {
             return Harvest::Rejected(false);
         }
-        // The stand-alone component stretched onto the group's box: similar ink, overlapping shape.
-        let stretch = (gb.area() / sf.bbox.area().max(1.0)).max(1e-6);
-        let ratio = g.area().abs() / (sf.ink * stretch).max(1e-6);
-        let flat = sf.bbox.width() < 1.0 || sf.bbox.height() < 1.0;
-        let outer = enclosed && slot == 0;
-        let hi = if outer { INK_RATIO_OUTER } else { INK_RATIO.1 };
-        if !flat && !(INK_RATIO.0..=hi).contains(&ratio) {
-            return Harvest::Rejected(true);
+        let mut v = judge_slot(c, slot, g, gb, whole, in_place_of.map_or(whole.1.bbox, |b| b));
+        // An outer group passes as the whole component, or as its own outer group where that fits
+        // better (a refusal is the whole component's).
+        if let Some((own, inner_box)) = (enclosed && slot == 0).then(|| refs.own_outer.get(&(c.layout, *pc))).flatten()
+            && let Slot::Passed(iou) = judge_slot(c, slot, g, gb, own, own.1.bbox)
+            && !matches!(v, Slot::Passed(w) if w >= iou)
+        {
+            v = Slot::Passed(iou);
+            in_place_of = Some(*inner_box);
         }
-        // An enclosure's inner part keeps its proportions ([`INNER_ASPECT`]).
-        if enclosed && slot == 1 && (ln_aspect(gb) - ln_aspect(sf.bbox)).abs() > INNER_ASPECT {
-            return Harvest::Rejected(false);
+        // That inner part must then be nowhere in the character: the new part is its group
+        // exactly, contour for contour (a cut that handed 广's dot to 黃 in 廣 has one contour too
+        // many there, within `contours_agree`).
+        if in_place_of.is_some() && slot == 1 && matches!(v, Slot::Passed(_)) && inked_contours(g) != whole.3 {
+            v = Slot::Refused(Refusal::Contours);
         }
-        let a = raster::rasterize(g, rect_to_pixels(gb, RASTER), RASTER);
-        let iou = shape_iou(&a, b, RASTER);
         boxes.push(gb);
-        ious.push(iou);
-        counts.push((inked_contours(g), *sn));
+        verdicts.push(v);
     }
-    // The whole component and nothing else: a stroke group too few or too many (a wrong cut; the
-    // ink and the stretched shape above do not see it, a piece stretched onto its own box looks
-    // much like the squeezed whole).
+    // Refusals in the order of the checks: ink and proportions of any slot, then its contours
+    // (the whole component and nothing else: a stroke group too few or too many is a wrong cut;
+    // the ink and the stretched shape do not see it, a piece stretched onto its own box looks much
+    // like the squeezed whole), then its shape.
+    for k in [Refusal::Ink, Refusal::Proportions, Refusal::Contours, Refusal::Shape] {
+        if verdicts.iter().any(|v| matches!(v, Slot::Refused(r) if *r == k)) {
+            return match k {
+                Refusal::Ink => Harvest::Rejected(true),
+                Refusal::Contours => Harvest::RejectedContours,
+                Refusal::Proportions | Refusal::Shape => Harvest::Rejected(false),
+            };
+        }
+    }
+    for v in &verdicts {
+        if let Slot::Passed(iou) = v {
+            ious.push(*iou);
+        }
+    }
+    Harvest::Ok(SourceChar { ch: c.ch, parts: c.parts.iter().map(|p| p.0).collect(), own_outer: in_place_of.is_some(), boxes, outlines: groups.into_iter().map(Arc::new).collect(), ious })
+}
+
+/// Why one group of a cut is refused.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Refusal {
+    Ink,
+    Proportions,
+    Contours,
+    Shape,
+}
+
+/// One group's verdict: passed (its shape IoU) or refused.
+enum Slot {
+    Passed(f64),
+    Refused(Refusal),
+}
+
+/// The checks of one group `g` (box `gb`) in slot `slot` of `c` against the reference `r`; an
+/// enclosure's inner part keeps the proportions of `aspect` (the component's box, or the box of
+/// the outer part's own inner part it replaces).
+fn judge_slot(c: &Composition, slot: usize, g: &BezPath, gb: Rect, r: &Standalone, aspect: Rect) -> Slot {
+    let (_, sf, b, sn) = r;
+    let enclosed = matches!(c.layout, Layout::Enclosed(_));
+    // The stand-alone component stretched onto the group's box: similar ink, overlapping shape.
+    let stretch = (gb.area() / sf.bbox.area().max(1.0)).max(1e-6);
+    let ratio = g.area().abs() / (sf.ink * stretch).max(1e-6);
+    let flat = sf.bbox.width() < 1.0 || sf.bbox.height() < 1.0;
+    let outer = enclosed && slot == 0;
+    let hi = if outer { INK_RATIO_OUTER } else { INK_RATIO.1 };
+    if !flat && !(INK_RATIO.0..=hi).contains(&ratio) {
+        return Slot::Refused(Refusal::Ink);
+    }
+    // An enclosure's inner part keeps its proportions ([`INNER_ASPECT`]).
+    if enclosed && slot == 1 && (ln_aspect(gb) - ln_aspect(aspect)).abs() > INNER_ASPECT {
+        return Slot::Refused(Refusal::Proportions);
+    }
     // An enclosure's inner part has no fewer contours than its stand-alone component: one
     // contour fewer is a stroke group the outer part took (Noto Sans CJK SC's 召 from 超, whose
     // cut gives 走 the 刀 and leaves 召 a 口: 2 contours against 3, inside `CONTOUR_RATIO`).
     // The outer part's box is the whole character whatever the cut, so this is seen only in the
     // inner part. Development fonts, share over 2 % of the em: Noto Serif CJK SC 2.58 → 2.58 %
     // (mean chamfer 0.665 → 0.664 px), TW-Kai 13.96 → 13.94 %.
-    let inner_short = enclosed && counts.get(1).is_some_and(|&(g, s)| g < s);
-    if inner_short || counts.iter().any(|&(g, s)| !contours_agree(g, s)) {
-        return Harvest::RejectedContours;
+    let n = inked_contours(g);
+    if (enclosed && slot == 1 && n < *sn) || !contours_agree(n, *sn) {
+        return Slot::Refused(Refusal::Contours);
     }
+    let a = raster::rasterize(g, rect_to_pixels(gb, RASTER), RASTER);
+    let iou = shape_iou(&a, b, RASTER);
     let min_iou = if enclosed { MIN_FORM_IOU_ENCLOSED } else { MIN_FORM_IOU };
-    if ious.iter().any(|&x| x < min_iou) {
-        return Harvest::Rejected(false);
+    if iou < min_iou {
+        return Slot::Refused(Refusal::Shape);
     }
-    Harvest::Ok(SourceChar { ch: c.ch, parts: c.parts.iter().map(|p| p.0).collect(), boxes, outlines: groups.into_iter().map(Arc::new).collect(), ious })
+    Slot::Passed(iou)
 }
 
 impl Placer for HarvestPlacer {
@@ -998,6 +1127,48 @@ mod tests {
     /// 辶-like: an outer part whose dot lies inside the enclosed space is cut with the dot in
     /// the inner group; the contour counts of the stand-alone parts move it back.
     #[test]
+    fn an_outer_part_may_be_drawn_without_the_inner_part_a_new_one_replaces() {
+        // An upper-left frame (┌) with an inner block of its own: the component 鹿 (frame + 比).
+        let mut frame = BezPath::new();
+        for (k, p) in [(0.0, 0.0), (150.0, 0.0), (150.0, 850.0), (1000.0, 850.0), (1000.0, 1000.0), (0.0, 1000.0)].into_iter().enumerate() {
+            if k == 0 { frame.move_to(p) } else { frame.line_to(p) }
+        }
+        frame.close_path();
+        let own_inner = rect(300.0, 100.0, 900.0, 700.0, true);
+        let mut outer = frame.clone();
+        outer.extend(own_inner.clone());
+        // The new part: three columns (川) in the inner block's room.
+        let mut new = BezPath::new();
+        for (x0, x1) in [(300.0, 500.0), (550.0, 700.0), (750.0, 900.0)] {
+            new.extend(rect(x0, 100.0, x1, 700.0, true));
+        }
+        let layout = Layout::Enclosed(crate::layout::Enclosure::UpperLeft);
+        let sa = |p: &BezPath| -> Standalone {
+            let b = p.bounding_box();
+            (Arc::new(p.clone()), feat(p, b), raster::rasterize(p, rect_to_pixels(b, RASTER), RASTER), inked_contours(p))
+        };
+        let whole: HashMap<char, Standalone> = [('鹿', sa(&outer)), ('川', sa(&new))].into_iter().collect();
+        let cut = split_contour_groups(&outer, layout).unwrap();
+        let own_outer = [((layout, '鹿'), (sa(&cut[0]), cut[1].bounding_box()))].into_iter().collect();
+        let refs = References { whole: whole.clone(), own_outer };
+        let bare = References { whole, own_outer: HashMap::new() };
+        let c = crate::plan::Composition { ch: '麋', gid: skrifa::GlyphId::new(1), layout, parts: vec![('鹿', skrifa::GlyphId::new(2)), ('川', skrifa::GlyphId::new(3))] };
+        let judged = |glyph: &BezPath, refs: &References| judge_groups(&c, split_contour_groups(glyph, layout).unwrap(), refs);
+        // Drawn as the designer of 麋 does: the frame without its block, the new part in its place.
+        let mut replaced = frame.clone();
+        replaced.extend(new.clone());
+        assert!(matches!(judged(&replaced, &bare), Harvest::RejectedContours), "as the whole 鹿 the frame is a piece");
+        let Harvest::Ok(s) = judged(&replaced, &refs) else { panic!("not harvested as 鹿 without its inner part") };
+        assert!(s.own_outer);
+        // The block kept but cut into the inner group (as 广's dot with 黃 in 廣): the inner group
+        // has one contour too many, within `contours_agree`, and is refused.
+        let mut kept = replaced.clone();
+        kept.extend(own_inner.clone());
+        assert!(contours_agree(4, 3));
+        assert!(matches!(judged(&kept, &refs), Harvest::RejectedContours));
+    }
+
+    #[test]
     fn a_detached_stroke_of_the_outer_part_goes_back_to_it() {
         let mut body = BezPath::new(); // an L along the left and the bottom
         for (k, p) in [(0.0, 0.0), (1000.0, 0.0), (1000.0, 150.0), (150.0, 150.0), (150.0, 1000.0), (0.0, 1000.0)].into_iter().enumerate() {
@@ -1014,7 +1185,7 @@ mod tests {
         let mut outer = body.clone();
         outer.extend(dot.clone());
         let sa = |p: &BezPath| -> Standalone { (Arc::new(p.clone()), feat(p, p.bounding_box()), Vec::new(), inked_contours(p)) };
-        let standalone: HashMap<char, Standalone> = [('辶', sa(&outer)), ('口', sa(&inner))].into_iter().collect();
+        let standalone = References { whole: [('辶', sa(&outer)), ('口', sa(&inner))].into_iter().collect(), own_outer: HashMap::new() };
         let c = crate::plan::Composition { ch: '这', gid: skrifa::GlyphId::new(1), layout, parts: vec![('辶', skrifa::GlyphId::new(2)), ('口', skrifa::GlyphId::new(3))] };
         let fixed = detached_to_outer(&c, &groups, &standalone).unwrap();
         assert_eq!((inked_contours(&fixed[0]), inked_contours(&fixed[1])), (2, 1));
