@@ -184,3 +184,28 @@ fn walk_radical_keeps_its_dot() {
     }
     assert!(n > 5, "{n} 辶 forms");
 }
+
+/// 气's middle stroke reaches neither surrounded side of ⿹, so the cuts of 氧 氨 氮 氖 gave it to
+/// the inner part, one contour of three: within the contour tolerance, the 气 form lacked it and
+/// new characters built with that form did too (Smiley Sans 氜 ⿹气日 read as 乙 under 日). The
+/// stroke goes back to the outer part (the component's own cut says which stroke, its box where):
+/// their 气 forms are the whole 气, contour for contour. (氟's designer joined that stroke to 弗:
+/// its inner group has 弗's contours exactly, and it stays as drawn.)
+#[test]
+fn upper_right_enclosure_keeps_its_inner_stroke() {
+    let path = common::fixture("SmileySans-compositions.ttf");
+    let font = SourceFont::open(&path, 0).unwrap();
+    let comps = compositions_in(&inked_chars(&font), IdsTable::builtin(), Region::default());
+    let h = harvest(&path, &comps, &font);
+    let qi = comps.iter().find_map(|c| c.parts.iter().find(|p| p.0 == '气')).map(|p| p.1).unwrap();
+    let want = inked(&font.outline(qi).unwrap());
+    let layout = Layout::Enclosed(fontcomplete::layout::Enclosure::UpperRight);
+    let forms = h.forms(layout, 0, '气');
+    for ch in "氧氨氮氖".chars() {
+        let f = forms.iter().find(|f| f.source == ch).unwrap_or_else(|| panic!("no 气 form from {ch}"));
+        assert_eq!(inked(f.outline), want, "气 from {ch}: a stroke short");
+        let inner = h.forms(layout, 1, comps.iter().find(|c| c.ch == ch).unwrap().parts[1].0);
+        let g = inner.iter().find(|f| f.source == ch).unwrap();
+        assert!(g.bbox.y1 < f.bbox.y1 - 0.3 * (f.bbox.y1 - f.bbox.y0), "{ch}: the inner part reaches up to 气's strokes");
+    }
+}

@@ -42,6 +42,11 @@
 //! would need a scale well beyond its limit ([`CLAMP_EVIDENCE`]) is refused for that character:
 //! the slot is chosen again among the other sources' forms, then falls back.
 //!
+//! **Detached strokes.** A stroke of an enclosure's outer part that reaches none of the surrounded
+//! sides (辶's dot, 气's middle stroke, 疒's dots) is cut with the inner part; it is given back to
+//! the outer part before the checks (`harvest_one`: by contour counts for ⿺, by the stroke's
+//! place in the component's own glyph for the others).
+//!
 //! **Outer parts drawn without their own inner part.** Some designs put a new part *in place of*
 //! the outer component's own inner part: 麋 麇 麈 ⿸鹿X have X where 鹿's 比 was, 虞 ⿸虍吴 drops
 //! 虍's inner strokes. An enclosure's outer group is therefore also compared with the outer group
@@ -130,6 +135,11 @@ const RASTER: usize = 24;
 pub const CONSENSUS: usize = 8;
 /// Weight scale of the consensus (score units; see [`CONSENSUS`]).
 pub const CONSENSUS_TAU: f64 = 0.5;
+/// A component's own detached stroke is a contour of a character's inner group whose box, centred
+/// on the expected one, overlaps it at least this much ([`own_strokes_to_outer`]) …
+pub const OWN_STROKE_IOU: f64 = 0.5;
+/// … and whose centre is at most this share of the outer part's size from the expected place.
+pub const OWN_STROKE_NEAR: f64 = 0.12;
 /// An enclosure's outer part is also compared with its own outer group ([`References`]) when its
 /// own inner group holds at least this share of its ink.
 pub const OWN_INNER_SHARE: f64 = 0.2;
@@ -465,6 +475,16 @@ impl HarvestPlacer {
             comps.iter().filter(|c| matches!(c.layout, Layout::Enclosed(_))).map(|c| (c.layout, c.parts[0].0, c.parts[0].1)).collect();
         outers.sort_unstable_by_key(|x| (x.0.code(), x.1));
         outers.dedup_by_key(|x| (x.0, x.1));
+        let own_strokes: HashMap<(Layout, char), (Rect, Vec<Rect>)> = outers
+            .par_iter()
+            .filter_map(|&(layout, c, g)| {
+                let p = font.outline(g).ok()?;
+                let groups = split_contour_groups(&p, layout)?;
+                let inner = groups.get(1)?;
+                let boxes: Vec<Rect> = filled_contours(inner).iter().map(|c| c.bounding_box()).collect();
+                (!boxes.is_empty()).then(|| ((layout, c), (p.bounding_box(), boxes)))
+            })
+            .collect();
         let own_outer: HashMap<(Layout, char), (Standalone, Rect)> = outers
             .par_iter()
             .filter_map(|&(layout, c, g)| {
@@ -484,7 +504,7 @@ impl HarvestPlacer {
                 Some(((layout, c), ((Arc::new(outer.clone()), feat(outer, b), img, inked_contours(outer)), inner.bounding_box())))
             })
             .collect();
-        let refs = References { whole: standalone, own_outer };
+        let refs = References { whole: standalone, own_outer, own_strokes };
         let results: Vec<(Layout, Harvest)> = comps
             .par_iter()
             .filter(|c| c.layout != Layout::Single)
@@ -898,14 +918,27 @@ struct References {
     /// (layout, outer component) → its outer group in its own glyph, and the box of its own inner
     /// group (the room a new part takes in its place).
     own_outer: HashMap<(Layout, char), (Standalone, Rect)>,
+    /// (layout, outer component) → its glyph's box and the boxes of the filled contours its own
+    /// cut puts in the inner group (气's middle stroke under ⿹, 辶's dot under ⿺): strokes of
+    /// the component that a character's cut hands to the new part ([`own_strokes_to_outer`]).
+    own_strokes: HashMap<(Layout, char), (Rect, Vec<Rect>)>,
 }
 
 fn harvest_one(font: &SourceFont, c: &Composition, standalone: &References) -> Harvest {
     let Ok(outline) = font.outline(c.gid) else { return Harvest::NoSplit };
     let Some(groups) = split_contour_groups(&outline, c.layout) else { return Harvest::NoSplit };
-    // Only ⿺: on the development fonts ⿸ and ⿹ came out worse (虍 疒 气, whose inner strokes
-    // are the inner part's), ⿵ changed little (docs/results.md, "Detached strokes of ⿺ outer parts").
+    // A stroke of the outer part that the cut handed to the new part goes back to it: for ⿺ the
+    // inner group's farthest contours when the contour counts say so (辶's dot, 瓦's inner
+    // stroke; `detached_to_outer`), for the other enclosures the component's own detached strokes
+    // found by their boxes (广's and 疒's dots, 气's middle stroke; `own_strokes_to_outer`). Each
+    // was the better of the two for its layouts on the development fonts (docs/results.md,
+    // "Detached strokes of ⿺ outer parts" and "… of the other enclosures").
     if c.layout != Layout::Enclosed(crate::layout::Enclosure::LowerLeft) {
+        if let Some(fixed) = own_strokes_to_outer(c, &groups, standalone)
+            && let h @ Harvest::Ok(_) = judge_groups(c, fixed, standalone)
+        {
+            return h;
+        }
         return judge_groups(c, groups, standalone);
     }
     let first = judge_groups(c, groups.clone(), standalone);
@@ -916,6 +949,72 @@ fn harvest_one(font: &SourceFont, c: &Composition, standalone: &References) -> H
         Some(h @ Harvest::Ok(_)) => h,
         _ => first,
     }
+}
+
+/// The filled contours of a group (those wound like its largest).
+fn filled_contours(g: &BezPath) -> Vec<BezPath> {
+    let cs: Vec<BezPath> = contours(g).into_iter().filter(|c| c.area().abs() > 0.0).collect();
+    let Some(main) = cs.iter().max_by(|a, b| a.bounding_box().area().total_cmp(&b.bounding_box().area())) else { return Vec::new() };
+    let sign = main.area().signum();
+    cs.into_iter().filter(|c| c.area().signum() == sign).collect()
+}
+
+/// Box IoU.
+fn box_iou(a: Rect, b: Rect) -> f64 {
+    let i = a.intersect(b);
+    let inter = if i.width() > 0.0 && i.height() > 0.0 { i.area() } else { 0.0 };
+    inter / (a.area() + b.area() - inter).max(1e-9)
+}
+
+/// A source's cut with the outer component's own detached strokes given back to it: each filled
+/// contour that the component's own cut puts in the inner group (气's middle stroke under ⿹) is
+/// found in the source's inner group by its box, the component's glyph box mapped onto the
+/// outer group's ([`OWN_STROKE_IOU`], [`OWN_STROKE_NEAR`]), and moved to the outer group, with
+/// the holes it contains. `None` when the component has no such strokes or one is not found.
+fn own_strokes_to_outer(c: &Composition, groups: &[BezPath], refs: &References) -> Option<Vec<BezPath>> {
+    let (own_box, strokes) = refs.own_strokes.get(&(c.layout, c.parts[0].0))?;
+    let to = box_to_box(*own_box, groups[0].bounding_box());
+    let cs: Vec<BezPath> = contours(&groups[1]).into_iter().filter(|c| c.area().abs() > 0.0).collect();
+    let main = (0..cs.len()).max_by(|&a, &b| cs[a].bounding_box().area().total_cmp(&cs[b].bounding_box().area()))?;
+    let sign = cs[main].area().signum();
+    let mut taken: Vec<usize> = Vec::new();
+    let em = groups[0].bounding_box().width().max(groups[0].bounding_box().height()).max(1.0);
+    for s in strokes {
+        let want = to.transform_rect_bbox(*s);
+        // The contour of the most similar size (box IoU with the centres together) near where the
+        // stroke is expected: a designer moves a stroke a little from character to character.
+        let best = (0..cs.len())
+            .filter(|&i| cs[i].area().signum() == sign && !taken.contains(&i))
+            .filter(|&i| (cs[i].bounding_box().center() - want.center()).hypot() <= OWN_STROKE_NEAR * em)
+            .map(|i| {
+                let b = cs[i].bounding_box();
+                (i, box_iou(b, want.with_origin((want.x0 + b.center().x - want.center().x, want.y0 + b.center().y - want.center().y))))
+            })
+            .max_by(|a, b| a.1.total_cmp(&b.1))?;
+        if best.1 < OWN_STROKE_IOU {
+            return None;
+        }
+        taken.push(best.0);
+    }
+    // Holes go with the taken contour that contains them.
+    let inside = |h: usize, f: usize| {
+        let (hb, fb) = (cs[h].bounding_box(), cs[f].bounding_box());
+        fb.x0 <= hb.x0 && fb.y0 <= hb.y0 && fb.x1 >= hb.x1 && fb.y1 >= hb.y1
+    };
+    let moved: Vec<usize> = (0..cs.len()).filter(|&i| taken.contains(&i) || (cs[i].area().signum() != sign && taken.iter().any(|&f| inside(i, f)))).collect();
+    if moved.len() == cs.len() {
+        return None;
+    }
+    let mut outer = groups[0].clone();
+    let mut inner = BezPath::new();
+    for (i, c) in cs.iter().enumerate() {
+        if moved.contains(&i) {
+            outer.extend(c.elements().iter().copied());
+        } else {
+            inner.extend(c.elements().iter().copied());
+        }
+    }
+    Some(vec![outer, inner])
 }
 
 /// An enclosure's outer part with a stroke of its own inside the enclosed space (瓦's dot in
@@ -1150,8 +1249,8 @@ mod tests {
         let whole: HashMap<char, Standalone> = [('鹿', sa(&outer)), ('川', sa(&new))].into_iter().collect();
         let cut = split_contour_groups(&outer, layout).unwrap();
         let own_outer = [((layout, '鹿'), (sa(&cut[0]), cut[1].bounding_box()))].into_iter().collect();
-        let refs = References { whole: whole.clone(), own_outer };
-        let bare = References { whole, own_outer: HashMap::new() };
+        let refs = References { whole: whole.clone(), own_outer, own_strokes: HashMap::new() };
+        let bare = References { whole, own_outer: HashMap::new(), own_strokes: HashMap::new() };
         let c = crate::plan::Composition { ch: '麋', gid: skrifa::GlyphId::new(1), layout, parts: vec![('鹿', skrifa::GlyphId::new(2)), ('川', skrifa::GlyphId::new(3))] };
         let judged = |glyph: &BezPath, refs: &References| judge_groups(&c, split_contour_groups(glyph, layout).unwrap(), refs);
         // Drawn as the designer of 麋 does: the frame without its block, the new part in its place.
@@ -1166,6 +1265,46 @@ mod tests {
         kept.extend(own_inner.clone());
         assert!(contours_agree(4, 3));
         assert!(matches!(judged(&kept, &refs), Harvest::RejectedContours));
+    }
+
+    #[test]
+    fn the_components_own_detached_stroke_goes_back_to_the_outer_part() {
+        // An upper-left frame (┌) with a short stroke under its top bar that reaches no surrounded
+        // side (as 气's middle stroke under ⿹), so that the cut of the component itself and of
+        // every character with it outside puts that stroke in the inner group.
+        let mut frame = BezPath::new();
+        for (k, p) in [(0.0, 0.0), (150.0, 0.0), (150.0, 750.0), (1000.0, 750.0), (1000.0, 880.0), (0.0, 880.0)].into_iter().enumerate() {
+            if k == 0 { frame.move_to(p) } else { frame.line_to(p) }
+        }
+        frame.close_path();
+        let dot = rect(300.0, 620.0, 800.0, 700.0, true);
+        let mut guang = frame.clone(); // the component
+        guang.extend(dot.clone());
+        let layout = Layout::Enclosed(crate::layout::Enclosure::UpperLeft);
+        let own = split_contour_groups(&guang, layout).unwrap();
+        assert_eq!((inked_contours(&own[0]), inked_contours(&own[1])), (1, 1), "the component's own cut puts the stroke inside");
+        let inner = rect(350.0, 100.0, 900.0, 550.0, true);
+        let mut ch = guang.clone();
+        ch.extend(inner.clone());
+        let groups = split_contour_groups(&ch, layout).unwrap();
+        assert_eq!(inked_contours(&groups[1]), 2, "and so does the character's");
+        let sa = |p: &BezPath| -> Standalone {
+            let b = p.bounding_box();
+            (Arc::new(p.clone()), feat(p, b), raster::rasterize(p, rect_to_pixels(b, RASTER), RASTER), inked_contours(p))
+        };
+        let own_strokes = [((layout, '广'), (guang.bounding_box(), vec![dot.bounding_box()]))].into_iter().collect();
+        let refs = References { whole: [('广', sa(&guang)), ('口', sa(&inner))].into_iter().collect(), own_outer: HashMap::new(), own_strokes };
+        let c = crate::plan::Composition { ch: '庐', gid: skrifa::GlyphId::new(1), layout, parts: vec![('广', skrifa::GlyphId::new(2)), ('口', skrifa::GlyphId::new(3))] };
+        let fixed = own_strokes_to_outer(&c, &groups, &refs).unwrap();
+        assert_eq!((inked_contours(&fixed[0]), inked_contours(&fixed[1])), (2, 1));
+        assert_eq!(fixed[1].bounding_box(), inner.bounding_box());
+        assert!(matches!(judge_groups(&c, fixed, &refs), Harvest::Ok(_)));
+        // A character drawn without that stroke (its inner part alone inside): no contour of the
+        // inner group is at the stroke's place, nothing moves.
+        let mut high = frame.clone();
+        high.extend(rect(300.0, 100.0, 900.0, 420.0, true));
+        let groups = split_contour_groups(&high, layout).unwrap();
+        assert!(own_strokes_to_outer(&c, &groups, &refs).is_none());
     }
 
     #[test]
@@ -1185,7 +1324,7 @@ mod tests {
         let mut outer = body.clone();
         outer.extend(dot.clone());
         let sa = |p: &BezPath| -> Standalone { (Arc::new(p.clone()), feat(p, p.bounding_box()), Vec::new(), inked_contours(p)) };
-        let standalone = References { whole: [('辶', sa(&outer)), ('口', sa(&inner))].into_iter().collect(), own_outer: HashMap::new() };
+        let standalone = References { whole: [('辶', sa(&outer)), ('口', sa(&inner))].into_iter().collect(), own_outer: HashMap::new(), own_strokes: HashMap::new() };
         let c = crate::plan::Composition { ch: '这', gid: skrifa::GlyphId::new(1), layout, parts: vec![('辶', skrifa::GlyphId::new(2)), ('口', skrifa::GlyphId::new(3))] };
         let fixed = detached_to_outer(&c, &groups, &standalone).unwrap();
         assert_eq!((inked_contours(&fixed[0]), inked_contours(&fixed[1])), (2, 1));
