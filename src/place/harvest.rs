@@ -135,6 +135,12 @@ const RASTER: usize = 24;
 pub const CONSENSUS: usize = 8;
 /// Weight scale of the consensus (score units; see [`CONSENSUS`]).
 pub const CONSENSUS_TAU: f64 = 0.5;
+/// Further cuts (the next widest clean gaps) tried when the widest gap's groups of a ⿰ or ⿱
+/// character fail the checks (`harvest_one`). Chosen on the development fonts (share over 2 % of
+/// the em, Noto Serif CJK SC / TW-Kai), retrying after a contour refusal: none 2.27 / 11.55 %,
+/// 1: 2.22 / 11.37 %, 2: 2.27 / 10.40 %, 4: 2.25 / 9.68 %, 10: the same as 4; 4 after any
+/// refusal: 2.13 / 9.47 %.
+pub const RECUTS: usize = 4;
 /// A component's own detached stroke is a contour of a character's inner group whose box, centred
 /// on the expected one, overlaps it at least this much ([`own_strokes_to_outer`]) …
 pub const OWN_STROKE_IOU: f64 = 0.5;
@@ -155,6 +161,20 @@ type Peers = Vec<(u32, f64)>;
 /// contours are then grouped (widest gaps along the layout axis; for enclosures, the outer part is
 /// every filled contour that reaches a surrounded side).
 pub fn split_contour_groups(outline: &BezPath, layout: Layout) -> Option<Vec<BezPath>> {
+    split_groups(outline, layout, 0)
+}
+
+/// The groups of [`split_contour_groups`] with a two-part side-by-side layout (⿰ ⿱) cut at its
+/// `rank`-th widest gap (0: the widest) among the clean ones (overlap under a tenth of the extent);
+/// `None` when there is no such cut. Other layouts: rank 0 only.
+pub fn split_contour_groups_at(outline: &BezPath, layout: Layout, rank: usize) -> Option<Vec<BezPath>> {
+    split_groups(outline, layout, rank)
+}
+
+fn split_groups(outline: &BezPath, layout: Layout, rank: usize) -> Option<Vec<BezPath>> {
+    if rank > 0 && !matches!(layout, Layout::LeftRight | Layout::TopBottom) {
+        return None;
+    }
     let cs = contours(outline);
     let info: Vec<(Rect, f64)> = cs.iter().map(|c| (c.bounding_box(), c.area())).collect();
     let valid: Vec<usize> = (0..cs.len()).filter(|&i| info[i].1.abs() > 0.0).collect();
@@ -197,7 +217,7 @@ pub fn split_contour_groups(outline: &BezPath, layout: Layout) -> Option<Vec<Bez
             order.sort_by(|&a, &b| axis_key(&ub[a], horizontal).total_cmp(&axis_key(&ub[b], horizontal)));
             let sorted: Vec<Rect> = order.iter().map(|&u| ub[u]).collect();
             let extent = if horizontal { all.width() } else { all.height() };
-            let cuts = axis_cuts(&sorted, horizontal, arity, extent)?;
+            let cuts = if rank == 0 { axis_cuts(&sorted, horizontal, arity, extent)? } else { vec![ranked_cut(&sorted, horizontal, extent, rank)?] };
             for (pos, &u) in order.iter().enumerate() {
                 slot_of[u] = cuts.iter().filter(|&&k| pos > k).count();
             }
@@ -241,6 +261,24 @@ struct Feat {
     /// |filled area| in font units².
     ink: f64,
     contours: usize,
+}
+
+/// The cut after sorted item k with the `rank`-th widest gap (0: the widest) among the clean ones
+/// (the gap as in `axis_cuts`: the rest's start minus the prefix's end; clean: over −extent/10).
+fn ranked_cut(sorted: &[Rect], horizontal: bool, extent: f64, rank: usize) -> Option<usize> {
+    let lo = |b: &Rect| if horizontal { b.x0 } else { -b.y1 };
+    let hi = |b: &Rect| if horizontal { b.x1 } else { -b.y0 };
+    let n = sorted.len();
+    let mut gaps: Vec<(usize, f64)> = (0..n.saturating_sub(1))
+        .map(|k| {
+            let end = sorted[..=k].iter().map(hi).fold(f64::MIN, f64::max);
+            let start = sorted[k + 1..].iter().map(lo).fold(f64::MAX, f64::min);
+            (k, start - end)
+        })
+        .filter(|&(_, g)| g >= -0.1 * extent)
+        .collect();
+    gaps.sort_by(|a, b| b.1.total_cmp(&a.1).then(a.0.cmp(&b.0)));
+    gaps.get(rank).map(|&(k, _)| k)
 }
 
 fn feat(p: &BezPath, bbox: Rect) -> Feat {
@@ -563,6 +601,10 @@ impl HarvestPlacer {
         let feats = standalone.into_iter().map(|(c, (_, f, _, _))| (c, f)).collect();
         let effects = PartEffects::fit(&sources, &layouts, em);
         stats.seconds = t0.elapsed().as_secs_f64();
+        for (l, (n, split, ok)) in &stats.per_layout {
+            let (ink, shape) = stats.rejected.get(l).copied().unwrap_or_default();
+            log::debug!("harvest {l}: {n} compositions, {split} split, {ok} accepted; refused for ink {ink}, shape {shape}, contours {}", stats.rejected_contours.get(l).copied().unwrap_or_default());
+        }
         HarvestPlacer { forms: Arc::new(Forms { sources, index, feats, em, effects }), fallback, consensus: CONSENSUS, partner_effects: true, stats }
     }
 
@@ -933,6 +975,23 @@ fn harvest_one(font: &SourceFont, c: &Composition, standalone: &References) -> H
     // found by their boxes (广's and 疒's dots, 气's middle stroke; `own_strokes_to_outer`). Each
     // was the better of the two for its layouts on the development fonts (docs/results.md,
     // "Detached strokes of ⿺ outer parts" and "… of the other enclosures").
+    if matches!(c.layout, Layout::LeftRight | Layout::TopBottom) {
+        let first = judge_groups(c, groups, standalone);
+        if matches!(first, Harvest::Ok(_)) {
+            return first;
+        }
+        // A cut at the widest gap whose groups are not their parts (the wrong stroke groups, ink
+        // or shape): the widest gap can be inside a part (between the far-apart strokes of 儿 or
+        // 川) while the parts' own gap is narrower, or the parts overlap along the axis; the next
+        // widest clean gaps are tried.
+        for rank in 1..=RECUTS {
+            let Some(g) = split_contour_groups_at(&outline, c.layout, rank) else { break };
+            if let h @ Harvest::Ok(_) = judge_groups(c, g, standalone) {
+                return h;
+            }
+        }
+        return first;
+    }
     if c.layout != Layout::Enclosed(crate::layout::Enclosure::LowerLeft) {
         if let Some(fixed) = own_strokes_to_outer(c, &groups, standalone)
             && let h @ Harvest::Ok(_) = judge_groups(c, fixed, standalone)
@@ -1265,6 +1324,35 @@ mod tests {
         kept.extend(own_inner.clone());
         assert!(contours_agree(4, 3));
         assert!(matches!(judged(&kept, &refs), Harvest::RejectedContours));
+    }
+
+    #[test]
+    fn a_cut_whose_groups_are_not_their_parts_is_tried_at_the_next_gap() {
+        // 川-like left part (three close bars) beside a right part of two bars far apart: the
+        // widest gap is inside the right part.
+        let bar = |x0: f64, x1: f64| rect(x0, 0.0, x1, 1000.0, true);
+        let mut left = BezPath::new();
+        for (a, b) in [(0.0, 50.0), (80.0, 130.0), (160.0, 210.0)] {
+            left.extend(bar(a, b));
+        }
+        let mut right = bar(260.0, 300.0);
+        right.extend(bar(600.0, 640.0));
+        let mut ch = left.clone();
+        ch.extend(right.clone());
+        let sa = |p: &BezPath| -> Standalone {
+            let b = p.bounding_box();
+            (Arc::new(p.clone()), feat(p, b), raster::rasterize(p, rect_to_pixels(b, RASTER), RASTER), inked_contours(p))
+        };
+        let refs = References { whole: [('川', sa(&left)), ('儿', sa(&right))].into_iter().collect(), own_outer: HashMap::new(), own_strokes: HashMap::new() };
+        let c = crate::plan::Composition { ch: '㕥', gid: skrifa::GlyphId::new(1), layout: Layout::LeftRight, parts: vec![('川', skrifa::GlyphId::new(2)), ('儿', skrifa::GlyphId::new(3))] };
+        let widest = split_contour_groups(&ch, Layout::LeftRight).unwrap();
+        assert_eq!((inked_contours(&widest[0]), inked_contours(&widest[1])), (4, 1));
+        assert!(!matches!(judge_groups(&c, widest, &refs), Harvest::Ok(_)));
+        let next = split_contour_groups_at(&ch, Layout::LeftRight, 1).unwrap();
+        assert_eq!(next[0].bounding_box(), left.bounding_box());
+        assert!(matches!(judge_groups(&c, next, &refs), Harvest::Ok(_)));
+        // Enclosures have one cut only.
+        assert!(split_contour_groups_at(&ch, Layout::Enclosed(crate::layout::Enclosure::UpperLeft), 1).is_none());
     }
 
     #[test]
