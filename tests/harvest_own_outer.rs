@@ -10,17 +10,8 @@ use common::*;
 
 #[test]
 fn outer_parts_are_drawn_without_the_inner_part_the_new_one_replaces() {
-    let dir = tempfile::tempdir().unwrap();
-    let input = fixture("SmileySans-enclosures.ttf");
-    let (report, out) = (dir.path().join("r.json"), dir.path().join("out.ttf"));
     let chars = "䴟麀麃麐麖虖虜膚";
-    let o = run(&[input.to_str().unwrap(), "-o", out.to_str().unwrap(), "--chars", chars, "--report", report.to_str().unwrap(), "--log", "error"]);
-    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
-    ots_ok(&out).unwrap();
-    let r: serde_json::Value = serde_json::from_slice(&std::fs::read(&report).unwrap()).unwrap();
-    let generated = r["generated"].as_array().unwrap();
-    for c in chars.chars() {
-        let g = generated.iter().find(|g| g["char"] == c.to_string()).unwrap_or_else(|| panic!("{c} not built"));
+    for (c, g) in chars.chars().zip(complete_chars("SmileySans-enclosures.ttf", chars)) {
         let seq = g["sequence"].as_str().unwrap();
         assert!(seq.starts_with("⿸鹿") || seq.starts_with("⿸虍"), "{g}");
         // The outer part is a form of the font's own ⿸鹿X / ⿸虍X characters …

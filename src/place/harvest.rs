@@ -1064,7 +1064,13 @@ fn own_strokes_to_outer(c: &Composition, groups: &[BezPath], refs: &References) 
     if moved.len() == cs.len() {
         return None;
     }
-    let mut outer = groups[0].clone();
+    Some(moved_to_outer(&groups[0], &cs, &moved))
+}
+
+/// The two groups of an enclosure with the inner group's contours `moved` (indices into `cs`, the
+/// inner group's contours) given to the outer group.
+fn moved_to_outer(outer: &BezPath, cs: &[BezPath], moved: &[usize]) -> Vec<BezPath> {
+    let mut outer = outer.clone();
     let mut inner = BezPath::new();
     for (i, c) in cs.iter().enumerate() {
         if moved.contains(&i) {
@@ -1073,7 +1079,7 @@ fn own_strokes_to_outer(c: &Composition, groups: &[BezPath], refs: &References) 
             inner.extend(c.elements().iter().copied());
         }
     }
-    Some(vec![outer, inner])
+    vec![outer, inner]
 }
 
 /// An enclosure's outer part with a stroke of its own inside the enclosed space (瓦's dot in
@@ -1108,16 +1114,7 @@ fn detached_to_outer(c: &Composition, groups: &[BezPath], standalone: &Reference
         return None;
     }
     let moved = &far[..m];
-    let mut outer = groups[0].clone();
-    let mut inner = BezPath::new();
-    for (i, c) in cs.iter().enumerate() {
-        if moved.contains(&i) {
-            outer.extend(c.elements().iter().copied());
-        } else {
-            inner.extend(c.elements().iter().copied());
-        }
-    }
-    Some(vec![outer, inner])
+    Some(moved_to_outer(&groups[0], &cs, moved))
 }
 
 /// The checks of [`harvest_one`] on one cut of the character.

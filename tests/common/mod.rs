@@ -16,6 +16,21 @@ pub fn run(args: &[&str]) -> Output {
     bin().args(args).env_remove("SOURCE_DATE_EPOCH").output().expect("run fontcomplete")
 }
 
+/// Completes `chars` in the fixture `font` with the default placer (`--chars … --report`), checks
+/// that it succeeded and that the output passes ots-sanitize, and returns the report's generated
+/// glyph of each character, in the order of `chars` (a character not built is a failure).
+pub fn complete_chars(font: &str, chars: &str) -> Vec<serde_json::Value> {
+    let dir = tempfile::tempdir().unwrap();
+    let input = fixture(font);
+    let (report, out) = (dir.path().join("r.json"), dir.path().join("out.ttf"));
+    let o = run(&[input.to_str().unwrap(), "-o", out.to_str().unwrap(), "--chars", chars, "--report", report.to_str().unwrap(), "--log", "error"]);
+    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+    ots_ok(&out).unwrap();
+    let r: serde_json::Value = serde_json::from_slice(&std::fs::read(&report).unwrap()).unwrap();
+    let generated = r["generated"].as_array().unwrap();
+    chars.chars().map(|c| generated.iter().find(|g| g["char"] == c.to_string()).unwrap_or_else(|| panic!("{c} not built")).clone()).collect()
+}
+
 /// Runs ots-sanitize; the validators are part of the test environment (.ci/run installs them), so
 /// a missing tool is a failure, not a skip.
 pub fn ots_ok(path: &Path) -> Result<(), String> {
