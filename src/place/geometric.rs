@@ -277,6 +277,13 @@ pub(crate) fn axis_key(b: &Rect, horizontal: bool) -> f64 {
 /// `best_cuts` for boxes sorted by `axis_key`: the gap after position k is the start of the rest
 /// minus the end of the prefix, along the reading direction.
 pub(crate) fn axis_cuts(sorted: &[Rect], horizontal: bool, parts: usize, extent: f64) -> Option<Vec<usize>> {
+    let gaps = axis_gaps(sorted, horizontal);
+    best_cuts(sorted.len(), parts, |k| gaps[k], extent)
+}
+
+/// The gap after each position k of boxes sorted by `axis_key` (k < n − 1): the start of the rest
+/// minus the end of the prefix, along the reading direction (negative: overlap).
+fn axis_gaps(sorted: &[Rect], horizontal: bool) -> Vec<f64> {
     let lo = |b: &Rect| if horizontal { b.x0 } else { -b.y1 };
     let hi = |b: &Rect| if horizontal { b.x1 } else { -b.y0 };
     let n = sorted.len();
@@ -288,7 +295,17 @@ pub(crate) fn axis_cuts(sorted: &[Rect], horizontal: bool, parts: usize, extent:
     for i in (0..n).rev() {
         suffix_lo[i] = lo(&sorted[i]).min(suffix_lo[i + 1]);
     }
-    best_cuts(n, parts, |k| suffix_lo[k + 1] - prefix_hi[k], extent)
+    (0..n.saturating_sub(1)).map(|k| suffix_lo[k + 1] - prefix_hi[k]).collect()
+}
+
+/// A two-part cut of boxes sorted by `axis_key`: after the position with the `rank`-th widest gap
+/// (0: the widest; ties by position) among the clean ones (an overlap under a tenth of `extent`,
+/// as `best_cuts` requires). The harvest tries these when the widest gap's groups are not their
+/// parts.
+pub(crate) fn ranked_cut(sorted: &[Rect], horizontal: bool, extent: f64, rank: usize) -> Option<usize> {
+    let mut gaps: Vec<(usize, f64)> = axis_gaps(sorted, horizontal).into_iter().enumerate().filter(|&(_, g)| g >= -0.1 * extent).collect();
+    gaps.sort_by(|a, b| b.1.total_cmp(&a.1).then(a.0.cmp(&b.0)));
+    gaps.get(rank).map(|&(k, _)| k)
 }
 
 /// Where to cut `n` items sorted along a layout axis into `parts` (2 or 3) consecutive groups:

@@ -67,7 +67,7 @@ use std::sync::Arc;
 use kurbo::{Affine, BezPath, PathEl, Rect, Shape};
 use rayon::prelude::*;
 
-use super::geometric::{MAX_ENLARGE, axis_cuts, axis_key, contours};
+use super::geometric::{MAX_ENLARGE, axis_cuts, axis_key, contours, ranked_cut};
 pub use super::geometric::contours_agree;
 use super::placer::{PlaceRequest, Placed, Placer, box_to_box};
 use crate::error::{Error, Result};
@@ -161,17 +161,13 @@ type Peers = Vec<(u32, f64)>;
 /// contours are then grouped (widest gaps along the layout axis; for enclosures, the outer part is
 /// every filled contour that reaches a surrounded side).
 pub fn split_contour_groups(outline: &BezPath, layout: Layout) -> Option<Vec<BezPath>> {
-    split_groups(outline, layout, 0)
+    split_contour_groups_at(outline, layout, 0)
 }
 
 /// The groups of [`split_contour_groups`] with a two-part side-by-side layout (⿰ ⿱) cut at its
 /// `rank`-th widest gap (0: the widest) among the clean ones (overlap under a tenth of the extent);
 /// `None` when there is no such cut. Other layouts: rank 0 only.
 pub fn split_contour_groups_at(outline: &BezPath, layout: Layout, rank: usize) -> Option<Vec<BezPath>> {
-    split_groups(outline, layout, rank)
-}
-
-fn split_groups(outline: &BezPath, layout: Layout, rank: usize) -> Option<Vec<BezPath>> {
     if rank > 0 && !matches!(layout, Layout::LeftRight | Layout::TopBottom) {
         return None;
     }
@@ -261,24 +257,6 @@ struct Feat {
     /// |filled area| in font units².
     ink: f64,
     contours: usize,
-}
-
-/// The cut after sorted item k with the `rank`-th widest gap (0: the widest) among the clean ones
-/// (the gap as in `axis_cuts`: the rest's start minus the prefix's end; clean: over −extent/10).
-fn ranked_cut(sorted: &[Rect], horizontal: bool, extent: f64, rank: usize) -> Option<usize> {
-    let lo = |b: &Rect| if horizontal { b.x0 } else { -b.y1 };
-    let hi = |b: &Rect| if horizontal { b.x1 } else { -b.y0 };
-    let n = sorted.len();
-    let mut gaps: Vec<(usize, f64)> = (0..n.saturating_sub(1))
-        .map(|k| {
-            let end = sorted[..=k].iter().map(hi).fold(f64::MIN, f64::max);
-            let start = sorted[k + 1..].iter().map(lo).fold(f64::MAX, f64::min);
-            (k, start - end)
-        })
-        .filter(|&(_, g)| g >= -0.1 * extent)
-        .collect();
-    gaps.sort_by(|a, b| b.1.total_cmp(&a.1).then(a.0.cmp(&b.0)));
-    gaps.get(rank).map(|&(k, _)| k)
 }
 
 fn feat(p: &BezPath, bbox: Rect) -> Feat {
@@ -500,11 +478,7 @@ impl HarvestPlacer {
                 if p.elements().is_empty() {
                     return None;
                 }
-                let b = p.bounding_box();
-                let f = feat(&p, b);
-                let img = raster::rasterize(&p, rect_to_pixels(b, RASTER), RASTER);
-                let n = inked_contours(&p);
-                Some((c, (Arc::new(p), f, img, n)))
+                Some((c, standalone_of(p)))
             })
             .collect();
         // Each enclosure's outer part as it surrounds its own inner part, where its glyph has one
@@ -513,35 +487,31 @@ impl HarvestPlacer {
             comps.iter().filter(|c| matches!(c.layout, Layout::Enclosed(_))).map(|c| (c.layout, c.parts[0].0, c.parts[0].1)).collect();
         outers.sort_unstable_by_key(|x| (x.0.code(), x.1));
         outers.dedup_by_key(|x| (x.0, x.1));
-        let own_strokes: HashMap<(Layout, char), (Rect, Vec<Rect>)> = outers
+        // Per outer component: its glyph cut in the layout; the boxes of the filled contours the
+        // cut puts inside (its detached strokes), and its outer group when the inner one is a real
+        // part, not a dot or a short stroke (辶 疒 气, a tenth of the ink) that the cut may hand to
+        // the new part and the inner part's checks would not see.
+        type OwnCut = (Option<(Rect, Vec<Rect>)>, Option<(Standalone, Rect)>);
+        let cuts: Vec<((Layout, char), OwnCut)> = outers
             .par_iter()
             .filter_map(|&(layout, c, g)| {
                 let p = font.outline(g).ok()?;
-                let groups = split_contour_groups(&p, layout)?;
-                let inner = groups.get(1)?;
-                let boxes: Vec<Rect> = filled_contours(inner).iter().map(|c| c.bounding_box()).collect();
-                (!boxes.is_empty()).then(|| ((layout, c), (p.bounding_box(), boxes)))
+                let mut groups = split_contour_groups(&p, layout)?;
+                let inner = groups.pop()?;
+                let outer = groups.pop()?;
+                let boxes: Vec<Rect> = filled_contours(&inner).iter().map(|c| c.bounding_box()).collect();
+                let strokes = (!boxes.is_empty()).then(|| (p.bounding_box(), boxes));
+                let real = inked_contours(&inner) > 0 && inked_contours(&outer) > 0 && inner.area().abs() >= OWN_INNER_SHARE * p.area().abs();
+                let own = real.then(|| (standalone_of(outer), inner.bounding_box()));
+                Some(((layout, c), (strokes, own)))
             })
             .collect();
-        let own_outer: HashMap<(Layout, char), (Standalone, Rect)> = outers
-            .par_iter()
-            .filter_map(|&(layout, c, g)| {
-                let p = font.outline(g).ok()?;
-                let groups = split_contour_groups(&p, layout)?;
-                let (outer, inner) = (groups.first()?, groups.get(1)?);
-                if inked_contours(inner) == 0 || inked_contours(outer) == 0 {
-                    return None;
-                }
-                // Only a real inner part: a dot or a short stroke (辶 疒 气, a tenth of the ink)
-                // the cut may hand to the new part, and the inner part's checks would not see it.
-                if inner.area().abs() < OWN_INNER_SHARE * p.area().abs() {
-                    return None;
-                }
-                let b = outer.bounding_box();
-                let img = raster::rasterize(outer, rect_to_pixels(b, RASTER), RASTER);
-                Some(((layout, c), ((Arc::new(outer.clone()), feat(outer, b), img, inked_contours(outer)), inner.bounding_box())))
-            })
-            .collect();
+        let mut own_strokes = HashMap::new();
+        let mut own_outer = HashMap::new();
+        for (key, (strokes, own)) in cuts {
+            own_strokes.extend(strokes.map(|v| (key, v)));
+            own_outer.extend(own.map(|v| (key, v)));
+        }
         let refs = References { whole: standalone, own_outer, own_strokes };
         let results: Vec<(Layout, Harvest)> = comps
             .par_iter()
@@ -948,6 +918,13 @@ pub fn shape_iou(a: &[f32], b: &[f32], size: usize) -> f64 {
 /// A stand-alone component: its outline, shape features, small raster and contour count.
 type Standalone = (Arc<BezPath>, Feat, Vec<f32>, usize);
 
+/// The [`Standalone`] of an outline.
+fn standalone_of(p: BezPath) -> Standalone {
+    let b = p.bounding_box();
+    let (f, img, n) = (feat(&p, b), raster::rasterize(&p, rect_to_pixels(b, RASTER), RASTER), inked_contours(&p));
+    (Arc::new(p), f, img, n)
+}
+
 /// What a harvested group is compared with: the stand-alone component, and for an enclosure's
 /// outer part also its own outer group (its glyph cut in the same layout). A designer draws
 /// 麋 麇 麈 麂 ⿸鹿X with the new part *in place of* 鹿's own inner 比: the outer group of such a
@@ -966,17 +943,11 @@ struct References {
     own_strokes: HashMap<(Layout, char), (Rect, Vec<Rect>)>,
 }
 
-fn harvest_one(font: &SourceFont, c: &Composition, standalone: &References) -> Harvest {
+fn harvest_one(font: &SourceFont, c: &Composition, refs: &References) -> Harvest {
     let Ok(outline) = font.outline(c.gid) else { return Harvest::NoSplit };
     let Some(groups) = split_contour_groups(&outline, c.layout) else { return Harvest::NoSplit };
-    // A stroke of the outer part that the cut handed to the new part goes back to it: for ⿺ the
-    // inner group's farthest contours when the contour counts say so (辶's dot, 瓦's inner
-    // stroke; `detached_to_outer`), for the other enclosures the component's own detached strokes
-    // found by their boxes (广's and 疒's dots, 气's middle stroke; `own_strokes_to_outer`). Each
-    // was the better of the two for its layouts on the development fonts (docs/results.md,
-    // "Detached strokes of ⿺ outer parts" and "… of the other enclosures").
     if matches!(c.layout, Layout::LeftRight | Layout::TopBottom) {
-        let first = judge_groups(c, groups, standalone);
+        let first = judge_groups(c, groups, refs);
         if matches!(first, Harvest::Ok(_)) {
             return first;
         }
@@ -986,25 +957,31 @@ fn harvest_one(font: &SourceFont, c: &Composition, standalone: &References) -> H
         // widest clean gaps are tried.
         for rank in 1..=RECUTS {
             let Some(g) = split_contour_groups_at(&outline, c.layout, rank) else { break };
-            if let h @ Harvest::Ok(_) = judge_groups(c, g, standalone) {
+            if let h @ Harvest::Ok(_) = judge_groups(c, g, refs) {
                 return h;
             }
         }
         return first;
     }
+    // A stroke of the outer part that the cut handed to the new part goes back to it: for ⿺ the
+    // inner group's farthest contours when the contour counts say so (辶's dot, 瓦's inner
+    // stroke; `detached_to_outer`), for the other enclosures the component's own detached strokes
+    // found by their boxes (广's and 疒's dots, 气's middle stroke; `own_strokes_to_outer`). Each
+    // was the better of the two for its layouts on the development fonts (docs/results.md,
+    // "Detached strokes of ⿺ outer parts" and "… of the other enclosures").
     if c.layout != Layout::Enclosed(crate::layout::Enclosure::LowerLeft) {
-        if let Some(fixed) = own_strokes_to_outer(c, &groups, standalone)
-            && let h @ Harvest::Ok(_) = judge_groups(c, fixed, standalone)
+        if let Some(fixed) = own_strokes_to_outer(c, &groups, refs)
+            && let h @ Harvest::Ok(_) = judge_groups(c, fixed, refs)
         {
             return h;
         }
-        return judge_groups(c, groups, standalone);
+        return judge_groups(c, groups, refs);
     }
-    let first = judge_groups(c, groups.clone(), standalone);
+    let first = judge_groups(c, groups.clone(), refs);
     if matches!(first, Harvest::Ok(_)) {
         return first;
     }
-    match detached_to_outer(c, &groups, standalone).map(|g| judge_groups(c, g, standalone)) {
+    match detached_to_outer(c, &groups, refs).map(|g| judge_groups(c, g, refs)) {
         Some(h @ Harvest::Ok(_)) => h,
         _ => first,
     }
@@ -1087,8 +1064,8 @@ fn moved_to_outer(outer: &BezPath, cs: &[BezPath], moved: &[usize]) -> Vec<BezPa
 /// has fewer contours than its stand-alone component and the inner one more. The groups again
 /// with the missing number of the inner group's filled contours (those farthest from its largest,
 /// hole-free ones only) moved to the outer part; `None` when the counts do not say so.
-fn detached_to_outer(c: &Composition, groups: &[BezPath], standalone: &References) -> Option<Vec<BezPath>> {
-    let (outer_sn, inner_sn) = (standalone.whole.get(&c.parts[0].0)?.3, standalone.whole.get(&c.parts[1].0)?.3);
+fn detached_to_outer(c: &Composition, groups: &[BezPath], refs: &References) -> Option<Vec<BezPath>> {
+    let (outer_sn, inner_sn) = (refs.whole.get(&c.parts[0].0)?.3, refs.whole.get(&c.parts[1].0)?.3);
     let (outer_n, inner_n) = (inked_contours(&groups[0]), inked_contours(&groups[1]));
     let m = outer_sn.checked_sub(outer_n)?;
     if m == 0 || inner_n < inner_sn + m {
@@ -1284,11 +1261,7 @@ mod tests {
     #[test]
     fn an_outer_part_may_be_drawn_without_the_inner_part_a_new_one_replaces() {
         // An upper-left frame (┌) with an inner block of its own: the component 鹿 (frame + 比).
-        let mut frame = BezPath::new();
-        for (k, p) in [(0.0, 0.0), (150.0, 0.0), (150.0, 850.0), (1000.0, 850.0), (1000.0, 1000.0), (0.0, 1000.0)].into_iter().enumerate() {
-            if k == 0 { frame.move_to(p) } else { frame.line_to(p) }
-        }
-        frame.close_path();
+        let frame = polygon(&[(0.0, 0.0), (150.0, 0.0), (150.0, 850.0), (1000.0, 850.0), (1000.0, 1000.0), (0.0, 1000.0)]);
         let own_inner = rect(300.0, 100.0, 900.0, 700.0, true);
         let mut outer = frame.clone();
         outer.extend(own_inner.clone());
@@ -1298,13 +1271,9 @@ mod tests {
             new.extend(rect(x0, 100.0, x1, 700.0, true));
         }
         let layout = Layout::Enclosed(crate::layout::Enclosure::UpperLeft);
-        let sa = |p: &BezPath| -> Standalone {
-            let b = p.bounding_box();
-            (Arc::new(p.clone()), feat(p, b), raster::rasterize(p, rect_to_pixels(b, RASTER), RASTER), inked_contours(p))
-        };
-        let whole: HashMap<char, Standalone> = [('鹿', sa(&outer)), ('川', sa(&new))].into_iter().collect();
+        let whole: HashMap<char, Standalone> = [('鹿', standalone_of(outer.clone())), ('川', standalone_of(new.clone()))].into_iter().collect();
         let cut = split_contour_groups(&outer, layout).unwrap();
-        let own_outer = [((layout, '鹿'), (sa(&cut[0]), cut[1].bounding_box()))].into_iter().collect();
+        let own_outer = [((layout, '鹿'), (standalone_of(cut[0].clone()), cut[1].bounding_box()))].into_iter().collect();
         let refs = References { whole: whole.clone(), own_outer, own_strokes: HashMap::new() };
         let bare = References { whole, own_outer: HashMap::new(), own_strokes: HashMap::new() };
         let c = crate::plan::Composition { ch: '麋', gid: skrifa::GlyphId::new(1), layout, parts: vec![('鹿', skrifa::GlyphId::new(2)), ('川', skrifa::GlyphId::new(3))] };
@@ -1336,11 +1305,7 @@ mod tests {
         right.extend(bar(600.0, 640.0));
         let mut ch = left.clone();
         ch.extend(right.clone());
-        let sa = |p: &BezPath| -> Standalone {
-            let b = p.bounding_box();
-            (Arc::new(p.clone()), feat(p, b), raster::rasterize(p, rect_to_pixels(b, RASTER), RASTER), inked_contours(p))
-        };
-        let refs = References { whole: [('川', sa(&left)), ('儿', sa(&right))].into_iter().collect(), own_outer: HashMap::new(), own_strokes: HashMap::new() };
+        let refs = References { whole: [('川', standalone_of(left.clone())), ('儿', standalone_of(right.clone()))].into_iter().collect(), own_outer: HashMap::new(), own_strokes: HashMap::new() };
         let c = crate::plan::Composition { ch: '㕥', gid: skrifa::GlyphId::new(1), layout: Layout::LeftRight, parts: vec![('川', skrifa::GlyphId::new(2)), ('儿', skrifa::GlyphId::new(3))] };
         let widest = split_contour_groups(&ch, Layout::LeftRight).unwrap();
         assert_eq!((inked_contours(&widest[0]), inked_contours(&widest[1])), (4, 1));
@@ -1357,11 +1322,7 @@ mod tests {
         // An upper-left frame (┌) with a short stroke under its top bar that reaches no surrounded
         // side (as 气's middle stroke under ⿹), so that the cut of the component itself and of
         // every character with it outside puts that stroke in the inner group.
-        let mut frame = BezPath::new();
-        for (k, p) in [(0.0, 0.0), (150.0, 0.0), (150.0, 750.0), (1000.0, 750.0), (1000.0, 880.0), (0.0, 880.0)].into_iter().enumerate() {
-            if k == 0 { frame.move_to(p) } else { frame.line_to(p) }
-        }
-        frame.close_path();
+        let frame = polygon(&[(0.0, 0.0), (150.0, 0.0), (150.0, 750.0), (1000.0, 750.0), (1000.0, 880.0), (0.0, 880.0)]);
         let dot = rect(300.0, 620.0, 800.0, 700.0, true);
         let mut guang = frame.clone(); // the component
         guang.extend(dot.clone());
@@ -1373,12 +1334,8 @@ mod tests {
         ch.extend(inner.clone());
         let groups = split_contour_groups(&ch, layout).unwrap();
         assert_eq!(inked_contours(&groups[1]), 2, "and so does the character's");
-        let sa = |p: &BezPath| -> Standalone {
-            let b = p.bounding_box();
-            (Arc::new(p.clone()), feat(p, b), raster::rasterize(p, rect_to_pixels(b, RASTER), RASTER), inked_contours(p))
-        };
         let own_strokes = [((layout, '广'), (guang.bounding_box(), vec![dot.bounding_box()]))].into_iter().collect();
-        let refs = References { whole: [('广', sa(&guang)), ('口', sa(&inner))].into_iter().collect(), own_outer: HashMap::new(), own_strokes };
+        let refs = References { whole: [('广', standalone_of(guang.clone())), ('口', standalone_of(inner.clone()))].into_iter().collect(), own_outer: HashMap::new(), own_strokes };
         let c = crate::plan::Composition { ch: '庐', gid: skrifa::GlyphId::new(1), layout, parts: vec![('广', skrifa::GlyphId::new(2)), ('口', skrifa::GlyphId::new(3))] };
         let fixed = own_strokes_to_outer(&c, &groups, &refs).unwrap();
         assert_eq!((inked_contours(&fixed[0]), inked_contours(&fixed[1])), (2, 1));
@@ -1394,11 +1351,7 @@ mod tests {
 
     #[test]
     fn a_detached_stroke_of_the_outer_part_goes_back_to_it() {
-        let mut body = BezPath::new(); // an L along the left and the bottom
-        for (k, p) in [(0.0, 0.0), (1000.0, 0.0), (1000.0, 150.0), (150.0, 150.0), (150.0, 1000.0), (0.0, 1000.0)].into_iter().enumerate() {
-            if k == 0 { body.move_to(p) } else { body.line_to(p) }
-        }
-        body.close_path();
+        let body = polygon(&[(0.0, 0.0), (1000.0, 0.0), (1000.0, 150.0), (150.0, 150.0), (150.0, 1000.0), (0.0, 1000.0)]); // an L along the left and the bottom
         let (dot, inner) = (rect(220.0, 700.0, 320.0, 800.0, true), rect(450.0, 300.0, 950.0, 950.0, true));
         let mut ch = body.clone();
         ch.extend(dot.clone());
@@ -1408,14 +1361,24 @@ mod tests {
         assert_eq!((inked_contours(&groups[0]), inked_contours(&groups[1])), (1, 2), "the cut puts the dot with the inner part");
         let mut outer = body.clone();
         outer.extend(dot.clone());
-        let sa = |p: &BezPath| -> Standalone { (Arc::new(p.clone()), feat(p, p.bounding_box()), Vec::new(), inked_contours(p)) };
-        let standalone = References { whole: [('辶', sa(&outer)), ('口', sa(&inner))].into_iter().collect(), own_outer: HashMap::new(), own_strokes: HashMap::new() };
+        let standalone = References { whole: [('辶', standalone_of(outer.clone())), ('口', standalone_of(inner.clone()))].into_iter().collect(), own_outer: HashMap::new(), own_strokes: HashMap::new() };
         let c = crate::plan::Composition { ch: '这', gid: skrifa::GlyphId::new(1), layout, parts: vec![('辶', skrifa::GlyphId::new(2)), ('口', skrifa::GlyphId::new(3))] };
         let fixed = detached_to_outer(&c, &groups, &standalone).unwrap();
         assert_eq!((inked_contours(&fixed[0]), inked_contours(&fixed[1])), (2, 1));
         assert_eq!(fixed[1].bounding_box(), inner.bounding_box());
         // Counts that already agree: nothing to move.
         assert!(detached_to_outer(&c, &fixed, &standalone).is_none());
+    }
+
+    /// A closed polygon through `pts`.
+    fn polygon(pts: &[(f64, f64)]) -> BezPath {
+        let mut p = BezPath::new();
+        p.move_to(pts[0]);
+        for &q in &pts[1..] {
+            p.line_to(q);
+        }
+        p.close_path();
+        p
     }
 
     fn rect(x0: f64, y0: f64, x1: f64, y1: f64, ccw: bool) -> BezPath {
