@@ -125,7 +125,7 @@ pub struct CheckPart<'a> {
 pub fn check(em: Rect, layout: Layout, parts: &[CheckPart<'_>], rebuilt: f64, font: FontFigures, by_fallback: bool) -> Check {
     let size = CHECK_SIZE;
     let to_px = raster::em_to_pixels(em, size);
-    let placed: Vec<Vec<f32>> = parts.iter().map(|p| raster::rasterize(p.placed, to_px, size)).collect();
+    let placed: Vec<Vec<f32>> = parts.iter().map(|p| raster::coverage(p.placed, to_px, size)).collect();
     let mut whole = vec![0f32; size * size];
     for img in &placed {
         for (w, &v) in whole.iter_mut().zip(img) {
@@ -134,7 +134,7 @@ pub fn check(em: Rect, layout: Layout, parts: &[CheckPart<'_>], rebuilt: f64, fo
     }
     let mut reference = vec![0f32; size * size];
     for p in parts {
-        for (w, v) in reference.iter_mut().zip(raster::rasterize(p.reference, to_px * p.moved, size)) {
+        for (w, v) in reference.iter_mut().zip(raster::coverage(p.reference, to_px * p.moved, size)) {
             *w = (*w + v).min(1.0);
         }
     }

@@ -152,7 +152,6 @@ pub fn chamfer(a: &[f32], b: &[f32], size: usize) -> f64 {
     // test `chamfer_matches_brute_force`); the self-check and the rebuild test take one chamfer
     // per glyph.
     let (ca, cb) = (column_distances(&ba, size), column_distances(&bb, size));
-    let offsets: Vec<u32> = (0..size * size).map(|k| ((k / size).abs_diff(k % size) * (k / size).abs_diff(k % size)) as u32).collect();
     let directed = |from: &[bool], n: usize, to: &[u32]| -> f64 {
         from.iter()
             .enumerate()
@@ -160,7 +159,21 @@ pub fn chamfer(a: &[f32], b: &[f32], size: usize) -> f64 {
             .map(|(k, _)| {
                 let (y, x) = (k / size, k % size);
                 let row = &to[y * size..(y + 1) * size];
-                let d = row.iter().zip(&offsets[x * size..(x + 1) * size]).map(|(g, o)| g + o).min().unwrap_or(FAR);
+                // Outward from the pixel's own column: a column `r` away adds r², so none
+                // further than the nearest found so far can be nearer.
+                let mut d = row[x];
+                for r in 1..size {
+                    let r2 = (r * r) as u32;
+                    if r2 >= d {
+                        break;
+                    }
+                    if let Some(&g) = x.checked_sub(r).map(|i| &row[i]) {
+                        d = d.min(g + r2);
+                    }
+                    if let Some(&g) = row.get(x + r) {
+                        d = d.min(g + r2);
+                    }
+                }
                 (d as f64).sqrt()
             })
             .sum::<f64>()

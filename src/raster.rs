@@ -81,6 +81,177 @@ fn fill(path: &BezPath, to_pixels: Affine, size: usize, anti_alias: bool) -> Vec
     out
 }
 
+/// Like [`rasterize`], by exact area coverage instead of tiny-skia's supersampling: each
+/// flattened edge adds its signed area to an accumulation buffer, and a pixel's coverage is the
+/// running sum along its row, its magnitude clamped to 1. Exact for contours that do not overlap
+/// (holes included: they wind the other way); where contours of one path overlap, a pixel on an
+/// edge of both can count the shared part twice. A fifth to a tenth of tiny-skia's cost on the
+/// self-check's 40-px images (a mask, a path and an edge list per call there), which draws every
+/// part of every new glyph twice.
+pub(crate) fn coverage(path: &BezPath, to_pixels: Affine, size: usize) -> Vec<f32> {
+    let mut acc = Accumulator::new(size);
+    let mut start = kurbo::Point::ZERO;
+    let mut last = kurbo::Point::ZERO;
+    for el in path.elements() {
+        match *el {
+            PathEl::MoveTo(a) => {
+                acc.line(last, start);
+                start = to_pixels * a;
+                last = start;
+            }
+            PathEl::LineTo(a) => {
+                let b = to_pixels * a;
+                acc.line(last, b);
+                last = b;
+            }
+            PathEl::QuadTo(a, b) => {
+                let (p1, p2) = (to_pixels * a, to_pixels * b);
+                let d = (last.to_vec2() - 2.0 * p1.to_vec2() + p2.to_vec2()).hypot();
+                let n = ((d / (4.0 * FLATTEN_TOLERANCE)).sqrt().ceil() as usize).clamp(1, 64);
+                let p0 = last;
+                for i in 1..=n {
+                    let t = i as f64 / n as f64;
+                    let mt = 1.0 - t;
+                    let q = (p0.to_vec2() * (mt * mt) + p1.to_vec2() * (2.0 * mt * t) + p2.to_vec2() * (t * t)).to_point();
+                    acc.line(last, q);
+                    last = q;
+                }
+            }
+            PathEl::CurveTo(a, b, c) => {
+                let (p1, p2, p3) = (to_pixels * a, to_pixels * b, to_pixels * c);
+                let p0 = last;
+                let d = (p0.to_vec2() - 2.0 * p1.to_vec2() + p2.to_vec2()).hypot().max((p1.to_vec2() - 2.0 * p2.to_vec2() + p3.to_vec2()).hypot());
+                let n = ((3.0 * d / (4.0 * FLATTEN_TOLERANCE)).sqrt().ceil() as usize).clamp(1, 64);
+                for i in 1..=n {
+                    let t = i as f64 / n as f64;
+                    let mt = 1.0 - t;
+                    let q = (p0.to_vec2() * (mt * mt * mt) + p1.to_vec2() * (3.0 * mt * mt * t) + p2.to_vec2() * (3.0 * mt * t * t) + p3.to_vec2() * (t * t * t)).to_point();
+                    acc.line(last, q);
+                    last = q;
+                }
+            }
+            PathEl::ClosePath => {
+                acc.line(last, start);
+                last = start;
+            }
+        }
+    }
+    acc.line(last, start);
+    acc.finish()
+}
+
+/// Largest distance (px) between a curve and the lines [`coverage`] draws it with.
+const FLATTEN_TOLERANCE: f64 = 0.05;
+
+/// Signed-area accumulation buffer of [`coverage`]: `size` rows of `size + 2` cells (the last two
+/// take what edges at the right border deposit past the last pixel).
+struct Accumulator {
+    size: usize,
+    cells: Vec<f32>,
+}
+
+impl Accumulator {
+    fn new(size: usize) -> Accumulator {
+        Accumulator { size, cells: vec![0.0; size * (size + 2)] }
+    }
+
+    /// Adds the line p → q, clipped to the image: above and below it nothing, left and right of it
+    /// the part outside is moved onto the border (it still covers what lies right of it).
+    fn line(&mut self, p: kurbo::Point, q: kurbo::Point) {
+        if p.y == q.y || !(p.x.is_finite() && p.y.is_finite() && q.x.is_finite() && q.y.is_finite()) {
+            return;
+        }
+        let w = self.size as f64;
+        // Split where the line crosses x = 0 and x = size, so that clamping x keeps it straight.
+        let mut ts = [0.0, 1.0, 1.0, 1.0];
+        let mut n = 1;
+        for edge in [0.0, w] {
+            let t = (edge - p.x) / (q.x - p.x);
+            if t > 0.0 && t < 1.0 {
+                ts[n] = t;
+                n += 1;
+            }
+        }
+        ts[n] = 1.0;
+        ts[..=n].sort_by(f64::total_cmp);
+        let at = |t: f64| kurbo::Point::new((p.x + t * (q.x - p.x)).clamp(0.0, w), p.y + t * (q.y - p.y));
+        for k in 0..n {
+            self.clipped(at(ts[k]), at(ts[k + 1]));
+        }
+    }
+
+    /// A line with 0 ≤ x ≤ size (font-rs's accumulation, with the rows clipped).
+    fn clipped(&mut self, p: kurbo::Point, q: kurbo::Point) {
+        if p.y == q.y {
+            return;
+        }
+        let (dir, p, q) = if p.y < q.y { (1.0, p, q) } else { (-1.0, q, p) };
+        let h = self.size as f64;
+        if q.y <= 0.0 || p.y >= h {
+            return;
+        }
+        let dxdy = (q.x - p.x) / (q.y - p.y);
+        let y0 = p.y.max(0.0);
+        let y1 = q.y.min(h);
+        let mut x = p.x + (y0 - p.y) * dxdy;
+        let stride = self.size + 2;
+        let mut row = y0.floor() as usize;
+        while (row as f64) < y1 {
+            let top = (row as f64).max(y0);
+            let bottom = ((row + 1) as f64).min(y1);
+            let dy = bottom - top;
+            let xnext = x + dxdy * dy;
+            let d = (dy * dir) as f32;
+            let line = &mut self.cells[row * stride..(row + 1) * stride];
+            let (x0, x1) = if x < xnext { (x, xnext) } else { (xnext, x) };
+            let x0f = x0.floor();
+            let x0i = x0f as usize;
+            let x1c = x1.ceil();
+            let x1i = x1c as usize;
+            if x1i <= x0i + 1 {
+                // Within one pixel column: the area right of the line's mean x in that pixel.
+                let xm = (0.5 * (x + xnext) - x0f) as f32;
+                line[x0i] += d - d * xm;
+                line[x0i + 1] += d * xm;
+            } else {
+                let s = (1.0 / (x1 - x0)) as f32;
+                let x0r = (x0 - x0f) as f32;
+                let a0 = 0.5 * s * (1.0 - x0r) * (1.0 - x0r);
+                let x1r = (x1 - x1c + 1.0) as f32;
+                let am = 0.5 * s * x1r * x1r;
+                line[x0i] += d * a0;
+                if x1i == x0i + 2 {
+                    line[x0i + 1] += d * (1.0 - a0 - am);
+                } else {
+                    let a1 = s * (1.5 - x0r);
+                    line[x0i + 1] += d * (a1 - a0);
+                    for c in &mut line[x0i + 2..x1i - 1] {
+                        *c += d * s;
+                    }
+                    let a2 = a1 + (x1i - x0i - 3) as f32 * s;
+                    line[x1i - 1] += d * (1.0 - a2 - am);
+                }
+                line[x1i] += d * am;
+            }
+            x = xnext;
+            row += 1;
+        }
+    }
+
+    fn finish(self) -> Vec<f32> {
+        let n = self.size;
+        let mut out = vec![0f32; n * n];
+        for (line, row) in self.cells.chunks_exact(n + 2).zip(out.chunks_exact_mut(n)) {
+            let mut sum = 0f32;
+            for (&c, o) in line[..n].iter().zip(row) {
+                sum += c;
+                *o = sum.abs().min(1.0);
+            }
+        }
+        out
+    }
+}
+
 /// Font units (y up) → pixels (y down) mapping the em box onto the image square.
 pub(crate) fn em_to_pixels(em: Rect, size: usize) -> Affine {
     let s = size as f64;
@@ -153,6 +324,45 @@ mod tests {
         p.line_to((x0, y1));
         p.close_path();
         p
+    }
+
+    #[test]
+    fn coverage_is_the_area_of_the_outline_in_each_pixel() {
+        let em = Rect::new(0.0, 0.0, 1000.0, 1000.0);
+        // A square from (1.25, 2.5) to (5.75, 6) px with a square hole (3, 3)–(4, 4), drawn the other way.
+        let mut p = square(125.0, 400.0, 575.0, 750.0);
+        let mut hole = BezPath::new();
+        hole.move_to((300.0, 600.0));
+        hole.line_to((300.0, 700.0));
+        hole.line_to((400.0, 700.0));
+        hole.line_to((400.0, 600.0));
+        hole.close_path();
+        p.extend(hole);
+        let img = coverage(&p, em_to_pixels(em, 10), 10);
+        let area: f32 = img.iter().sum();
+        assert!((area - (4.5 * 3.5 - 1.0)).abs() < 1e-4, "area {area}");
+        let at = |i: usize, j: usize| img[j * 10 + i];
+        assert!((at(1, 2) - 0.75 * 0.5).abs() < 1e-5, "{}", at(1, 2)); // corner pixel
+        assert!((at(2, 4) - 1.0).abs() < 1e-5 && at(3, 3).abs() < 1e-5 && (at(5, 5) - 0.75).abs() < 1e-5);
+        // Ink beyond the image on every side is cut off, not folded in.
+        let big = coverage(&square(-500.0, -500.0, 1500.0, 550.0), em_to_pixels(em, 10), 10);
+        assert!(big[..40].iter().all(|&v| v.abs() < 1e-6) && big[50..].iter().all(|&v| (v - 1.0).abs() < 1e-5), "{big:?}");
+        assert!(big[40..50].iter().all(|&v| (v - 0.5).abs() < 1e-5));
+    }
+
+    #[test]
+    fn coverage_agrees_with_the_supersampled_rasteriser_on_curves() {
+        let em = Rect::new(0.0, 0.0, 1000.0, 1000.0);
+        let circle = kurbo::Circle::new((480.0, 530.0), 310.0).to_path(0.1);
+        let mut ring = circle.clone();
+        ring.extend(kurbo::Circle::new((480.0, 530.0), 150.0).to_path(0.1).reverse_subpaths());
+        for (p, size) in [(&circle, 40), (&ring, 40), (&ring, 64)] {
+            let a = coverage(p, em_to_pixels(em, size), size);
+            let b = rasterize_em(p, em, size);
+            let mean = a.iter().zip(&b).map(|(x, y)| (x - y).abs()).sum::<f32>() / (size * size) as f32;
+            let worst = a.iter().zip(&b).map(|(x, y)| (x - y).abs()).fold(0f32, f32::max);
+            assert!(mean < 0.005 && worst < 0.15, "size {size}: mean {mean}, worst {worst}");
+        }
     }
 
     #[test]

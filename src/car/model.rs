@@ -150,37 +150,6 @@ impl Conv3 {
         wm.broadcast_matmul(&cols)?.reshape((n, o, h, w))
     }
 
-    /// Inference on plain data for a whole batch: `xs` is `n` images of `c` planes `h` × `w`,
-    /// the result `n` × (`h`·`w`) × `o` (channels last): one matrix product for the whole batch,
-    /// (n·h·w, 9c) × (9c, o), whose rows are the im2col columns of [`Conv3::forward`], so the
-    /// result is the same to the bit (tested).
-    fn infer_batch(&self, xs: &[f32], n: usize, c: usize, h: usize, w: usize) -> Result<Vec<f32>> {
-        let o = self.weight.dim(0)?;
-        let wm = self.weight.reshape((o, c * 9))?.t()?;
-        let k9 = c * 9;
-        // Every value written once, zeros included (no zeroed buffer first: at 64 parts a batch
-        // these are megabytes per block).
-        let mut cols: Vec<f32> = Vec::with_capacity(n * h * w * k9);
-        for img in xs.chunks_exact(c * h * w) {
-            for p in 0..h * w {
-                let (y, x) = (p / w, p % w);
-                // the 3×3 neighbourhood's offsets inside a plane (None: outside, zero)
-                let mut at = [None; 9];
-                for (k, a) in at.iter_mut().enumerate() {
-                    let (sy, sx) = ((y + k / 3).checked_sub(1), (x + k % 3).checked_sub(1));
-                    if let (Some(sy), Some(sx)) = (sy.filter(|&v| v < h), sx.filter(|&v| v < w)) {
-                        *a = Some(sy * w + sx);
-                    }
-                }
-                for plane in img.chunks_exact(h * w) {
-                    cols.extend(at.iter().map(|a| a.map_or(0.0, |i| plane[i])));
-                }
-            }
-        }
-        let cols = Tensor::from_vec(cols, (n * h * w, k9), &Device::Cpu)?;
-        cols.matmul(&wm)?.flatten_all()?.to_vec1()
-    }
-
     /// Inference on plain data, `n` images of `c` × `h` × `w` → `n` × `o` × `h` × `w`: the im2col
     /// columns written in one pass over the input (the padded, shifted and stacked tensors of
     /// [`Conv3::forward`] each cost a copy, and candle's stack and reshape of narrowed tensors two
@@ -209,44 +178,129 @@ impl Conv3 {
     }
 }
 
-/// Batch norm at inference, ReLU and 2×2 max-pool in one pass over `x` (`n` channels-last
-/// images, `h` × `w` × `c`; the result channels first, `c` planes `h`/2 × `w`/2), each value computed with candle's f32 operations in candle's order
-/// (`BatchNorm::forward_eval`: `(x − mean) / √(var + eps) · weight + bias`; `relu` = `max(0)`;
-/// `max_pool2d`), so the result is the same to the bit as the three ops.
-fn bn_relu_pool(bn: &BatchNorm, x: &[f32], n: usize, c: usize, h: usize, w: usize) -> Result<Vec<f32>> {
+// CAR's feature pass at inference (`Car::features_at_cnn_size`) keeps every image channels last,
+// `h` × `w` × `c`: a pixel's channels are contiguous, so the im2col row of a 3×3 neighbourhood is
+// three runs of 3·c values of the zero-padded image, batch norm and pooling write contiguous
+// runs, and nothing is transposed between blocks (the planes the head reads are made once, at
+// the end). It sums each output in another order than candle's conv ops, so its features differ
+// from theirs in the last bits (tested against them with a tolerance).
+
+/// The weights of a 3×3 convolution (O, C, 3, 3) as the (9·C, O) matrix of channels-last
+/// im2col rows: row (dy·3 + dx)·C + c.
+fn weight_rows_channels_last(weight: &Tensor) -> Result<Tensor> {
+    let (o, c, _, _) = weight.dims4()?;
+    weight.permute((2, 3, 1, 0))?.contiguous()?.reshape((9 * c, o))
+}
+
+/// Each of `n` images (`h` × `w` × `c`) zero-padded by one pixel, handed to `each` in turn
+/// (one buffer, reused).
+fn for_each_padded(xs: &[f32], c: usize, h: usize, w: usize, mut each: impl FnMut(&[f32])) {
+    let pw = w + 2;
+    let mut padded = vec![0f32; (h + 2) * pw * c];
+    for img in xs.chunks_exact(h * w * c) {
+        for (src, dst) in img.chunks_exact(w * c).zip(padded.chunks_exact_mut(pw * c).skip(1)) {
+            dst[c..c + w * c].copy_from_slice(src);
+        }
+        each(&padded);
+    }
+}
+
+/// A 3×3 convolution (padding 1) of `n` channels-last images `h` × `w` × `c` → `n` × `h` × `w`
+/// × `o`: one matrix product of the im2col rows of the whole batch with `rows`
+/// ([`weight_rows_channels_last`]).
+fn conv3_channels_last(rows: &Tensor, xs: &[f32], n: usize, c: usize, h: usize, w: usize) -> Result<Vec<f32>> {
+    let (k9, run, pw) = (9 * c, 3 * c, w + 2);
+    let mut out = Vec::with_capacity(n * h * w * rows.dim(1)?);
+    // A few images per product, so that their im2col rows are still in the cache when the
+    // product reads them (a whole batch's are megabytes).
+    let per = (IM2COL_FLOATS / (h * w * k9)).max(1);
+    for chunk in xs.chunks(per * h * w * c) {
+        let m = chunk.len() / c;
+        // Every value written once (no zeroed buffer first).
+        let mut cols: Vec<f32> = Vec::with_capacity(m * k9);
+        for_each_padded(chunk, c, h, w, |padded| {
+            for y in 0..h {
+                for x in 0..w {
+                    for dy in 0..3 {
+                        let at = ((y + dy) * pw + x) * c;
+                        cols.extend_from_slice(&padded[at..at + run]);
+                    }
+                }
+            }
+        });
+        let cols = Tensor::from_vec(cols, (m, k9), &Device::Cpu)?;
+        out.extend(cols.matmul(rows)?.flatten_all()?.to_vec1::<f32>()?);
+    }
+    Ok(out)
+}
+
+/// The size of one product's im2col rows in [`conv3_channels_last`] (1 MiB).
+const IM2COL_FLOATS: usize = 1 << 18;
+
+/// [`conv3_channels_last`] of one-channel images into 16 channels (the first block), summed
+/// directly: its im2col rows would be nine values long, where the matrix product spends more on
+/// packing than on multiplying. `None` for other shapes.
+fn conv3_one_channel(rows: &Tensor, xs: &[f32], n: usize, h: usize, w: usize) -> Result<Option<Vec<f32>>> {
+    const O: usize = 16;
+    if rows.dims() != [9, O] {
+        return Ok(None);
+    }
+    let wk: Vec<f32> = rows.flatten_all()?.to_vec1()?;
+    let mut taps = [[0f32; O]; 9];
+    for (t, r) in taps.iter_mut().zip(wk.chunks_exact(O)) {
+        t.copy_from_slice(r);
+    }
+    let pw = w + 2;
+    let mut out = vec![0f32; n * h * w * O];
+    let mut at_image = out.chunks_exact_mut(h * w * O);
+    for_each_padded(xs, 1, h, w, |padded| {
+        let Some(dst) = at_image.next() else { return };
+        for y in 0..h {
+            let (r0, r1, r2) = (&padded[y * pw..], &padded[(y + 1) * pw..], &padded[(y + 2) * pw..]);
+            for x in 0..w {
+                let v = [r0[x], r0[x + 1], r0[x + 2], r1[x], r1[x + 1], r1[x + 2], r2[x], r2[x + 1], r2[x + 2]];
+                let mut acc = [0f32; O];
+                for (t, &vk) in taps.iter().zip(&v) {
+                    for (a, &wv) in acc.iter_mut().zip(t) {
+                        *a += vk * wv;
+                    }
+                }
+                dst[(y * w + x) * O..(y * w + x + 1) * O].copy_from_slice(&acc);
+            }
+        }
+    });
+    Ok(Some(out))
+}
+
+/// Batch norm at inference, ReLU and 2×2 max-pool in one pass over `n` channels-last images
+/// `h` × `w` × `c` → `h`/2 × `w`/2 × `c`. The normalisation is folded into one multiply-add per
+/// value (`(x − mean) / √(var + eps) · weight + bias` = `x · scale + shift`).
+fn bn_relu_pool_channels_last(bn: &BatchNorm, x: &[f32], n: usize, c: usize, h: usize, w: usize) -> Result<Vec<f32>> {
     let mean: Vec<f32> = bn.running_mean().to_vec1()?;
+    let var: Vec<f32> = bn.running_var().to_vec1()?;
     let eps = bn.eps() as f32;
-    let den: Vec<f32> = bn.running_var().to_vec1::<f32>()?.iter().map(|v| (v * 1.0 + eps).sqrt()).collect();
     let (wt, bias): (Vec<f32>, Vec<f32>) = match bn.weight_and_bias() {
         Some((a, b)) => (a.to_vec1()?, b.to_vec1()?),
         None => (vec![1.0; c], vec![0.0; c]),
     };
-    let affine = bn.weight_and_bias().is_some();
-    let f = |v: f32, ch: usize| -> f32 {
-        let y = (v - mean[ch]) / den[ch];
-        let y = if affine { y * wt[ch] + bias[ch] } else { y };
-        y.max(0f32)
-    };
+    let scale: Vec<f32> = (0..c).map(|ch| wt[ch] / (var[ch] + eps).sqrt()).collect();
+    let shift: Vec<f32> = (0..c).map(|ch| bias[ch] - mean[ch] * scale[ch]).collect();
     let (ho, wo) = (h / 2, w / 2);
-    let plane = ho * wo;
-    let mut out = vec![0f32; n * plane * c];
-    for (src, dst) in x.chunks_exact(h * w * c).zip(out.chunks_exact_mut(plane * c)) {
-        for yy in 0..ho {
-            for xx in 0..wo {
-                let at = |y: usize, x: usize| (y * w + x) * c;
-                let (p0, p1, p2, p3) = (at(2 * yy, 2 * xx), at(2 * yy, 2 * xx + 1), at(2 * yy + 1, 2 * xx), at(2 * yy + 1, 2 * xx + 1));
-                for ch in 0..c {
-                    // candle starts from the first value and compares all four: the first
-                    // comparison is with itself
-                    let mut largest = f(src[p0 + ch], ch);
-                    for p in [p1, p2, p3] {
-                        let v = f(src[p + ch], ch);
-                        if largest < v {
-                            largest = v;
-                        }
-                    }
-                    dst[ch * plane + yy * wo + xx] = largest;
-                }
+    let mut out = vec![0f32; n * ho * wo * c];
+    // The normalisation is monotonic in x (rising for scale ≥ 0, falling for scale < 0), and so is
+    // its rounding: the largest of the four normalised values is the normalised largest (or
+    // smallest) value, to the bit. One multiply-add per output instead of four.
+    let rising: Vec<bool> = scale.iter().map(|&s| s >= 0.0).collect();
+    for (src, dst) in x.chunks_exact(h * w * c).zip(out.chunks_exact_mut(ho * wo * c)) {
+        for (i, d) in dst.chunks_exact_mut(c).enumerate() {
+            let (yy, xx) = (i / wo, i % wo);
+            let at = |y: usize, x: usize| (y * w + x) * c;
+            let (p0, p1, p2, p3) = (at(2 * yy, 2 * xx), at(2 * yy, 2 * xx + 1), at(2 * yy + 1, 2 * xx), at(2 * yy + 1, 2 * xx + 1));
+            let (s0, s1, s2, s3) = (&src[p0..p0 + c], &src[p1..p1 + c], &src[p2..p2 + c], &src[p3..p3 + c]);
+            let quads = s0.iter().zip(s1).zip(s2.iter().zip(s3));
+            for ((out, ((&a, &b), (&e, &g))), ((&sc, &sh), &up)) in d.iter_mut().zip(quads).zip(scale.iter().zip(&shift).zip(&rising)) {
+                let (hi, lo) = (a.max(b).max(e.max(g)), a.min(b).min(e.min(g)));
+                *out = ((if up { hi } else { lo }) * sc + sh).max(0.0);
             }
         }
     }
@@ -362,29 +416,55 @@ impl Car {
     }
 
     /// [`Car::features`] at inference on plain data: the same operations, without a tensor (and
-    /// its allocation and pass over the data) per operation. Same bits (tested).
+    /// its allocation and pass over the data) per operation, channels last; the same features
+    /// up to float rounding (tested).
     fn features_infer(&self, imgs: &Tensor) -> Result<Tensor> {
         let (n, c0, s, _) = imgs.dims4()?;
         let d = self.config.cnn_downsample.max(1);
         let mut x: Vec<f32> = imgs.flatten_all()?.to_vec1()?;
-        let (mut c, mut side) = (c0, s);
+        let mut side = s;
         if d > 1 {
-            if c0 != 1 {
-                candle_core::bail!("part images have one channel, got {c0}");
-            }
             x = avg_pool(&x, n, s, d);
             side = s / d;
         }
-        // Each block's convolution is one matrix product for the whole batch, its result channels
-        // last; batch norm, ReLU and pooling bring it back to planes.
+        self.features_at_cnn_size(x, n, c0, side)
+    }
+
+    /// The side of the images the CNN sees: `image_size` over `cnn_downsample`.
+    pub fn cnn_size(&self) -> usize {
+        self.config.image_size / self.config.cnn_downsample.max(1)
+    }
+
+    /// [`Car::features`] at inference of `n` images of `c` planes already at the CNN's
+    /// resolution ([`Car::cnn_size`]: drawn there instead of drawn at `image_size` and pooled).
+    pub fn features_at_cnn_size(&self, mut x: Vec<f32>, n: usize, c0: usize, side: usize) -> Result<Tensor> {
+        let (mut c, mut side) = (c0, side);
+        // One-channel input: channels last and planes are the same layout.
+        if c0 != 1 {
+            candle_core::bail!("part images have one channel, got {c0}");
+        }
         for b in &self.blocks {
-            let o = b.conv.weight.dim(0)?;
-            let y = b.conv.infer_batch(&x, n, c, side, side)?;
-            x = bn_relu_pool(&b.bn, &y, n, o, side, side)?;
+            let rows = weight_rows_channels_last(&b.conv.weight)?;
+            let o = rows.dim(1)?;
+            let y = match if c == 1 { conv3_one_channel(&rows, &x, n, side, side)? } else { None } {
+                Some(y) => y,
+                None => conv3_channels_last(&rows, &x, n, c, side, side)?,
+            };
+            x = bn_relu_pool_channels_last(&b.bn, &y, n, o, side, side)?;
             c = o;
             side /= 2;
         }
-        Tensor::from_vec(x, (n, c, side, side), imgs.device())
+        // The head reads (N, C, s, s): the last maps back to planes.
+        let plane = side * side;
+        let mut planes = vec![0f32; x.len()];
+        for (src, dst) in x.chunks_exact(plane * c).zip(planes.chunks_exact_mut(plane * c)) {
+            for (px, chans) in src.chunks_exact(c).enumerate() {
+                for (ch, &v) in chans.iter().enumerate() {
+                    dst[ch * plane + px] = v;
+                }
+            }
+        }
+        Tensor::from_vec(planes, (n, c, side, side), &Device::Cpu)
     }
 
     /// Fusion + regressor: one feature map (B, C, s, s) per part (IDS order) and the optional
@@ -618,9 +698,10 @@ mod tests {
     }
 
     #[test]
-    fn inference_features_are_the_ops_bits() {
-        // A model with non-trivial batch-norm statistics: the fused inference path gives the same
-        // bits as candle's ops on a variable input (the training graph, evaluated).
+    fn inference_features_agree_with_the_ops() {
+        // A model with non-trivial batch-norm statistics and affine: the channels-last inference
+        // path gives candle's ops' features (on a variable input: the training graph, evaluated)
+        // up to the rounding of another summation order.
         let vm = VarMap::new();
         let vb = VarBuilder::from_varmap(&vm, DType::F32, &Device::Cpu);
         let car = Car::new(CarConfig::default_for("NL01"), vb).unwrap();
@@ -631,14 +712,23 @@ mod tests {
                 var.set(&Tensor::rand(lo, 1.5f32, shape, &Device::Cpu).unwrap()).unwrap();
             }
         }
-        let imgs = Tensor::rand(-0.2f32, 1f32, (3, 1, 64, 64), &Device::Cpu).unwrap();
+        // Part-like images: mostly empty, some ink.
+        let imgs = Tensor::rand(-1.5f32, 1f32, (3, 1, 64, 64), &Device::Cpu).unwrap().relu().unwrap();
         let fast: Vec<f32> = car.features(&imgs, false).unwrap().flatten_all().unwrap().to_vec1().unwrap();
         let var = candle_core::Var::from_tensor(&imgs).unwrap();
         let slow = car.features(var.as_tensor(), false).unwrap();
         assert_eq!(slow.dims(), &[3, 64, 4, 4]);
         let slow: Vec<f32> = slow.flatten_all().unwrap().to_vec1().unwrap();
         assert!(fast.iter().any(|&v| v > 0.0));
-        assert_eq!(fast, slow);
+        let largest = slow.iter().fold(0f32, |m, v| m.max(v.abs()));
+        for (k, (a, b)) in fast.iter().zip(&slow).enumerate() {
+            assert!((a - b).abs() <= 1e-5 * largest.max(1.0), "feature {k}: {a} against {b}");
+        }
+        // The same images one at a time: a part's features do not depend on its batch.
+        for i in 0..3 {
+            let one: Vec<f32> = car.features(&imgs.narrow(0, i, 1).unwrap(), false).unwrap().flatten_all().unwrap().to_vec1().unwrap();
+            assert_eq!(one, fast[i * one.len()..(i + 1) * one.len()]);
+        }
     }
 
     #[test]

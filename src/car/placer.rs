@@ -183,7 +183,6 @@ impl CarPlacer {
     /// computed in one batch.
     fn features(&self, class: &'static str, em: Rect, outlines: &[(&BezPath, Affine, bool)]) -> Result<Vec<Tensor>> {
         let car = self.model(class)?;
-        let size = car.config.image_size;
         let frame = car.config.frame;
         let keys: Vec<u64> = outlines.iter().map(|(p, a, _)| outline_key(class, p, em, (frame == Frame::Prior).then_some(*a))).collect();
         let mut out: Vec<Option<Tensor>> = {
@@ -195,16 +194,19 @@ impl CarPlacer {
         missing.sort_by_key(|&i| keys[i]);
         missing.dedup_by_key(|i| keys[*i]);
         if !missing.is_empty() {
-            let mut pix = Vec::with_capacity(missing.len() * size * size);
+            // Drawn at the CNN's resolution by exact area coverage: the same as drawing at
+            // `image_size` and average-pooling (what training does, with tiny-skia), up to that
+            // rasteriser's 8-bit supersampled coverage, at a fraction of the cost.
+            let side = car.cnn_size();
+            let mut pix = Vec::with_capacity(missing.len() * side * side);
             for &i in &missing {
                 let (p, a, _) = outlines[i];
                 match frame {
-                    Frame::Centred => pix.extend(raster::rasterize_centred(p, em, size)),
-                    Frame::Prior => pix.extend(raster::rasterize_em(&transformed(a, p), em, size)),
+                    Frame::Centred => pix.extend(raster::coverage(p, raster::centred_to_pixels(em, p.bounding_box(), side), side)),
+                    Frame::Prior => pix.extend(raster::coverage(p, raster::em_to_pixels(em, side) * a, side)),
                 }
             }
-            let imgs = Tensor::from_vec(pix, (missing.len(), 1, size, size), &Device::Cpu).map_err(merr)?;
-            let f = car.features(&imgs, false).map_err(merr)?;
+            let f = car.features_at_cnn_size(pix, missing.len(), 1, side).map_err(merr)?;
             let mut cache = self.cache.lock().unwrap();
             for (k, &i) in missing.iter().enumerate() {
                 let t = f.get(k).map_err(merr)?;

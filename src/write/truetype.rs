@@ -2,6 +2,7 @@
 //! every original glyph keeps its data and its offset), new glyphs are appended, loca goes long.
 
 use kurbo::{Affine, BezPath};
+use rayon::prelude::*;
 use read_fonts::{FontRef, TableProvider};
 use skrifa::GlyphId;
 use write_fonts::tables::glyf::{Anchor, Bbox, Component, ComponentFlags, CompositeGlyph, Glyph, SimpleGlyph, Transform};
@@ -107,6 +108,43 @@ fn simple_counts(g: &SimpleGlyph) -> (usize, usize) {
 ///
 /// `composites[k]`, when given, are the components glyph `k` is written with (as a composite;
 /// else, or when a transform does not fit a composite, as a simple glyph of its outline).
+/// A new glyph's outline as [`build_glyf`] writes it, computed ahead (in parallel).
+struct Prepared {
+    /// No ink: written as an empty loca range.
+    empty: bool,
+    points: usize,
+    contours: usize,
+    /// The box of the rounded outline's points, on and off the curve.
+    bbox: kurbo::Rect,
+    /// The glyph's data as a simple glyph, where it is not planned as a composite.
+    simple: Option<Vec<u8>>,
+}
+
+fn prepare(g: &ComposedGlyph, composite_planned: bool) -> Result<Prepared, String> {
+    if g.outline.elements().is_empty() {
+        return Ok(Prepared { empty: true, points: 0, contours: 0, bbox: kurbo::Rect::ZERO, simple: None });
+    }
+    let flat = rounded(&g.outline);
+    // glyf stores each point as an i16 delta from the previous one (write-fonts panics on an
+    // overflowing delta): keep every coordinate within half the i16 range.
+    if let Some(p) = points(&flat).find(|p| !(COORD_RANGE.contains(&p.x) && COORD_RANGE.contains(&p.y))) {
+        return Err(format!("glyph {}: coordinate ({}, {}) out of range", g.gid().to_u32(), p.x, p.y));
+    }
+    let simple = SimpleGlyph::from_bezpath(&flat).map_err(|e| format!("glyph {}: {e:?}", g.gid().to_u32()))?;
+    let (points, contours) = simple_counts(&simple);
+    // TrueType bounding boxes (and hence hmtx lsb, which rasterisers align xMin to) are taken
+    // over every point, off-curve ones included, not over the curves' extrema.
+    let bbox = control_box(&flat);
+    let simple = if composite_planned { None } else { Some(write_fonts::dump_table(&Glyph::from(simple)).map_err(|e| format!("glyph {}: {e}", g.gid().to_u32()))?) };
+    Ok(Prepared { empty: false, points, contours, bbox, simple })
+}
+
+/// A glyph's rounded outline as simple-glyph data (a planned composite that cannot be one).
+fn simple_bytes(g: &ComposedGlyph, flat: &BezPath) -> Result<Vec<u8>, String> {
+    let simple = SimpleGlyph::from_bezpath(flat).map_err(|e| format!("glyph {}: {e:?}", g.gid().to_u32()))?;
+    write_fonts::dump_table(&Glyph::from(simple)).map_err(|e| format!("glyph {}: {e}", g.gid().to_u32()))
+}
+
 pub(crate) fn build_glyf(font: &FontRef<'_>, num_glyphs: u16, glyphs: &[&ComposedGlyph], composites: &[Option<Vec<(GlyphId, Affine)>>]) -> Result<GlyfOutput, String> {
     let glyf = font.table_data(read_fonts::types::Tag::new(b"glyf")).ok_or("missing 'glyf'")?.as_bytes();
     let loca = font.loca(None).map_err(|e| format!("bad 'loca' table: {e}"))?;
@@ -144,40 +182,31 @@ pub(crate) fn build_glyf(font: &FontRef<'_>, num_glyphs: u16, glyphs: &[&Compose
     };
     let existing_depth = out.max_component_depth.max(1);
     let source_glyf = font.glyf().ok();
-    // Boxes of the glyphs not written yet that a composite names (the shared forms, simple), each
-    // measured once however many glyphs use it.
-    let ahead: Vec<std::cell::OnceCell<kurbo::Rect>> = (0..glyphs.len()).map(|_| std::cell::OnceCell::new()).collect();
+    // Each new glyph's outline rounded, checked and converted once, in parallel (the writing
+    // below is sequential: a composite's box and depth come from the glyphs before it); glyphs
+    // written as simple glyphs get their bytes here too.
+    let prepared: Vec<Result<Prepared, String>> = glyphs.par_iter().zip(composites.par_iter()).map(|(g, parts)| prepare(g, parts.is_some())).collect();
     // The box a component glyph's points lie in: a source glyph's header, a new glyph's box (a
     // glyph not written yet is a shared form, simple: its own points).
-    let component_box = |id: u32, written: &[kurbo::Rect]| -> Option<kurbo::Rect> {
+    let component_box = |id: u32| -> Option<kurbo::Rect> {
         let id = id as usize;
         if id < num_glyphs as usize {
             let g = loca.get_glyf(GlyphId::new(id as u32), source_glyf.as_ref()?).ok()??;
             Some(kurbo::Rect::new(g.x_min() as f64, g.y_min() as f64, g.x_max() as f64, g.y_max() as f64))
         } else {
-            let k = id - num_glyphs as usize;
-            written.get(k).copied().or_else(|| Some(*ahead.get(k)?.get_or_init(|| control_box(&rounded(&glyphs[k].outline)))))
+            Some(prepared.get(id - num_glyphs as usize)?.as_ref().ok()?.bbox)
         }
     };
-    for (g, parts) in glyphs.iter().zip(composites) {
-        if g.outline.elements().is_empty() {
+    for ((g, parts), prep) in glyphs.iter().zip(composites).zip(&prepared) {
+        let prep = prep.as_ref().map_err(|e| e.clone())?;
+        if prep.empty {
             // A glyph without ink (the companion's space): no data, an empty loca range.
             offsets.push(data.len() as u32);
             out.bboxes.push(kurbo::Rect::ZERO);
             counts.push((0, 0, 0));
             continue;
         }
-        let flat = rounded(&g.outline);
-        // glyf stores each point as an i16 delta from the previous one (write-fonts panics on an
-        // overflowing delta): keep every coordinate within half the i16 range.
-        if let Some(p) = points(&flat).find(|p| !(COORD_RANGE.contains(&p.x) && COORD_RANGE.contains(&p.y))) {
-            return Err(format!("glyph {}: coordinate ({}, {}) out of range", g.gid().to_u32(), p.x, p.y));
-        }
-        let simple = SimpleGlyph::from_bezpath(&flat).map_err(|e| format!("glyph {}: {e:?}", g.gid().to_u32()))?;
-        let (pts, cts) = simple_counts(&simple);
-        // TrueType bounding boxes (and hence hmtx lsb, which rasterisers align xMin to) are taken
-        // over every point, off-curve ones included, not over the curves' extrema.
-        let bbox = control_box(&flat);
+        let (pts, cts, bbox) = (prep.points, prep.contours, prep.bbox);
         let composite = match parts {
             None => None,
             Some(parts) => parts
@@ -193,7 +222,7 @@ pub(crate) fn build_glyf(font: &FontRef<'_>, num_glyphs: u16, glyphs: &[&Compose
         // points_out_of_bounds) computes them: each component's box under the stored F2Dot14
         // matrix and integer offset, which rounding moves off the flattened outline's box.
         let composite = composite.filter(|c| !c.is_empty()).map(|c| {
-            let boxes: Option<Vec<kurbo::Rect>> = c.iter().map(|comp| component_box(comp.glyph.to_u32(), &out.bboxes).map(|b| stored_transform(comp).transform_rect_bbox(b))).collect();
+            let boxes: Option<Vec<kurbo::Rect>> = c.iter().map(|comp| component_box(comp.glyph.to_u32()).map(|b| stored_transform(comp).transform_rect_bbox(b))).collect();
             let bbox = boxes.map_or(bbox, |b| b.into_iter().reduce(|a, b| a.union(b)).unwrap_or(bbox));
             (c, kurbo::Rect::new(bbox.x0.floor(), bbox.y0.floor(), bbox.x1.ceil(), bbox.y1.ceil()))
         });
@@ -224,17 +253,22 @@ pub(crate) fn build_glyf(font: &FontRef<'_>, num_glyphs: u16, glyphs: &[&Compose
                 out.max_component_depth = out.max_component_depth.max(depth);
                 out.composites += 1;
                 counts.push((pts, cts, depth));
-                Glyph::Composite(cg)
+                Some(Glyph::Composite(cg))
             }
             _ => {
                 out.max_points = out.max_points.max(pts.min(u16::MAX as usize) as u16);
                 out.max_contours = out.max_contours.max(cts.min(u16::MAX as usize) as u16);
                 counts.push((pts, cts, 0));
-                Glyph::from(simple)
+                None
             }
         };
-        let bytes = write_fonts::dump_table(&glyph).map_err(|e| format!("glyph {}: {e}", g.gid().to_u32()))?;
-        data.extend_from_slice(&bytes);
+        match glyph {
+            Some(glyph) => data.extend_from_slice(&write_fonts::dump_table(&glyph).map_err(|e| format!("glyph {}: {e}", g.gid().to_u32()))?),
+            None => match &prep.simple {
+                Some(bytes) => data.extend_from_slice(bytes),
+                None => data.extend_from_slice(&simple_bytes(g, &rounded(&g.outline))?),
+            },
+        }
         while data.len() % 4 != 0 {
             data.push(0);
         }
