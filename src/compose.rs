@@ -409,10 +409,13 @@ pub fn compose_with(font: &SourceFont, plan: &Plan, placer: &dyn Placer, referen
                 .par_iter()
                 .zip(drawings.into_par_iter())
                 .map(|(&i, (drawn, emboldened, ts, check))| {
-                    let mut outline = BezPath::new();
-                    for d in drawn {
-                        outline.extend(d);
+                    // Allocated at its size: a completion holds every new glyph's outline until
+                    // the font is written (growing by doubling would leave a third unused).
+                    let mut elements = Vec::with_capacity(drawn.iter().map(|d| d.elements().len()).sum());
+                    for d in &drawn {
+                        elements.extend_from_slice(d.elements());
                     }
+                    let outline = BezPath::from_vec(elements);
                     // The glyphs each part is drawn from (intermediates expanded), and the exact
                     // composition: those glyphs, or the harvested form that replaced the part.
                     let mut components = Vec::with_capacity(ts.len());

@@ -240,11 +240,12 @@ pub fn split_contour_groups_at(outline: &BezPath, layout: Layout, rank: usize) -
         idx.into_iter()
             .map(|mut v| {
                 v.sort_unstable();
-                let mut p = BezPath::new();
+                // At its size: the accepted groups are kept as forms for the whole run.
+                let mut els = Vec::with_capacity(v.iter().map(|&i| cs[i].elements().len()).sum());
                 for i in v {
-                    p.extend(cs[i].elements().iter().copied());
+                    els.extend_from_slice(cs[i].elements());
                 }
-                p
+                BezPath::from_vec(els)
             })
             .collect(),
     )
@@ -1047,16 +1048,18 @@ fn own_strokes_to_outer(c: &Composition, groups: &[BezPath], refs: &References) 
 /// The two groups of an enclosure with the inner group's contours `moved` (indices into `cs`, the
 /// inner group's contours) given to the outer group.
 fn moved_to_outer(outer: &BezPath, cs: &[BezPath], moved: &[usize]) -> Vec<BezPath> {
-    let mut outer = outer.clone();
-    let mut inner = BezPath::new();
+    // Both at their size: they may be kept as forms for the whole run.
+    let (mut o, mut inner) = (outer.elements().to_vec(), Vec::new());
     for (i, c) in cs.iter().enumerate() {
         if moved.contains(&i) {
-            outer.extend(c.elements().iter().copied());
+            o.extend_from_slice(c.elements());
         } else {
-            inner.extend(c.elements().iter().copied());
+            inner.extend_from_slice(c.elements());
         }
     }
-    vec![outer, inner]
+    o.shrink_to_fit();
+    inner.shrink_to_fit();
+    vec![BezPath::from_vec(o), BezPath::from_vec(inner)]
 }
 
 /// An enclosure's outer part with a stroke of its own inside the enclosed space (瓦's dot in
