@@ -57,11 +57,11 @@ pub const CHECK_SIZE: usize = 40;
 /// The logistic model (module docs): weights of glyph disagreement with the fallback and with the
 /// reference (% of the em; the other one 0), overlap (share), harvested share, stacked (⿱),
 /// three-part (⿲ ⿳), the slots' rebuild error (% of the em), the logarithm of the ink over the
-/// font's, and the bias. Fitted on the
-/// development fonts, the weights of disagreement, overlap and rebuild error held at 0 or above
+/// font's, and the bias. Fitted on the development fonts (refitted 2026-12-21 on their figures
+/// with the exact-area rasters), the weights of disagreement, overlap and rebuild error held at 0 or above
 /// (evidence of a defect only: a glyph must not score better for parts on each other).
-const WEIGHTS: [f64; 8] = [0.5328, 0.5999, 0.4514, -2.5836, -0.6743, -0.9806, 3.6182, -3.7810];
-const BIAS: f64 = -1.7403;
+const WEIGHTS: [f64; 8] = [0.5327, 0.6729, 0.7138, -3.1701, -0.1599, -0.5363, 2.9618, -3.8048];
+const BIAS: f64 = -1.6144;
 
 /// A glyph whose parts overlap more than this (share of a part's ink) is composed again with the
 /// placement of the placer's own fallback (the harvest placers hand it over), which is kept when
@@ -70,7 +70,7 @@ pub const RETRY_OVERLAP: f64 = 0.05;
 pub const RETRY_MARGIN: f64 = 0.02;
 
 /// Glyphs scoring below this are flagged (module docs).
-pub const FLAG_BELOW: f64 = 0.872;
+pub const FLAG_BELOW: f64 = 0.891;
 
 /// What the check measured on one glyph (module docs).
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
