@@ -34,6 +34,101 @@ use crate::layout::Layout;
 use crate::place::{Part, PlaceRequest, Placed, Placer};
 use crate::plan::{Plan, Skipped, Source};
 
+/// A composed glyph's outline as it is kept until the font is written: one verb byte per path
+/// element and the element's points. A completion holds every new glyph's outline at once, and
+/// kurbo's `PathEl` takes 56 bytes whatever its kind (a quadratic element takes 33 here, a line
+/// 17): on a full LXGW WenKai completion these outlines were the largest share of the peak
+/// memory (docs/bench.md). Converting to and from a `BezPath` is exact.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Outline {
+    verbs: Vec<u8>,
+    points: Vec<kurbo::Point>,
+}
+
+impl Outline {
+    const MOVE: u8 = 0;
+    const LINE: u8 = 1;
+    const QUAD: u8 = 2;
+    const CUBIC: u8 = 3;
+    const CLOSE: u8 = 4;
+
+    /// The path's elements, allocated at their size.
+    pub fn from_path(path: &BezPath) -> Outline {
+        use kurbo::PathEl::*;
+        let els = path.elements();
+        let n: usize = els.iter().map(|e| match e {
+            MoveTo(_) | LineTo(_) => 1,
+            QuadTo(..) => 2,
+            CurveTo(..) => 3,
+            ClosePath => 0,
+        }).sum();
+        let mut o = Outline { verbs: Vec::with_capacity(els.len()), points: Vec::with_capacity(n) };
+        for e in els {
+            match *e {
+                MoveTo(a) => o.push(Self::MOVE, &[a]),
+                LineTo(a) => o.push(Self::LINE, &[a]),
+                QuadTo(a, b) => o.push(Self::QUAD, &[a, b]),
+                CurveTo(a, b, c) => o.push(Self::CUBIC, &[a, b, c]),
+                ClosePath => o.push(Self::CLOSE, &[]),
+            }
+        }
+        o
+    }
+
+    fn push(&mut self, verb: u8, points: &[kurbo::Point]) {
+        self.verbs.push(verb);
+        self.points.extend_from_slice(points);
+    }
+
+    /// The path elements it was made from, in order.
+    pub fn elements(&self) -> impl Iterator<Item = kurbo::PathEl> + '_ {
+        use kurbo::PathEl::*;
+        let mut p = self.points.iter().copied();
+        self.verbs.iter().map(move |&v| {
+            let mut next = || p.next().unwrap_or_default();
+            match v {
+                Self::MOVE => MoveTo(next()),
+                Self::LINE => LineTo(next()),
+                Self::QUAD => QuadTo(next(), next()),
+                Self::CUBIC => CurveTo(next(), next(), next()),
+                _ => ClosePath,
+            }
+        })
+    }
+
+    /// The outline as a path (the elements it was made from).
+    pub fn to_path(&self) -> BezPath {
+        let mut els = Vec::with_capacity(self.verbs.len());
+        els.extend(self.elements());
+        BezPath::from_vec(els)
+    }
+
+    /// No elements (a glyph without ink).
+    pub fn is_empty(&self) -> bool {
+        self.verbs.is_empty()
+    }
+
+    /// The path's bounding box: `Shape::bounding_box` of [`Outline::to_path`], the same union of
+    /// its segments' boxes, without building the path.
+    pub fn bounding_box(&self) -> Rect {
+        use kurbo::ParamCurveExtrema;
+        kurbo::segments(self.elements()).map(|s| ParamCurveExtrema::bounding_box(&s)).reduce(|a, b| a.union(b)).unwrap_or_default()
+    }
+
+    /// Every point moved by `a` (as `BezPath::apply_affine`).
+    pub fn apply_affine(&mut self, a: Affine) {
+        for p in &mut self.points {
+            *p = a * *p;
+        }
+    }
+}
+
+impl From<&BezPath> for Outline {
+    fn from(path: &BezPath) -> Outline {
+        Outline::from_path(path)
+    }
+}
+
 /// A composed glyph, ready for the writer.
 #[derive(Debug, Clone)]
 pub struct ComposedGlyph {
@@ -44,8 +139,9 @@ pub struct ComposedGlyph {
     /// placed with their outlines) but cost no glyph, since the items that use them reference
     /// their parts directly.
     pub gid: Option<GlyphId>,
-    /// The whole outline in font units (parts transformed and concatenated).
-    pub outline: BezPath,
+    /// The whole outline in font units (parts transformed and concatenated), stored compactly
+    /// ([`Outline::to_path`] gives the path).
+    pub outline: Outline,
     /// The glyphs the outline is made of and where they went: one per part, with intermediates
     /// expanded into their own parts (affines composed), so every id here is a glyph of the output.
     pub components: Vec<(GlyphId, Affine)>,
@@ -81,7 +177,7 @@ impl ComposedGlyph {
         ComposedGlyph {
             item: usize::MAX,
             gid: Some(gid),
-            outline,
+            outline: Outline::from_path(&outline),
             components: Vec::new(),
             transforms: Vec::new(),
             harvested_from: Vec::new(),
@@ -228,8 +324,17 @@ pub fn compose_with(font: &SourceFont, plan: &Plan, placer: &dyn Placer, referen
             .collect();
         planned.sort_unstable();
         planned.dedup();
-        let planned_bbox: HashMap<usize, (Rect, StrokeStats)> =
-            planned.into_par_iter().filter_map(|j| out[j].as_ref().map(|g| (j, (g.outline.bounding_box(), stats(&g.outline))))).collect();
+        // Their paths too, for this wave only (composed glyphs keep compact outlines).
+        let planned_bbox: HashMap<usize, (BezPath, Rect, StrokeStats)> = planned
+            .into_par_iter()
+            .filter_map(|j| {
+                out[j].as_ref().map(|g| {
+                    let path = g.outline.to_path();
+                    let (b, w) = (path.bounding_box(), stats(&path));
+                    (j, (path, b, w))
+                })
+            })
+            .collect();
         // Batches keep memory bounded and let the placer parallelise inside a batch.
         for chunk in wave.chunks(4096) {
             let requests: Vec<PlaceRequest<'_>> = chunk
@@ -245,8 +350,8 @@ pub fn compose_with(font: &SourceFont, plan: &Plan, placer: &dyn Placer, referen
                                 Ok(Part { outline: o, bbox: *b, ch: p.ch })
                             }
                             Source::Planned(j) => {
-                                let g = out[j].as_ref().ok_or_else(|| Error::Internal(format!("plan order broken at item {i}")))?;
-                                Ok(Part { outline: &g.outline, bbox: planned_bbox[&j].0, ch: p.ch })
+                                let (o, b, _) = planned_bbox.get(&j).ok_or_else(|| Error::Internal(format!("plan order broken at item {i}")))?;
+                                Ok(Part { outline: o, bbox: *b, ch: p.ch })
                             }
                         })
                         .collect::<Result<Vec<_>>>()?;
@@ -299,7 +404,7 @@ pub fn compose_with(font: &SourceFont, plan: &Plan, placer: &dyn Placer, referen
                         None => {
                             let stats = match src.source {
                                 Source::Existing(g) => existing[&g].2,
-                                Source::Planned(j) => planned_bbox[&j].1,
+                                Source::Planned(j) => planned_bbox[&j].2,
                             };
                             let (moved, bold) = place_part(p.outline, t.transform, stats, opts.stroke_compensation);
                             emboldened |= bold;
@@ -409,13 +514,12 @@ pub fn compose_with(font: &SourceFont, plan: &Plan, placer: &dyn Placer, referen
                 .par_iter()
                 .zip(drawings.into_par_iter())
                 .map(|(&i, (drawn, emboldened, ts, check))| {
-                    // Allocated at its size: a completion holds every new glyph's outline until
-                    // the font is written (growing by doubling would leave a third unused).
+                    // Kept compactly until the font is written ([`Outline`]).
                     let mut elements = Vec::with_capacity(drawn.iter().map(|d| d.elements().len()).sum());
                     for d in &drawn {
                         elements.extend_from_slice(d.elements());
                     }
-                    let outline = BezPath::from_vec(elements);
+                    let outline = Outline::from_path(&BezPath::from_vec(elements));
                     // The glyphs each part is drawn from (intermediates expanded), and the exact
                     // composition: those glyphs, or the harvested form that replaced the part.
                     let mut components = Vec::with_capacity(ts.len());
@@ -781,6 +885,31 @@ fn renumber(plan: &Plan, glyphs: &mut [ComposedGlyph], num_glyphs: u16) {
 mod tests {
     use super::*;
     use kurbo::Shape;
+
+    #[test]
+    fn stored_outlines_are_the_paths_they_were_made_from() {
+        // Every element kind, two contours, a curve whose box is not its control points' box.
+        let mut p = BezPath::new();
+        p.move_to((10.25, -3.0));
+        p.line_to((400.0, 0.5));
+        p.quad_to((500.0, 300.0), (380.0, 620.0));
+        p.curve_to((300.0, 900.0), (-80.0, 700.0), (10.25, -3.0));
+        p.close_path();
+        p.move_to((100.0, 100.0));
+        p.line_to((200.0, 100.0));
+        p.close_path();
+        let o = Outline::from_path(&p);
+        assert_eq!(o.to_path(), p);
+        assert_eq!(o.elements().collect::<Vec<_>>(), p.elements());
+        assert_eq!(o.bounding_box(), p.bounding_box());
+        let a = Affine::new([0.93, 0.02, 0.14, 1.01, -35.5, 12.25]);
+        let (mut o2, mut p2) = (o.clone(), p.clone());
+        o2.apply_affine(a);
+        p2.apply_affine(a);
+        assert_eq!(o2.to_path(), p2);
+        assert!(Outline::from_path(&BezPath::new()).is_empty() && !o.is_empty());
+        assert_eq!(Outline::from_path(&BezPath::new()).bounding_box(), BezPath::new().bounding_box());
+    }
 
     fn rect(x0: f64, y0: f64, x1: f64, y1: f64, ccw: bool) -> BezPath {
         let mut p = BezPath::new();

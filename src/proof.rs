@@ -115,7 +115,7 @@ pub fn write_proof(dir: &Path, out_font: &SourceFont, plan: &Plan, glyphs: &[Com
                     // `compose` returns one glyph per plan item, in order.
                     Source::Planned(j) => match glyphs.get(j) {
                         Some(x) if x.gid.is_some() => sheet.put(col, r, &cell(out_font, x.gid(), em)),
-                        Some(x) => sheet.put(col, r, &raster::rasterize_em(&x.outline, square_box(em), CELL)),
+                        Some(x) => sheet.put(col, r, &raster::rasterize_em(&x.outline.to_path(), square_box(em), CELL)),
                         None => {}
                     },
                 }

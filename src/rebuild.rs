@@ -80,7 +80,7 @@ pub fn rebuild_errors(font: &SourceFont, comps: &[Composition], placer: &dyn Pla
         .map(|(c, g)| {
             let truth = font.outline(c.gid).ok()?;
             let t = raster::rasterize_em_aliased(&truth, em, SIZE);
-            let r = raster::rasterize_em_aliased(&g.outline, em, SIZE);
+            let r = raster::rasterize_em_aliased(&g.outline.to_path(), em, SIZE);
             Some((100.0 * metrics::chamfer(&r, &t, SIZE) / SIZE as f64, check::ink_share(&t, SIZE)))
         })
         .collect();

@@ -327,15 +327,15 @@ fn assert_append(font: &[u8], name: &str) {
     let fd = fd_of_glyph(&cff, src_gid).unwrap();
     let last_fd = fd_of_glyph(&cff, n_old - 1).unwrap();
     let new = [
-        NewCffGlyph { name: "copy.half", outline: &copy, advance: 523, fd },
-        NewCffGlyph { name: "shapes", outline: &shapes, advance: 1000, fd: None },
-        NewCffGlyph { name: "space.new", outline: &empty, advance: 250, fd: last_fd },
+        NewCffGlyph { name: "copy.half", outline: (&copy).into(), advance: 523, fd },
+        NewCffGlyph { name: "shapes", outline: (&shapes).into(), advance: 1000, fd: None },
+        NewCffGlyph { name: "space.new", outline: (&empty).into(), advance: 250, fd: last_fd },
     ];
     let out = extend_cff(&cff, &new).unwrap();
     assert_eq!(fd_of_glyph(&out, n_old).unwrap(), fd);
     assert_eq!(fd_of_glyph(&out, n_old + 1).unwrap(), fd_of_glyph(&cff, 0).unwrap());
     assert_eq!(fd_of_glyph(&out, n_old + 2).unwrap(), last_fd);
-    let metrics: Vec<(u16, BezPath)> = new.iter().map(|g| (g.advance, g.outline.clone())).collect();
+    let metrics: Vec<(u16, BezPath)> = new.iter().map(|g| (g.advance, g.outline.path().into_owned())).collect();
     let built = append_metrics(font, out, &metrics);
 
     let after = outlines(&built, 0);
@@ -346,7 +346,7 @@ fn assert_append(font: &[u8], name: &str) {
     for (k, g) in new.iter().enumerate() {
         assert_eq!(
             norm(&after[n_old as usize + k]),
-            norm(&rounded(g.outline)),
+            norm(&rounded(&g.outline.path())),
             "{name}: new glyph {k} ({}) reads back differently",
             g.name
         );
@@ -379,7 +379,7 @@ for g in order[-3:]:
             assert_eq!(line[1].parse::<f64>().unwrap(), g.advance as f64, "{name}: glyph {k} width: {text}");
             let points: usize = line[2].parse().unwrap();
             let expected: usize =
-                norm(&rounded(g.outline)).0.iter().map(|s| s.iter().map(|(_, p)| p.len()).sum::<usize>()).sum();
+                norm(&rounded(&g.outline.path())).0.iter().map(|s| s.iter().map(|(_, p)| p.len()).sum::<usize>()).sum();
             assert!(points >= expected, "{name}: glyph {k}: {points} points drawn, {expected} expected");
         }
     }
@@ -400,7 +400,7 @@ fn name_keyed_rejects_duplicate_names() {
     let font = name_keyed_font();
     let cff = table(&font, CFF);
     let p = BezPath::new();
-    let g = |name| NewCffGlyph { name, outline: &p, advance: 0, fd: None };
+    let g = |name| NewCffGlyph { name, outline: (&p).into(), advance: 0, fd: None };
     assert!(extend_cff(&cff, &[g("uni597D")]).unwrap_err().to_string().contains("already used"));
     assert!(extend_cff(&cff, &[g("x.1"), g("x.1")]).unwrap_err().to_string().contains("already used"));
     assert!(extend_cff(&cff, &[g("bad name")]).is_err());
@@ -412,7 +412,7 @@ fn name_keyed_rejects_duplicate_names() {
 fn cid_keyed_rejects_bad_fd() {
     let cff = table(&cid_font(), CFF);
     let p = BezPath::new();
-    let err = extend_cff(&cff, &[NewCffGlyph { name: "", outline: &p, advance: 0, fd: Some(200) }]).unwrap_err().to_string();
+    let err = extend_cff(&cff, &[NewCffGlyph { name: "", outline: (&p).into(), advance: 0, fd: Some(200) }]).unwrap_err().to_string();
     assert!(err.contains("FD 200"), "{err}");
 }
 
@@ -431,7 +431,7 @@ fn large_table() {
     big.close_path();
     let n = 2700;
     let glyphs: Vec<NewCffGlyph> =
-        (0..n).map(|_| NewCffGlyph { name: "", outline: &big, advance: 1000, fd: None }).collect();
+        (0..n).map(|_| NewCffGlyph { name: "", outline: (&big).into(), advance: 1000, fd: None }).collect();
     let out = extend_cff(&cff, &glyphs).unwrap();
     assert!(out.len() > 17_000_000, "{}", out.len());
     use read_fonts::FontRead;

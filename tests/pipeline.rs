@@ -151,7 +151,7 @@ fn stroke_compensation_keeps_the_fonts_weight() {
     };
     let font = SourceFont::open(fixture("LXGWWenKai-subset.ttf"), 0).unwrap();
     let own = median(font.cmap().iter().filter(|(cp, _)| (0x4E00..0xA000).contains(*cp)).filter_map(|(_, g)| font.outline(*g).ok()).map(|o| compose::stroke_width(&o)).collect());
-    let weight = |c: &Completed| median(c.glyphs.iter().filter(|g| g.gid.is_some()).map(|g| compose::stroke_width(&g.outline)).collect());
+    let weight = |c: &Completed| median(c.glyphs.iter().filter(|g| g.gid.is_some()).map(|g| compose::stroke_width(&g.outline.to_path())).collect());
     let (plain, comp) = (complete("LXGWWenKai-subset.ttf", false, 0.0), complete("LXGWWenKai-subset.ttf", false, compose::DEFAULT_STROKE_COMPENSATION));
     let (wp, wc) = (weight(&plain), weight(&comp));
     eprintln!("stroke width: font {own:.1}, affine copies {wp:.1}, compensated {wc:.1}");
@@ -377,7 +377,7 @@ fn cff_completion_is_valid_and_keeps_the_original() {
     // emboldened copies, so the composed outline, not the components, is the reference).
     let cmap = after.cmap();
     for g in c.glyphs.iter().filter(|g| g.gid.is_some()).step_by(5) {
-        let expected = &g.outline;
+        let expected = &g.outline.to_path();
         let drawn = after.outline(g.gid()).unwrap();
         // Rounding to integers can make a sub-unit line vanish, or a vanishing one appear, so the
         // CFF comparison is over point sets (Hausdorff distance), not point by point.

@@ -46,7 +46,7 @@ fn own_parts(font: &SourceFont, done: &fontcomplete::pipeline::Completed, i: usi
         .iter()
         .map(|p| match p.source {
             Source::Existing(gid) => font.outline(gid).unwrap(),
-            Source::Planned(j) => done.glyphs[j].outline.clone(),
+            Source::Planned(j) => done.glyphs[j].outline.to_path(),
         })
         .collect()
 }
@@ -82,7 +82,7 @@ fn every_new_glyph_is_scored_and_piled_parts_are_flagged() {
             .collect();
         // The glyph as built is the other drawing (all of it on the first part).
         let mut reference: Vec<BezPath> = vec![BezPath::new(); piled.len()];
-        reference[0] = g.outline.clone();
+        reference[0] = g.outline.to_path();
         let parts: Vec<check::CheckPart<'_>> = piled.iter().zip(&reference).map(|(p, r)| check::CheckPart { placed: p, reference: r, moved: Affine::IDENTITY, harvested: false }).collect();
         let b = check::check(em, item.layout, &parts, k.rebuilt, check::FontFigures::default(), false);
         assert!(b.overlap > 0.1, "{ch}: piled parts overlap only {:.2}", b.overlap);
@@ -165,7 +165,7 @@ fn leaving_out_a_glyph_keeps_the_characters_built_on_it() {
     let f = SourceFont::open(&out, 0).unwrap();
     assert!(f.cmap().contains_key(&(outer as u32)) && !f.cmap().contains_key(&(inner as u32)));
     let drawn = f.outline(outer_gid).unwrap();
-    assert!(point_hausdorff(&drawn, &before) < 1.0, "the written glyph of {outer} differs from its composition");
+    assert!(point_hausdorff(&drawn, &before.to_path()) < 1.0, "the written glyph of {outer} differs from its composition");
 }
 
 #[test]

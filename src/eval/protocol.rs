@@ -171,7 +171,7 @@ pub fn evaluate(
         let mut m = HashMap::new();
         let mut ch = HashMap::new();
         for (c, &i) in &item_of {
-            m.insert(*c, glyphs[i].outline.clone());
+            m.insert(*c, glyphs[i].outline.to_path());
             if let Some(k) = glyphs[i].check {
                 ch.insert(*c, k);
             }

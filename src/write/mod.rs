@@ -298,7 +298,7 @@ pub fn build_font(font: &SourceFont, plan: &Plan, glyphs: &[ComposedGlyph], opts
     replaced.insert(Tag::new(b"head"));
 
     // hmtx/hhea.
-    let inked = |g: &ComposedGlyph| !g.outline.elements().is_empty();
+    let inked = |g: &ComposedGlyph| !g.outline.is_empty();
     let rows = glyphs.iter().zip(&bboxes).zip(&advances).map(|((g, b), &a)| (a, b.x0.round() as i16, inked(g).then_some(b.x1.round() as i16)));
     // A companion keeps .notdef only: its hhea figures are its own glyphs', not the source's.
     let notdef_box = opts.companion.then(|| font.outline_as_drawn(GlyphId::new(0)).ok().filter(|o| !o.elements().is_empty()).map(|o| round_rect(o.bounding_box())));
@@ -416,7 +416,7 @@ fn cff_outlines(
         fds.push(fd);
     }
     let empty = kurbo::BezPath::new();
-    let outlines = blanks.iter().map(|_| &empty).chain(composed.iter().map(|g| &g.outline));
+    let outlines = blanks.iter().map(|_| cff::CffOutline::Path(&empty)).chain(composed.iter().map(|g| cff::CffOutline::Stored(&g.outline)));
     let all_fds = blanks.iter().map(|b| b.fd).chain(fds);
     let new: Vec<cff::NewCffGlyph<'_>> = outlines
         .zip(names)

@@ -71,13 +71,14 @@ fn points(path: &BezPath) -> impl Iterator<Item = kurbo::Point> + '_ {
 /// Rounds control points to integers (TrueType coordinates are integers), leaving out the lines
 /// that rounding makes zero-length (to the current point): font review tools flag them, and they
 /// draw nothing. (A last point equal to the contour's start is dropped by `SimpleGlyph::from_bezpath`.)
-fn rounded(path: &BezPath) -> BezPath {
+/// Takes the path's elements (a composed glyph's stored outline gives them without a path).
+fn rounded(elements: impl Iterator<Item = kurbo::PathEl>) -> BezPath {
     use kurbo::PathEl::*;
     let r = |p: kurbo::Point| kurbo::Point::new(p.x.round(), p.y.round());
     let mut out = BezPath::new();
     let mut current = kurbo::Point::ZERO;
-    for el in path.elements() {
-        let el = match *el {
+    for el in elements {
+        let el = match el {
             MoveTo(p) => MoveTo(r(p)),
             LineTo(p) if r(p) == current => continue,
             LineTo(p) => LineTo(r(p)),
@@ -121,10 +122,10 @@ struct Prepared {
 }
 
 fn prepare(g: &ComposedGlyph, composite_planned: bool) -> Result<Prepared, String> {
-    if g.outline.elements().is_empty() {
+    if g.outline.is_empty() {
         return Ok(Prepared { empty: true, points: 0, contours: 0, bbox: kurbo::Rect::ZERO, simple: None });
     }
-    let flat = rounded(&g.outline);
+    let flat = rounded(g.outline.elements());
     // glyf stores each point as an i16 delta from the previous one (write-fonts panics on an
     // overflowing delta): keep every coordinate within half the i16 range.
     if let Some(p) = points(&flat).find(|p| !(COORD_RANGE.contains(&p.x) && COORD_RANGE.contains(&p.y))) {
@@ -266,7 +267,7 @@ pub(crate) fn build_glyf(font: &FontRef<'_>, num_glyphs: u16, glyphs: &[&Compose
             Some(glyph) => data.extend_from_slice(&write_fonts::dump_table(&glyph).map_err(|e| format!("glyph {}: {e}", g.gid().to_u32()))?),
             None => match &prep.simple {
                 Some(bytes) => data.extend_from_slice(bytes),
-                None => data.extend_from_slice(&simple_bytes(g, &rounded(&g.outline))?),
+                None => data.extend_from_slice(&simple_bytes(g, &rounded(g.outline.elements()))?),
             },
         }
         while data.len() % 4 != 0 {
@@ -295,7 +296,7 @@ mod tests {
         p.curve_to((50.0, 120.0), (10.0, 80.0), (0.4, 50.0));
         p.line_to((0.0, 50.3)); // rounds onto the current point
         p.close_path();
-        let got: Vec<kurbo::PathEl> = rounded(&p).elements().to_vec();
+        let got: Vec<kurbo::PathEl> = rounded(p.elements().iter().copied()).elements().to_vec();
         use kurbo::PathEl::*;
         let pt = kurbo::Point::new;
         assert_eq!(got, [MoveTo(pt(0.0, 0.0)), LineTo(pt(100.0, 0.0)), LineTo(pt(100.0, 100.0)), CurveTo(pt(50.0, 120.0), pt(10.0, 80.0), pt(0.0, 50.0)), ClosePath]);

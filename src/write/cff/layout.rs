@@ -89,7 +89,7 @@ fn encode_new_glyphs(font: &Cff, new: &[NewCffGlyph]) -> Result<NewGlyphs, CffEr
         };
         let (default_w, nominal_w) = private.map_or((0.0, 0.0), |p| (p.default_width, p.nominal_width));
         let width = (g.advance as f64 != default_w).then_some(g.advance as f64 - nominal_w);
-        let cs = encode_charstring(g.outline, width)
+        let cs = encode_charstring(&g.outline.path(), width)
             .map_err(|source| CffError::NewGlyphOutline { index: k, name: g.name.to_string(), source })?;
         charstrings.push(cs);
     }

@@ -64,6 +64,30 @@ pub enum CffError {
     LayoutSize { written: usize, planned: usize },
 }
 
+/// A new glyph's outline: a path, or a composed glyph's stored outline, made a path only while
+/// its charstring is encoded (a completion's outlines are not all paths at once).
+#[derive(Clone, Copy, Debug)]
+pub enum CffOutline<'a> {
+    Path(&'a BezPath),
+    Stored(&'a crate::compose::Outline),
+}
+
+impl<'a> From<&'a BezPath> for CffOutline<'a> {
+    fn from(p: &'a BezPath) -> Self {
+        CffOutline::Path(p)
+    }
+}
+
+impl CffOutline<'_> {
+    /// The outline as a path.
+    pub fn path(&self) -> std::borrow::Cow<'_, BezPath> {
+        match *self {
+            CffOutline::Path(p) => std::borrow::Cow::Borrowed(p),
+            CffOutline::Stored(o) => std::borrow::Cow::Owned(o.to_path()),
+        }
+    }
+}
+
 /// A glyph to append to a CFF font.
 #[derive(Clone, Copy, Debug)]
 pub struct NewCffGlyph<'a> {
@@ -71,7 +95,7 @@ pub struct NewCffGlyph<'a> {
     /// ignored by CID-keyed fonts.
     pub name: &'a str,
     /// Outline in font units (y up). Quadratic segments are converted exactly to cubics.
-    pub outline: &'a BezPath,
+    pub outline: CffOutline<'a>,
     /// Advance width, encoded relative to the Private DICT's nominalWidthX (omitted when it
     /// equals defaultWidthX).
     pub advance: u16,
@@ -152,7 +176,7 @@ mod tests {
         let mut p = BezPath::new();
         p.move_to((0.0, 0.0));
         p.line_to((100.0, 0.0));
-        let new = [NewCffGlyph { name: "n.e.w", outline: &p, advance: 500, fd: Some(0) }];
+        let new = [NewCffGlyph { name: "n.e.w", outline: (&p).into(), advance: 500, fd: Some(0) }];
         for cff in fixture_cffs() {
             assert!(extend_cff(&cff, &new).is_ok());
             // Every truncation inside the header/DICT/charset area, then a sample of the rest.
@@ -188,7 +212,7 @@ mod tests {
     fn messages() {
         let cff = &fixture_cffs()[0];
         let p = BezPath::new();
-        let err = extend_cff(cff, &[NewCffGlyph { name: "x", outline: &p, advance: 0, fd: Some(200) }]).unwrap_err();
+        let err = extend_cff(cff, &[NewCffGlyph { name: "x", outline: (&p).into(), advance: 0, fd: Some(200) }]).unwrap_err();
         assert!(err.to_string().starts_with("CFF: new glyph 0 (x): FD 200 out of range (FDArray has "), "{err}");
         let err = extend_cff(&cff[..2], &[]).unwrap_err();
         assert_eq!(err.to_string(), "CFF header: truncated (need 1 bytes at offset 2, table has 2)");
