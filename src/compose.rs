@@ -54,16 +54,21 @@ impl Outline {
 
     /// The path's elements, allocated at their size.
     pub fn from_path(path: &BezPath) -> Outline {
+        Outline::concat(std::slice::from_ref(path))
+    }
+
+    /// The paths' elements one after the other (a composed glyph's parts), allocated at their size.
+    pub fn concat(paths: &[BezPath]) -> Outline {
         use kurbo::PathEl::*;
-        let els = path.elements();
-        let n: usize = els.iter().map(|e| match e {
+        let els = || paths.iter().flat_map(|p| p.elements());
+        let n: usize = els().map(|e| match e {
             MoveTo(_) | LineTo(_) => 1,
             QuadTo(..) => 2,
             CurveTo(..) => 3,
             ClosePath => 0,
         }).sum();
-        let mut o = Outline { verbs: Vec::with_capacity(els.len()), points: Vec::with_capacity(n) };
-        for e in els {
+        let mut o = Outline { verbs: Vec::with_capacity(els().count()), points: Vec::with_capacity(n) };
+        for e in els() {
             match *e {
                 MoveTo(a) => o.push(Self::MOVE, &[a]),
                 LineTo(a) => o.push(Self::LINE, &[a]),
@@ -120,12 +125,6 @@ impl Outline {
         for p in &mut self.points {
             *p = a * *p;
         }
-    }
-}
-
-impl From<&BezPath> for Outline {
-    fn from(path: &BezPath) -> Outline {
-        Outline::from_path(path)
     }
 }
 
@@ -325,7 +324,7 @@ pub fn compose_with(font: &SourceFont, plan: &Plan, placer: &dyn Placer, referen
         planned.sort_unstable();
         planned.dedup();
         // Their paths too, for this wave only (composed glyphs keep compact outlines).
-        let planned_bbox: HashMap<usize, (BezPath, Rect, StrokeStats)> = planned
+        let planned_parts: HashMap<usize, (BezPath, Rect, StrokeStats)> = planned
             .into_par_iter()
             .filter_map(|j| {
                 out[j].as_ref().map(|g| {
@@ -350,7 +349,7 @@ pub fn compose_with(font: &SourceFont, plan: &Plan, placer: &dyn Placer, referen
                                 Ok(Part { outline: o, bbox: *b, ch: p.ch })
                             }
                             Source::Planned(j) => {
-                                let (o, b, _) = planned_bbox.get(&j).ok_or_else(|| Error::Internal(format!("plan order broken at item {i}")))?;
+                                let (o, b, _) = planned_parts.get(&j).ok_or_else(|| Error::Internal(format!("plan order broken at item {i}")))?;
                                 Ok(Part { outline: o, bbox: *b, ch: p.ch })
                             }
                         })
@@ -404,7 +403,7 @@ pub fn compose_with(font: &SourceFont, plan: &Plan, placer: &dyn Placer, referen
                         None => {
                             let stats = match src.source {
                                 Source::Existing(g) => existing[&g].2,
-                                Source::Planned(j) => planned_bbox[&j].2,
+                                Source::Planned(j) => planned_parts[&j].2,
                             };
                             let (moved, bold) = place_part(p.outline, t.transform, stats, opts.stroke_compensation);
                             emboldened |= bold;
@@ -515,11 +514,7 @@ pub fn compose_with(font: &SourceFont, plan: &Plan, placer: &dyn Placer, referen
                 .zip(drawings.into_par_iter())
                 .map(|(&i, (drawn, emboldened, ts, check))| {
                     // Kept compactly until the font is written ([`Outline`]).
-                    let mut elements = Vec::with_capacity(drawn.iter().map(|d| d.elements().len()).sum());
-                    for d in &drawn {
-                        elements.extend_from_slice(d.elements());
-                    }
-                    let outline = Outline::from_path(&BezPath::from_vec(elements));
+                    let outline = Outline::concat(&drawn);
                     // The glyphs each part is drawn from (intermediates expanded), and the exact
                     // composition: those glyphs, or the harvested form that replaced the part.
                     let mut components = Vec::with_capacity(ts.len());

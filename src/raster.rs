@@ -331,13 +331,7 @@ mod tests {
         let em = Rect::new(0.0, 0.0, 1000.0, 1000.0);
         // A square from (1.25, 2.5) to (5.75, 6) px with a square hole (3, 3)–(4, 4), drawn the other way.
         let mut p = square(125.0, 400.0, 575.0, 750.0);
-        let mut hole = BezPath::new();
-        hole.move_to((300.0, 600.0));
-        hole.line_to((300.0, 700.0));
-        hole.line_to((400.0, 700.0));
-        hole.line_to((400.0, 600.0));
-        hole.close_path();
-        p.extend(hole);
+        p.extend(square(300.0, 600.0, 400.0, 700.0).reverse_subpaths());
         let img = coverage(&p, em_to_pixels(em, 10), 10);
         let area: f32 = img.iter().sum();
         assert!((area - (4.5 * 3.5 - 1.0)).abs() < 1e-4, "area {area}");

@@ -106,9 +106,6 @@ fn simple_counts(g: &SimpleGlyph) -> (usize, usize) {
     (g.contours.iter().map(|c| c.len()).sum(), g.contours.len())
 }
 
-///
-/// `composites[k]`, when given, are the components glyph `k` is written with (as a composite;
-/// else, or when a transform does not fit a composite, as a simple glyph of its outline).
 /// A new glyph's outline as [`build_glyf`] writes it, computed ahead (in parallel).
 struct Prepared {
     /// No ink: written as an empty loca range.
@@ -121,6 +118,7 @@ struct Prepared {
     simple: Option<Vec<u8>>,
 }
 
+/// Rounds, checks and converts `g` once; its bytes only where it is not planned as a composite.
 fn prepare(g: &ComposedGlyph, composite_planned: bool) -> Result<Prepared, String> {
     if g.outline.is_empty() {
         return Ok(Prepared { empty: true, points: 0, contours: 0, bbox: kurbo::Rect::ZERO, simple: None });
@@ -136,16 +134,24 @@ fn prepare(g: &ComposedGlyph, composite_planned: bool) -> Result<Prepared, Strin
     // TrueType bounding boxes (and hence hmtx lsb, which rasterisers align xMin to) are taken
     // over every point, off-curve ones included, not over the curves' extrema.
     let bbox = control_box(&flat);
-    let simple = if composite_planned { None } else { Some(write_fonts::dump_table(&Glyph::from(simple)).map_err(|e| format!("glyph {}: {e}", g.gid().to_u32()))?) };
+    let simple = if composite_planned { None } else { Some(glyph_bytes(g, &Glyph::from(simple))?) };
     Ok(Prepared { empty: false, points, contours, bbox, simple })
 }
 
 /// A glyph's rounded outline as simple-glyph data (a planned composite that cannot be one).
 fn simple_bytes(g: &ComposedGlyph, flat: &BezPath) -> Result<Vec<u8>, String> {
     let simple = SimpleGlyph::from_bezpath(flat).map_err(|e| format!("glyph {}: {e:?}", g.gid().to_u32()))?;
-    write_fonts::dump_table(&Glyph::from(simple)).map_err(|e| format!("glyph {}: {e}", g.gid().to_u32()))
+    glyph_bytes(g, &Glyph::from(simple))
 }
 
+/// The glyf data of new glyph `g` drawn as `glyph`.
+fn glyph_bytes(g: &ComposedGlyph, glyph: &Glyph) -> Result<Vec<u8>, String> {
+    write_fonts::dump_table(glyph).map_err(|e| format!("glyph {}: {e}", g.gid().to_u32()))
+}
+
+///
+/// `composites[k]`, when given, are the components glyph `k` is written with (as a composite;
+/// else, or when a transform does not fit a composite, as a simple glyph of its outline).
 pub(crate) fn build_glyf(font: &FontRef<'_>, num_glyphs: u16, glyphs: &[&ComposedGlyph], composites: &[Option<Vec<(GlyphId, Affine)>>]) -> Result<GlyfOutput, String> {
     let glyf = font.table_data(read_fonts::types::Tag::new(b"glyf")).ok_or("missing 'glyf'")?.as_bytes();
     let loca = font.loca(None).map_err(|e| format!("bad 'loca' table: {e}"))?;
@@ -264,7 +270,7 @@ pub(crate) fn build_glyf(font: &FontRef<'_>, num_glyphs: u16, glyphs: &[&Compose
             }
         };
         match glyph {
-            Some(glyph) => data.extend_from_slice(&write_fonts::dump_table(&glyph).map_err(|e| format!("glyph {}: {e}", g.gid().to_u32()))?),
+            Some(glyph) => data.extend_from_slice(&glyph_bytes(g, &glyph)?),
             None => match &prep.simple {
                 Some(bytes) => data.extend_from_slice(bytes),
                 None => data.extend_from_slice(&simple_bytes(g, &rounded(g.outline.elements()))?),
