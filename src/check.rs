@@ -142,15 +142,15 @@ pub fn check(em: Rect, layout: Layout, parts: &[CheckPart<'_>], rebuilt: f64, fo
     if font.ink > 0.0 {
         c.ink = ink_share(&whole, size) / font.ink;
     }
+    // The ink two parts share is the same sum either way round (min is symmetric): once a pair.
+    let totals: Vec<f64> = placed.iter().map(|a| a.iter().map(|&v| v as f64).sum()).collect();
     for (i, a) in placed.iter().enumerate() {
-        let total: f64 = a.iter().map(|&v| v as f64).sum();
-        if total <= 0.0 {
-            continue;
-        }
-        for (j, b) in placed.iter().enumerate() {
-            if i != j {
-                let shared: f64 = a.iter().zip(b).map(|(&x, &y)| x.min(y) as f64).sum();
-                c.overlap = c.overlap.max(shared / total);
+        for (j, b) in placed.iter().enumerate().skip(i + 1) {
+            let shared: f64 = a.iter().zip(b).map(|(&x, &y)| x.min(y) as f64).sum();
+            for t in [totals[i], totals[j]] {
+                if t > 0.0 {
+                    c.overlap = c.overlap.max(shared / t);
+                }
             }
         }
     }

@@ -249,7 +249,20 @@ fn main() -> ExitCode {
         // SAFETY: no other thread exists yet that could read the environment.
         unsafe { std::env::set_var("CANDLE_NUM_THREADS", "1") };
     }
-    if let Some(t) = threads {
+    let mut pool = threads;
+    if !matches!(cli.cmd, Some(Cmd::Train(_) | Cmd::Plan(_))) && std::env::var_os("RAYON_NUM_THREADS").is_none() {
+        // candle asks how many threads its matrix products may use on every product, and without
+        // RAYON_NUM_THREADS the answer is worked out from the process's CPU mask and cgroup files,
+        // read again each time (full Smiley Sans completion: half of its system time). Its own
+        // answer, once, goes into the variable (the same number: the same products, the same
+        // bytes); rayon's global pool, which would read the variable too, is sized as rayon sizes
+        // it without one.
+        let candle = candle_core::utils::get_num_threads();
+        pool = pool.or_else(|| Some(std::thread::available_parallelism().map_or(1, |n| n.get())));
+        // SAFETY: no other thread exists yet that could read the environment.
+        unsafe { std::env::set_var("RAYON_NUM_THREADS", candle.to_string()) };
+    }
+    if let Some(t) = pool {
         if matches!(cli.cmd, Some(Cmd::Train(_))) {
             // candle sizes its own CPU thread pools (matrix products, element-wise kernels) from
             // RAYON_NUM_THREADS, not from rayon's global pool: training sets both, so that

@@ -70,58 +70,128 @@ pub fn mse(a: &[f32], b: &[f32]) -> f64 {
     a.iter().zip(b).map(|(x, y)| ((x - y) as f64).powi(2)).sum::<f64>() / a.len() as f64
 }
 
-/// Ink mask: value ≥ 0.5.
-pub(crate) fn ink_mask(img: &[f32]) -> Vec<bool> {
-    img.iter().map(|&v| v >= 0.5).collect()
+/// The ink boundary of an image, one bit per pixel (bit `x` of row `y`'s words): the ink (value
+/// ≥ 0.5) pixels with a 4-neighbour that is not ink or outside the image. Words of 64 pixels let
+/// a row's boundary be found with a few shifts and masks instead of a test per pixel: the
+/// self-check and the rebuild test take a chamfer per glyph.
+struct BoundaryBits {
+    size: usize,
+    /// Words per row.
+    words: usize,
+    bits: Vec<u64>,
 }
 
-/// Boundary of an ink mask: ink pixels with at least one 4-neighbour that is not ink or outside
-/// the image.
-pub(crate) fn boundary(mask: &[bool], size: usize) -> Vec<bool> {
-    let mut out = vec![false; mask.len()];
-    for j in 0..size {
-        for i in 0..size {
-            let k = j * size + i;
-            if !mask[k] {
-                continue;
+impl BoundaryBits {
+    fn of(img: &[f32], size: usize) -> BoundaryBits {
+        let words = size.div_ceil(64);
+        if size == 0 {
+            return BoundaryBits { size, words, bits: Vec::new() };
+        }
+        let mut ink = vec![0u64; words * size];
+        for (row, out) in img.chunks_exact(size).zip(ink.chunks_exact_mut(words)) {
+            for (w, px) in out.iter_mut().zip(row.chunks(64)) {
+                *w = px.iter().enumerate().fold(0u64, |acc, (i, &v)| acc | (((v >= 0.5) as u64) << i));
             }
-            let edge = i == 0 || j == 0 || i + 1 == size || j + 1 == size;
-            out[k] = edge || !mask[k - 1] || !mask[k + 1] || !mask[k - size] || !mask[k + size];
         }
+        // Pixels with a left and a right neighbour inside the image.
+        let inner: Vec<u64> = (0..words)
+            .map(|w| {
+                let n = (size - 64 * w).min(64);
+                let mut m = if n == 64 { !0 } else { (1u64 << n) - 1 };
+                if w == 0 {
+                    m &= !1;
+                }
+                if w == words - 1 {
+                    m &= !(1u64 << (n - 1));
+                }
+                m
+            })
+            .collect();
+        let mut bits = vec![0u64; words * size];
+        for y in 0..size {
+            for w in 0..words {
+                let m = ink[y * words + w];
+                if m == 0 || y == 0 || y + 1 == size {
+                    bits[y * words + w] = m;
+                    continue;
+                }
+                // Neighbours left (bit x − 1) and right (bit x + 1), across word edges.
+                let left = (m << 1) | if w > 0 { ink[y * words + w - 1] >> 63 } else { 0 };
+                let right = (m >> 1) | if w + 1 < words { ink[y * words + w + 1] << 63 } else { 0 };
+                let interior = m & left & right & ink[(y - 1) * words + w] & ink[(y + 1) * words + w] & inner[w];
+                bits[y * words + w] = m & !interior;
+            }
+        }
+        BoundaryBits { size, words, bits }
     }
-    out
-}
 
-/// Squared distance (pixels, along the column) from every pixel to the nearest `true` pixel of
-/// its column in `mask` ([`FAR`] in a column without one): the rows above and the rows below,
-/// each in one pass over the rows that treats all columns alike (no branch: the compiler
-/// vectorises it).
-fn column_distances(mask: &[bool], size: usize) -> Vec<u32> {
-    // Rows to the nearest pixel above (then below); from NONE up, no pixel yet.
-    const NONE: u32 = 1 << 15;
-    let mut run = vec![NONE; size];
-    let mut above = vec![0u32; mask.len()];
-    for (row, out) in mask.chunks_exact(size).zip(above.chunks_exact_mut(size)) {
-        for ((r, &m), o) in run.iter_mut().zip(row).zip(out.iter_mut()) {
-            *r = if m { 0 } else { (*r + 1).min(NONE) };
-            *o = *r;
-        }
+    fn count(&self) -> usize {
+        self.bits.iter().map(|w| w.count_ones() as usize).sum()
     }
-    run.fill(NONE);
-    let mut g = above;
-    for (row, out) in mask.chunks_exact(size).zip(g.chunks_exact_mut(size)).rev() {
-        for ((r, &m), o) in run.iter_mut().zip(row).zip(out.iter_mut()) {
-            *r = if m { 0 } else { (*r + 1).min(NONE) };
-            let d = (*o).min(*r);
-            *o = if d >= NONE { FAR } else { d * d };
-        }
-    }
-    g
-}
 
-/// "No pixel in this column": larger than any squared distance in an image, small enough to add
-/// one to.
-const FAR: u32 = 1 << 30;
+    /// Calls `each(y, x)` for every boundary pixel, in row-major order.
+    fn for_each_pixel(&self, mut each: impl FnMut(usize, usize)) {
+        for (k, &word) in self.bits.iter().enumerate() {
+            let (y, base) = (k / self.words, 64 * (k % self.words));
+            let mut rest = word;
+            while rest != 0 {
+                each(y, base + rest.trailing_zeros() as usize);
+                rest &= rest - 1;
+            }
+        }
+    }
+
+    /// Horizontal distance from column `x` to the nearest boundary pixel of row `y` (`None`: the
+    /// row has none): the lowest set bit at or right of `x` and the highest at or left of it.
+    fn nearest_in_row(&self, y: usize, x: usize) -> Option<usize> {
+        let row = &self.bits[y * self.words..(y + 1) * self.words];
+        let (w, b) = (x / 64, x % 64);
+        if let [word] = row {
+            // One word (images up to 64 px, the self-check's and the rebuild test's).
+            let (right, left) = (word >> b, word << (63 - b));
+            return match (right != 0, left != 0) {
+                (true, true) => Some((right.trailing_zeros() as usize).min(left.leading_zeros() as usize)),
+                (true, false) => Some(right.trailing_zeros() as usize),
+                (false, true) => Some(left.leading_zeros() as usize),
+                (false, false) => None,
+            };
+        }
+        let right = std::iter::once(row[w] >> b)
+            .chain(row[w + 1..].iter().copied())
+            .enumerate()
+            .find(|(_, m)| *m != 0)
+            .map(|(j, m)| if j == 0 { m.trailing_zeros() as usize } else { 64 * (w + j) + m.trailing_zeros() as usize - x });
+        let left = std::iter::once(row[w] << (63 - b))
+            .chain(row[..w].iter().rev().copied())
+            .enumerate()
+            .find(|(_, m)| *m != 0)
+            .map(|(j, m)| if j == 0 { m.leading_zeros() as usize } else { x - (64 * (w - j) + 63 - m.leading_zeros() as usize) });
+        match (right, left) {
+            (Some(r), Some(l)) => Some(r.min(l)),
+            (r, l) => r.or(l),
+        }
+    }
+
+    /// Squared distance from pixel (y, x) to the nearest boundary pixel (the boundary is not
+    /// empty): rows outward from `y`, the nearest pixel of each found with bit scans, until the
+    /// rows left are further than the nearest found (row `y ± r` adds r²). Most pixels of two
+    /// similar images have a pixel of the other a row or two away, so this asks few rows.
+    fn squared_distance(&self, y: usize, x: usize) -> u32 {
+        let mut best = u32::MAX;
+        for r in 0..self.size {
+            let r2 = (r * r) as u32;
+            if r2 >= best {
+                break;
+            }
+            for yy in [y.checked_sub(r), (r > 0).then_some(y + r).filter(|&v| v < self.size)].into_iter().flatten() {
+                if let Some(dx) = self.nearest_in_row(yy, x) {
+                    best = best.min((dx * dx) as u32 + r2);
+                }
+            }
+        }
+        best
+    }
+}
 
 /// Chamfer distance between the ink of two `size × size` images, in pixels.
 ///
@@ -136,50 +206,23 @@ const FAR: u32 = 1 << 30;
 /// Edge cases: both images empty → 0; exactly one empty → the image diagonal `size·√2`, the
 /// largest distance possible, so that a missing glyph counts as the worst case instead of NaN.
 pub fn chamfer(a: &[f32], b: &[f32], size: usize) -> f64 {
-    let ba = boundary(&ink_mask(a), size);
-    let bb = boundary(&ink_mask(b), size);
-    let na = ba.iter().filter(|&&x| x).count();
-    let nb = bb.iter().filter(|&&x| x).count();
+    let ba = BoundaryBits::of(a, size);
+    let bb = BoundaryBits::of(b, size);
+    let na = ba.count();
+    let nb = bb.count();
     match (na, nb) {
         (0, 0) => return 0.0,
         (0, _) | (_, 0) => return size as f64 * std::f64::consts::SQRT_2,
         _ => {}
     }
-    // The exact distance from each boundary pixel of one image to the other's boundary: the
-    // nearest of the other's column distances on the pixel's row, each plus its horizontal offset
-    // squared. Only the boundary pixels are asked (a few hundred of the 1,600 at the self-check's
-    // 40 px), so this costs a fraction of a full distance transform (which gives the same values:
-    // test `chamfer_matches_brute_force`); the self-check and the rebuild test take one chamfer
-    // per glyph.
-    let (ca, cb) = (column_distances(&ba, size), column_distances(&bb, size));
-    let directed = |from: &[bool], n: usize, to: &[u32]| -> f64 {
-        from.iter()
-            .enumerate()
-            .filter(|(_, f)| **f)
-            .map(|(k, _)| {
-                let (y, x) = (k / size, k % size);
-                let row = &to[y * size..(y + 1) * size];
-                // Outward from the pixel's own column: a column `r` away adds r², so none
-                // further than the nearest found so far can be nearer.
-                let mut d = row[x];
-                for r in 1..size {
-                    let r2 = (r * r) as u32;
-                    if r2 >= d {
-                        break;
-                    }
-                    if let Some(&g) = x.checked_sub(r).map(|i| &row[i]) {
-                        d = d.min(g + r2);
-                    }
-                    if let Some(&g) = row.get(x + r) {
-                        d = d.min(g + r2);
-                    }
-                }
-                (d as f64).sqrt()
-            })
-            .sum::<f64>()
-            / n as f64
+    // The exact distance from each boundary pixel of one image to the other's boundary (the same
+    // values as a full distance transform: test `chamfer_matches_brute_force`).
+    let directed = |from: &BoundaryBits, n: usize, to: &BoundaryBits| -> f64 {
+        let mut sum = 0.0;
+        from.for_each_pixel(|y, x| sum += (to.squared_distance(y, x) as f64).sqrt());
+        sum / n as f64
     };
-    0.5 * (directed(&ba, na, &cb) + directed(&bb, nb, &ca))
+    0.5 * (directed(&ba, na, &bb) + directed(&bb, nb, &ba))
 }
 
 /// Means over images: MAE, RMSE (root of the mean MSE), IoU, chamfer (NaN when not measured,
@@ -266,6 +309,28 @@ impl MetricsAcc {
 mod tests {
     use super::*;
 
+    /// Ink mask: value ≥ 0.5.
+    fn ink_mask(img: &[f32]) -> Vec<bool> {
+        img.iter().map(|&v| v >= 0.5).collect()
+    }
+
+    /// Boundary of an ink mask: ink pixels with at least one 4-neighbour that is not ink or outside
+    /// the image.
+    fn boundary(mask: &[bool], size: usize) -> Vec<bool> {
+        let mut out = vec![false; mask.len()];
+        for j in 0..size {
+            for i in 0..size {
+                let k = j * size + i;
+                if !mask[k] {
+                    continue;
+                }
+                let edge = i == 0 || j == 0 || i + 1 == size || j + 1 == size;
+                out[k] = edge || !mask[k - 1] || !mask[k + 1] || !mask[k - size] || !mask[k + size];
+            }
+        }
+        out
+    }
+
     /// The chamfer by its definition: every boundary pixel against every boundary pixel.
     fn brute_chamfer(a: &[f32], b: &[f32], size: usize) -> f64 {
         let (ba, bb) = (boundary(&ink_mask(a), size), boundary(&ink_mask(b), size));
@@ -294,7 +359,7 @@ mod tests {
                 })
                 .collect()
         };
-        for size in [9, 23, 40] {
+        for size in [9, 23, 40, 64, 65, 130] {
             for (da, db) in [(0.0, 0.0), (0.0, 0.3), (0.005, 0.05), (0.05, 0.3), (0.3, 0.9), (0.9, 0.6), (0.6, 0.6)] {
                 let (a, b) = (image(size, da), image(size, db));
                 assert_eq!(chamfer(&a, &b, size), brute_chamfer(&a, &b, size), "size {size}, densities {da} / {db}");

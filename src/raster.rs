@@ -140,6 +140,20 @@ pub(crate) fn coverage(path: &BezPath, to_pixels: Affine, size: usize) -> Vec<f3
     acc.finish()
 }
 
+/// `v.floor()` by a cast (the same value for |v| < 2⁶³, +0 for −0): without SSE4.1, which
+/// x86-64's baseline lacks, `f64::floor` is a call into libm, and [`Accumulator`] takes two per
+/// row an edge crosses.
+fn floor(v: f64) -> f64 {
+    let t = v as i64 as f64;
+    if t > v { t - 1.0 } else { t }
+}
+
+/// `v.ceil()` by a cast ([`floor`]).
+fn ceil(v: f64) -> f64 {
+    let t = v as i64 as f64;
+    if t < v { t + 1.0 } else { t }
+}
+
 /// Largest distance (px) between a curve and the lines [`coverage`] draws it with.
 const FLATTEN_TOLERANCE: f64 = 0.05;
 
@@ -162,6 +176,12 @@ impl Accumulator {
             return;
         }
         let w = self.size as f64;
+        let at = |t: f64| kurbo::Point::new((p.x + t * (q.x - p.x)).clamp(0.0, w), p.y + t * (q.y - p.y));
+        if (0.0..=w).contains(&p.x) && (0.0..=w).contains(&q.x) {
+            // Inside the image's columns (most lines): nothing to split.
+            self.clipped(at(0.0), at(1.0));
+            return;
+        }
         // Split where the line crosses x = 0 and x = size, so that clamping x keeps it straight.
         let mut ts = [0.0, 1.0, 1.0, 1.0];
         let mut n = 1;
@@ -174,7 +194,6 @@ impl Accumulator {
         }
         ts[n] = 1.0;
         ts[..=n].sort_by(f64::total_cmp);
-        let at = |t: f64| kurbo::Point::new((p.x + t * (q.x - p.x)).clamp(0.0, w), p.y + t * (q.y - p.y));
         for k in 0..n {
             self.clipped(at(ts[k]), at(ts[k + 1]));
         }
@@ -195,7 +214,7 @@ impl Accumulator {
         let y1 = q.y.min(h);
         let mut x = p.x + (y0 - p.y) * dxdy;
         let stride = self.size + 2;
-        let mut row = y0.floor() as usize;
+        let mut row = y0 as usize; // y0 ≥ 0: the cast is its floor
         while (row as f64) < y1 {
             let top = (row as f64).max(y0);
             let bottom = ((row + 1) as f64).min(y1);
@@ -204,9 +223,9 @@ impl Accumulator {
             let d = (dy * dir) as f32;
             let line = &mut self.cells[row * stride..(row + 1) * stride];
             let (x0, x1) = if x < xnext { (x, xnext) } else { (xnext, x) };
-            let x0f = x0.floor();
+            let x0f = floor(x0);
             let x0i = x0f as usize;
-            let x1c = x1.ceil();
+            let x1c = ceil(x1);
             let x1i = x1c as usize;
             if x1i <= x0i + 1 {
                 // Within one pixel column: the area right of the line's mean x in that pixel.
@@ -238,17 +257,20 @@ impl Accumulator {
         }
     }
 
+    /// The coverage image, made in place of the cells (row `y` moves from `y·(size + 2)` down to
+    /// `y·size`, never over a cell not read yet).
     fn finish(self) -> Vec<f32> {
         let n = self.size;
-        let mut out = vec![0f32; n * n];
-        for (line, row) in self.cells.chunks_exact(n + 2).zip(out.chunks_exact_mut(n)) {
+        let mut cells = self.cells;
+        for y in 0..n {
             let mut sum = 0f32;
-            for (&c, o) in line[..n].iter().zip(row) {
-                sum += c;
-                *o = sum.abs().min(1.0);
+            for x in 0..n {
+                sum += cells[y * (n + 2) + x];
+                cells[y * n + x] = sum.abs().min(1.0);
             }
         }
-        out
+        cells.truncate(n * n);
+        cells
     }
 }
 

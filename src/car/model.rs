@@ -192,6 +192,32 @@ fn weight_rows_channels_last(weight: &Tensor) -> Result<Tensor> {
     weight.permute((2, 3, 1, 0))?.contiguous()?.reshape((9 * c, o))
 }
 
+/// Defines a function whose body is compiled twice, for AVX2 and for x86-64's baseline (SSE2,
+/// which the loops are vectorised for otherwise), and run as the first where the processor has
+/// AVX2: the same operations in the same order on wider registers — no fused multiply-add, which
+/// would round differently — so the same bits either way.
+macro_rules! with_avx2 {
+    ($(#[$m:meta])* fn $name:ident($($a:ident: $t:ty),* $(,)?) $body:block) => {
+        $(#[$m])*
+        fn $name($($a: $t),*) {
+            #[inline(always)]
+            fn body($($a: $t),*) $body
+            #[cfg(target_arch = "x86_64")]
+            {
+                #[target_feature(enable = "avx2")]
+                fn wide($($a: $t),*) {
+                    body($($a),*)
+                }
+                if std::arch::is_x86_feature_detected!("avx2") {
+                    // SAFETY: the processor has AVX2 (checked just above).
+                    return unsafe { wide($($a),*) };
+                }
+            }
+            body($($a),*)
+        }
+    };
+}
+
 /// Each of `n` images (`h` × `w` × `c`) zero-padded by one pixel, handed to `each` in turn
 /// (one buffer, reused).
 fn for_each_padded(xs: &[f32], c: usize, h: usize, w: usize, mut each: impl FnMut(&[f32])) {
@@ -250,26 +276,37 @@ fn conv3_one_channel(rows: &Tensor, xs: &[f32], n: usize, h: usize, w: usize) ->
     for (t, r) in taps.iter_mut().zip(wk.chunks_exact(O)) {
         t.copy_from_slice(r);
     }
-    let pw = w + 2;
     let mut out = vec![0f32; n * h * w * O];
-    let mut at_image = out.chunks_exact_mut(h * w * O);
-    for_each_padded(xs, 1, h, w, |padded| {
-        let Some(dst) = at_image.next() else { return };
-        for y in 0..h {
-            let (r0, r1, r2) = (&padded[y * pw..], &padded[(y + 1) * pw..], &padded[(y + 2) * pw..]);
-            for x in 0..w {
-                let v = [r0[x], r0[x + 1], r0[x + 2], r1[x], r1[x + 1], r1[x + 2], r2[x], r2[x + 1], r2[x + 2]];
-                let mut acc = [0f32; O];
-                for (t, &vk) in taps.iter().zip(&v) {
-                    for (a, &wv) in acc.iter_mut().zip(t) {
-                        *a += vk * wv;
+    one_channel_taps(&taps, xs, h, w, &mut out);
+    Ok(Some(out))
+}
+
+with_avx2! {
+    /// The sums of [`conv3_one_channel`]: each image padded, every pixel's nine neighbours times
+    /// the nine taps of the 16 output channels.
+    fn one_channel_taps(taps: &[[f32; 16]; 9], xs: &[f32], h: usize, w: usize, out: &mut [f32]) {
+        const O: usize = 16;
+        let pw = w + 2;
+        let mut padded = vec![0f32; (h + 2) * pw];
+        for (img, dst) in xs.chunks_exact(h * w).zip(out.chunks_exact_mut(h * w * O)) {
+            for (src, row) in img.chunks_exact(w).zip(padded.chunks_exact_mut(pw).skip(1)) {
+                row[1..1 + w].copy_from_slice(src);
+            }
+            for y in 0..h {
+                let (r0, r1, r2) = (&padded[y * pw..], &padded[(y + 1) * pw..], &padded[(y + 2) * pw..]);
+                for x in 0..w {
+                    let v = [r0[x], r0[x + 1], r0[x + 2], r1[x], r1[x + 1], r1[x + 2], r2[x], r2[x + 1], r2[x + 2]];
+                    let mut acc = [0f32; O];
+                    for (t, &vk) in taps.iter().zip(&v) {
+                        for (a, &wv) in acc.iter_mut().zip(t) {
+                            *a += vk * wv;
+                        }
                     }
+                    dst[(y * w + x) * O..(y * w + x + 1) * O].copy_from_slice(&acc);
                 }
-                dst[(y * w + x) * O..(y * w + x + 1) * O].copy_from_slice(&acc);
             }
         }
-    });
-    Ok(Some(out))
+    }
 }
 
 /// Batch norm at inference, ReLU and 2×2 max-pool in one pass over `n` channels-last images
@@ -291,20 +328,30 @@ fn bn_relu_pool_channels_last(bn: &BatchNorm, x: &[f32], n: usize, c: usize, h: 
     // its rounding: the largest of the four normalised values is the normalised largest (or
     // smallest) value, to the bit. One multiply-add per output instead of four.
     let rising: Vec<bool> = scale.iter().map(|&s| s >= 0.0).collect();
-    for (src, dst) in x.chunks_exact(h * w * c).zip(out.chunks_exact_mut(ho * wo * c)) {
-        for (i, d) in dst.chunks_exact_mut(c).enumerate() {
-            let (yy, xx) = (i / wo, i % wo);
-            let at = |y: usize, x: usize| (y * w + x) * c;
-            let (p0, p1, p2, p3) = (at(2 * yy, 2 * xx), at(2 * yy, 2 * xx + 1), at(2 * yy + 1, 2 * xx), at(2 * yy + 1, 2 * xx + 1));
-            let (s0, s1, s2, s3) = (&src[p0..p0 + c], &src[p1..p1 + c], &src[p2..p2 + c], &src[p3..p3 + c]);
-            let quads = s0.iter().zip(s1).zip(s2.iter().zip(s3));
-            for ((out, ((&a, &b), (&e, &g))), ((&sc, &sh), &up)) in d.iter_mut().zip(quads).zip(scale.iter().zip(&shift).zip(&rising)) {
-                let (hi, lo) = (a.max(b).max(e.max(g)), a.min(b).min(e.min(g)));
-                *out = ((if up { hi } else { lo }) * sc + sh).max(0.0);
+    pool_normalised(x, &mut out, (&scale, &shift, &rising), c, h, w);
+    Ok(out)
+}
+
+with_avx2! {
+    /// The pass of [`bn_relu_pool_channels_last`]: per output pixel and channel, the largest (or
+    /// smallest) of four values, normalised, ReLU.
+    fn pool_normalised(x: &[f32], out: &mut [f32], norm: (&[f32], &[f32], &[bool]), c: usize, h: usize, w: usize) {
+        let (scale, shift, rising) = norm;
+        let (ho, wo) = (h / 2, w / 2);
+        for (src, dst) in x.chunks_exact(h * w * c).zip(out.chunks_exact_mut(ho * wo * c)) {
+            for (i, d) in dst.chunks_exact_mut(c).enumerate() {
+                let (yy, xx) = (i / wo, i % wo);
+                let at = |y: usize, x: usize| (y * w + x) * c;
+                let (p0, p1, p2, p3) = (at(2 * yy, 2 * xx), at(2 * yy, 2 * xx + 1), at(2 * yy + 1, 2 * xx), at(2 * yy + 1, 2 * xx + 1));
+                let (s0, s1, s2, s3) = (&src[p0..p0 + c], &src[p1..p1 + c], &src[p2..p2 + c], &src[p3..p3 + c]);
+                let quads = s0.iter().zip(s1).zip(s2.iter().zip(s3));
+                for ((out, ((&a, &b), (&e, &g))), ((&sc, &sh), &up)) in d.iter_mut().zip(quads).zip(scale.iter().zip(shift).zip(rising)) {
+                    let (hi, lo) = (a.max(b).max(e.max(g)), a.min(b).min(e.min(g)));
+                    *out = ((if up { hi } else { lo }) * sc + sh).max(0.0);
+                }
             }
         }
     }
-    Ok(out)
 }
 
 /// `avg_pool2d(d)` of `n` single-channel `s` × `s` images, in candle's order of summation.
