@@ -155,7 +155,11 @@ pub fn check(em: Rect, layout: Layout, parts: &[CheckPart<'_>], rebuilt: f64, fo
         }
     }
     c.harvested = parts.iter().filter(|p| p.harvested).count() as f64 / parts.len().max(1) as f64;
-    if let Some(b) = parts.iter().map(|p| p.placed.bounding_box()).reduce(|a, b| a.union(b)) {
+    // The control points' box holds the outline's: when it is inside the em box, nothing
+    // reaches beyond it, and the exact box (the curves' extremes) is not needed.
+    let inside = |b: Rect| b.x0 >= em.x0 && b.x1 <= em.x1 && b.y0 >= em.y0 && b.y1 <= em.y1;
+    let reaching = parts.iter().any(|p| !inside(p.placed.control_box()));
+    if let Some(b) = parts.iter().filter(|_| reaching).map(|p| p.placed.bounding_box()).reduce(|a, b| a.union(b)) {
         let over = (em.x0 - b.x0).max(b.x1 - em.x1).max(em.y0 - b.y0).max(b.y1 - em.y1).max(0.0);
         c.outside = 100.0 * over / em.width().max(1.0);
     }

@@ -107,7 +107,7 @@ pub(crate) fn coverage(path: &BezPath, to_pixels: Affine, size: usize) -> Vec<f3
             PathEl::QuadTo(a, b) => {
                 let (p1, p2) = (to_pixels * a, to_pixels * b);
                 let d = (last.to_vec2() - 2.0 * p1.to_vec2() + p2.to_vec2()).hypot();
-                let n = ((d / (4.0 * FLATTEN_TOLERANCE)).sqrt().ceil() as usize).clamp(1, 64);
+                let n = (ceil((d / (4.0 * FLATTEN_TOLERANCE)).sqrt()) as usize).clamp(1, 64);
                 let p0 = last;
                 for i in 1..=n {
                     let t = i as f64 / n as f64;
@@ -121,7 +121,7 @@ pub(crate) fn coverage(path: &BezPath, to_pixels: Affine, size: usize) -> Vec<f3
                 let (p1, p2, p3) = (to_pixels * a, to_pixels * b, to_pixels * c);
                 let p0 = last;
                 let d = (p0.to_vec2() - 2.0 * p1.to_vec2() + p2.to_vec2()).hypot().max((p1.to_vec2() - 2.0 * p2.to_vec2() + p3.to_vec2()).hypot());
-                let n = ((3.0 * d / (4.0 * FLATTEN_TOLERANCE)).sqrt().ceil() as usize).clamp(1, 64);
+                let n = (ceil((3.0 * d / (4.0 * FLATTEN_TOLERANCE)).sqrt()) as usize).clamp(1, 64);
                 for i in 1..=n {
                     let t = i as f64 / n as f64;
                     let mt = 1.0 - t;

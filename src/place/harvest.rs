@@ -255,6 +255,9 @@ pub fn split_contour_groups_at(outline: &BezPath, layout: Layout, rank: usize) -
 #[derive(Debug, Clone, Copy)]
 struct Feat {
     bbox: Rect,
+    /// `ln_aspect` of the ink box (kept, not recomputed: a candidate's score takes it for every
+    /// partner of every candidate).
+    aspect: f64,
     /// |filled area| in font units².
     ink: f64,
     contours: usize,
@@ -262,7 +265,7 @@ struct Feat {
 
 fn feat(p: &BezPath, bbox: Rect) -> Feat {
     let n = p.elements().iter().filter(|e| matches!(e, PathEl::MoveTo(_))).count();
-    Feat { bbox, ink: p.area().abs(), contours: n }
+    Feat { bbox, aspect: ln_aspect(bbox), ink: p.area().abs(), contours: n }
 }
 
 /// Contours with ink (a zero-area contour is no stroke; `split_contour_groups` drops them).
@@ -278,7 +281,7 @@ fn ln_aspect(b: Rect) -> f64 {
 fn feat_dist(a: &Feat, a_em: f64, b: &Feat, b_em: f64) -> f64 {
     let ia = (a.ink / a_em).max(1e-6);
     let ib = (b.ink / b_em).max(1e-6);
-    (ln_aspect(a.bbox) - ln_aspect(b.bbox)).abs() + 0.5 * (ia / ib).ln().abs() + 0.25 * ((a.contours as f64 + 1.0) / (b.contours as f64 + 1.0)).ln().abs()
+    (a.aspect - b.aspect).abs() + 0.5 * (ia / ib).ln().abs() + 0.25 * ((a.contours as f64 + 1.0) / (b.contours as f64 + 1.0)).ln().abs()
 }
 
 /// Maps rectangle `r` onto the `size × size` image (y down).
