@@ -27,7 +27,7 @@ pub enum Error {
     /// A CFF table that could not be read or extended, where no file is named (library use: the
     /// tool itself reports CFF problems as `Write`/`BadFont`, which name the file).
     #[error("{0}")]
-    Cff(#[from] crate::write::cff::CffError),
+    Cff(#[from] crate::write::cff::error::CffError),
     /// Invalid request (bad --chars, unknown block, ...): exit code 2. Only for what the user
     /// asked; faults of files are the variants above, faults of the tool `Internal`.
     #[error("{0}")]

@@ -18,51 +18,16 @@
 mod charset;
 mod charstring;
 mod dict;
+pub(crate) mod error;
 mod index;
 mod layout;
 
 use kurbo::BezPath;
 
-use crate::font::cff::{Cff, CffReadError, Charset};
+use crate::font::cff::{Cff, Charset};
 
 pub use charstring::CharstringError;
-
-/// Why a CFF table could not be extended. The messages are one line, prefixed with `CFF` like
-/// the reader's.
-#[derive(Debug, thiserror::Error)]
-pub enum CffError {
-    /// The source table could not be read.
-    #[error(transparent)]
-    Read(#[from] CffReadError),
-    #[error("CFF: {old} + {new} glyphs is more than the 65535 a font can hold")]
-    TooManyGlyphs { old: usize, new: usize },
-    #[error("CFF: new glyph {index} ({name}): FD {fd} out of range (FDArray has {num_fds})")]
-    NewGlyphFd { index: usize, name: String, fd: u16, num_fds: usize },
-    #[error("CFF: new glyph {index} ({name}): {source}")]
-    NewGlyphOutline { index: usize, name: String, source: CharstringError },
-    #[error("CFF: cannot extend predefined charset {charset} with {num_glyphs} glyphs")]
-    PredefinedCharset { charset: usize, num_glyphs: usize },
-    #[error("CFF: no free CID left")]
-    NoFreeCid,
-    #[error("CFF: invalid glyph name {0:?}")]
-    InvalidName(String),
-    #[error("CFF: glyph name {0:?} is already used")]
-    DuplicateName(String),
-    #[error("CFF: invalid PostScript name {0:?} (1-63 printable ASCII characters, none of [](){{}}<>/%)")]
-    InvalidFontName(String),
-    #[error("CFF: String INDEX full")]
-    StringIndexFull,
-    #[error("CFF: INDEX of {0} items (at most 65535)")]
-    IndexTooManyItems(usize),
-    #[error("CFF: INDEX data too large")]
-    IndexDataTooLarge,
-    #[error("CFF: table of {0} bytes is too large")]
-    TableTooLarge(usize),
-    #[error("CFF: internal layout error (missing target)")]
-    LayoutMissingTarget,
-    #[error("CFF: internal layout error ({written} bytes written, {planned} planned)")]
-    LayoutSize { written: usize, planned: usize },
-}
+pub use error::CffError;
 
 /// A new glyph's outline: a path, or a composed glyph's stored outline, made a path only while
 /// its charstring is encoded (a completion's outlines are not all paths at once).
