@@ -147,7 +147,8 @@ impl BoundaryBits {
         let row = &self.bits[y * self.words..(y + 1) * self.words];
         let (w, b) = (x / 64, x % 64);
         if let [word] = row {
-            // One word (images up to 64 px, the self-check's and the rebuild test's).
+            // One word (images up to 64 px, the self-check's and the rebuild test's): shifts
+            // instead of the masked search below, half its cost in a full completion.
             let (right, left) = (word >> b, word << (63 - b));
             return match (right != 0, left != 0) {
                 (true, true) => Some((right.trailing_zeros() as usize).min(left.leading_zeros() as usize)),
@@ -156,16 +157,15 @@ impl BoundaryBits {
                 (false, false) => None,
             };
         }
-        let right = std::iter::once(row[w] >> b)
-            .chain(row[w + 1..].iter().copied())
-            .enumerate()
-            .find(|(_, m)| *m != 0)
-            .map(|(j, m)| if j == 0 { m.trailing_zeros() as usize } else { 64 * (w + j) + m.trailing_zeros() as usize - x });
-        let left = std::iter::once(row[w] << (63 - b))
-            .chain(row[..w].iter().rev().copied())
-            .enumerate()
-            .find(|(_, m)| *m != 0)
-            .map(|(j, m)| if j == 0 { m.leading_zeros() as usize } else { x - (64 * (w - j) + 63 - m.leading_zeros() as usize) });
+        // The words from x's outward, x's own masked to the bits at or right (left) of x.
+        let right = (w..row.len()).find_map(|j| {
+            let m = if j == w { row[j] & (!0u64 << b) } else { row[j] };
+            (m != 0).then(|| 64 * j + m.trailing_zeros() as usize - x)
+        });
+        let left = (0..=w).rev().find_map(|j| {
+            let m = if j == w { row[j] & (!0u64 >> (63 - b)) } else { row[j] };
+            (m != 0).then(|| x - (64 * j + 63 - m.leading_zeros() as usize))
+        });
         match (right, left) {
             (Some(r), Some(l)) => Some(r.min(l)),
             (r, l) => r.or(l),

@@ -287,6 +287,8 @@ with_avx2! {
     fn one_channel_taps(taps: &[[f32; 16]; 9], xs: &[f32], h: usize, w: usize, out: &mut [f32]) {
         const O: usize = 16;
         let pw = w + 2;
+        // Padded here, not by `for_each_padded`: a closure handed to it is compiled on its own,
+        // for the baseline, and this loop would lose its AVX2 copy (checked in the binary).
         let mut padded = vec![0f32; (h + 2) * pw];
         for (img, dst) in xs.chunks_exact(h * w).zip(out.chunks_exact_mut(h * w * O)) {
             for (src, row) in img.chunks_exact(w).zip(padded.chunks_exact_mut(pw).skip(1)) {

@@ -149,6 +149,8 @@ fn glyph_bytes(g: &ComposedGlyph, glyph: &Glyph) -> Result<Vec<u8>, String> {
     write_fonts::dump_table(glyph).map_err(|e| format!("glyph {}: {e}", g.gid().to_u32()))
 }
 
+/// The output's glyf and loca: the source's glyph data as it is (padded to 4 bytes), then the new
+/// glyphs in order, with their boxes and the maxp maxima they reach.
 ///
 /// `composites[k]`, when given, are the components glyph `k` is written with (as a composite;
 /// else, or when a transform does not fit a composite, as a simple glyph of its outline).
