@@ -393,7 +393,7 @@ def cases(tt, cff):
     f["name"].setName("Weight", 256, 3, 1, 0x409)
     b = io.BytesIO()
     f.save(b)
-    case("fvar.ttf", b.getvalue(), "variable font (fvar with one axis): refused as unsupported")
+    case("fvar.ttf", b.getvalue(), "fvar with one axis and no gvar: a variable font whose glyphs do not vary (completes, output passes ots-sanitize)", "ok")
     case("cff2.otf", add_table(cff, "CFF2", b"\x02\x00\x05\x00\x00"), "a 'CFF2' table: refused as unsupported")
     case("wrong-magic.ttf", b"wOF2" + tt[4:], "WOFF2 signature on sfnt data")
 

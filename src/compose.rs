@@ -128,6 +128,29 @@ impl Outline {
     }
 }
 
+/// A glyph's points at one master of a variable font, in the order of its `outline`'s points
+/// (which give the elements): a completion holds one per master for every new glyph, and f32
+/// keeps font units to far under a hundredth.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct MasterPoints(pub Vec<[f32; 2]>);
+
+impl Outline {
+    /// The outline's points, for a master ([`MasterPoints`]).
+    pub fn master_points(&self) -> MasterPoints {
+        MasterPoints(self.points.iter().map(|p| [p.x as f32, p.y as f32]).collect())
+    }
+
+    /// The same elements through the points of `m` (one of this outline's masters).
+    pub fn with_points(&self, m: &MasterPoints) -> Outline {
+        Outline { verbs: self.verbs.clone(), points: m.0.iter().map(|p| kurbo::Point::new(p[0] as f64, p[1] as f64)).collect() }
+    }
+
+    /// Whether `other` has the same elements (verbs and so point counts).
+    pub fn same_elements(&self, other: &Outline) -> bool {
+        self.verbs == other.verbs
+    }
+}
+
 /// A composed glyph, ready for the writer.
 #[derive(Debug, Clone)]
 pub struct ComposedGlyph {
@@ -155,6 +178,13 @@ pub struct ComposedGlyph {
     pub exact: Option<Vec<(Drawn, Affine)>>,
     /// The self-check of the glyph (`crate::check`), when composition was given a reference placer.
     pub check: Option<Check>,
+    /// For each part, the harvested form drawn in its place (upright, as the placer gave it),
+    /// `None` where the part's own outline was drawn. `crate::vary` cuts the same form at
+    /// each master.
+    pub forms: Vec<Option<Arc<BezPath>>>,
+    /// A variable font's new glyph at each master of its design space (`crate::vary`), point
+    /// for point like `outline`; empty for a static font.
+    pub masters: Vec<MasterPoints>,
 }
 
 impl ComposedGlyph {
@@ -182,6 +212,8 @@ impl ComposedGlyph {
             harvested_from: Vec::new(),
             exact: None,
             check: None,
+            forms: Vec::new(),
+            masters: Vec::new(),
         }
     }
 }
@@ -255,7 +287,7 @@ pub fn compose(font: &SourceFont, plan: &Plan, placer: &dyn Placer, em: Rect, pr
 const MAX_COUNTER_FILL: f64 = 0.3;
 
 /// The part moved by `t`, with its stroke weight compensated (module docs): (outline, emboldened).
-fn place_part(own: &BezPath, t: Affine, stats: StrokeStats, k: f64) -> (BezPath, bool) {
+pub(crate) fn place_part(own: &BezPath, t: Affine, stats: StrokeStats, k: f64) -> (BezPath, bool) {
     let moved = transform_path(own, t);
     if k == 0.0 {
         return (moved, false);
@@ -550,7 +582,7 @@ pub fn compose_with(font: &SourceFont, plan: &Plan, placer: &dyn Placer, referen
                         }
                     }
                     let exact = is_exact.then_some(exact);
-                    ComposedGlyph { item: i, gid: gids[i], outline, components, transforms: ts.iter().map(|t| t.transform).collect(), harvested_from: ts.iter().map(|t| t.from).collect(), exact, check }
+                    ComposedGlyph { item: i, gid: gids[i], outline, components, transforms: ts.iter().map(|t| t.transform).collect(), harvested_from: ts.iter().map(|t| t.from).collect(), exact, check, forms: ts.iter().map(|t| t.outline.clone()).collect(), masters: Vec::new() }
                 })
                 .collect();
             drop(requests);

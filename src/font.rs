@@ -20,6 +20,9 @@ use crate::error::{Error, Result};
 /// structure again with new glyphs. `write` builds on `font`, never the other way round.
 pub mod cff;
 
+/// A variable font's axes and regions (`fvar`, `gvar`).
+pub mod design;
+
 /// The outline format of the source face.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
 pub enum Flavor {
@@ -42,6 +45,12 @@ pub struct SourceFont {
     em: std::sync::OnceLock<Rect>,
     /// [`SourceFont::slant`]: the shear [`SourceFont::outline`] takes out.
     slant: f64,
+    /// A variable font's axes and the regions its glyphs vary over; `None` for a static font.
+    design: Option<design::DesignSpace>,
+    /// Where in a variable font's design space every outline and advance is drawn (normalised
+    /// coordinates; empty: the default). A view at a master (`SourceFont::at_location`) is
+    /// composed like a static font.
+    location: Vec<read_fonts::types::F2Dot14>,
 }
 
 impl std::fmt::Debug for SourceFont {
@@ -98,14 +107,9 @@ impl SourceFont {
                 ));
             }
         }
-        if font.table_data(Tag::new(b"fvar")).is_some() {
-            return Err(Error::unsupported(
-                &path,
-                "variable fonts are not supported yet: instance the font first (e.g. fonttools varLib.instancer)",
-            ));
-        }
         let flavor = if font.table_data(Tag::new(b"CFF2")).is_some() {
-            return Err(Error::unsupported(&path, "CFF2 outlines are not supported"));
+            let what = if font.table_data(Tag::new(b"fvar")).is_some() { "CFF2 variable fonts are not supported (glyf + gvar variable fonts are)" } else { "CFF2 outlines are not supported" };
+            return Err(Error::unsupported(&path, what));
         } else if font.table_data(Tag::new(b"glyf")).is_some() {
             if font.table_data(Tag::new(b"loca")).is_none() {
                 return Err(Error::bad_font(&path, "'glyf' table without 'loca'"));
@@ -129,8 +133,12 @@ impl SourceFont {
         font.hhea().map_err(|e| Error::bad_font(&path, format!("bad 'hhea' table: {e}")))?;
         font.cmap().map_err(|e| Error::bad_font(&path, format!("bad 'cmap' table: {e}")))?;
         check_structure(&font, flavor, num_glyphs).map_err(|m| Error::bad_font(&path, m))?;
+        if flavor == Flavor::Cff && font.table_data(Tag::new(b"fvar")).is_some() {
+            return Err(Error::unsupported(&path, "a 'CFF ' font with 'fvar' is not a valid variable font (CFF outlines do not vary)"));
+        }
+        let design = design::DesignSpace::read(&font, num_glyphs).map_err(|m| Error::bad_font(&path, m))?;
         let slant = design_slant(&font);
-        let source = SourceFont { path, index, data, flavor, upem, num_glyphs, em: std::sync::OnceLock::new(), slant };
+        let source = SourceFont { path, index, data, flavor, upem, num_glyphs, em: std::sync::OnceLock::new(), slant, design, location: Vec::new() };
         if source.cmap().is_empty() {
             return Err(Error::bad_font(&source.path, "the cmap maps no character to a glyph of the font"));
         }
@@ -200,6 +208,52 @@ impl SourceFont {
         Ok(p)
     }
 
+    /// [`SourceFont::outline`] at normalised coordinates `coords` (one per `fvar` axis) of a
+    /// variable font, upright like it.
+    pub fn outline_at(&self, gid: GlyphId, coords: &[read_fonts::types::F2Dot14]) -> Result<BezPath> {
+        let font = self.font_ref();
+        let outlines = font.outline_glyphs();
+        let glyph = outlines
+            .get(gid)
+            .ok_or_else(|| Error::bad_font(&self.path, format!("glyph {} has no outline data", gid.to_u32())))?;
+        let mut pen = BezPen(BezPath::new());
+        glyph
+            .draw(DrawSettings::unhinted(Size::unscaled(), LocationRef::new(coords)), &mut pen)
+            .map_err(|e| Error::bad_font(&self.path, format!("glyph {} at a master: {e}", gid.to_u32())))?;
+        let mut p = pen.0;
+        if self.slant != 0.0 {
+            p.apply_affine(kurbo::Affine::new([1.0, 0.0, -self.slant, 1.0, 0.0, 0.0]));
+        }
+        Ok(p)
+    }
+
+    /// The font as drawn at normalised `coords`, as if instanced there: every outline, advance
+    /// and the em box at that location, and no design space of its own (a static view).
+    pub fn at_location(&self, coords: &[read_fonts::types::F2Dot14]) -> SourceFont {
+        SourceFont {
+            path: self.path.clone(),
+            index: self.index,
+            data: self.data.clone(),
+            flavor: self.flavor,
+            upem: self.upem,
+            num_glyphs: self.num_glyphs,
+            em: std::sync::OnceLock::new(),
+            slant: self.slant,
+            design: None,
+            location: coords.to_vec(),
+        }
+    }
+
+    /// A variable font's design space (`fvar` axes, the regions of `gvar`); `None` when static.
+    pub fn design_space(&self) -> Option<&design::DesignSpace> {
+        self.design.as_ref()
+    }
+
+    /// Horizontal advance of a glyph at normalised coordinates (HVAR or gvar's phantom points).
+    pub fn advance_at(&self, gid: GlyphId, coords: &[read_fonts::types::F2Dot14]) -> Option<f32> {
+        self.font_ref().glyph_metrics(Size::unscaled(), LocationRef::new(coords)).advance_width(gid)
+    }
+
     /// The slant of an oblique or italic design, as the shear `x += slant · y` its upright
     /// strokes have: `tan(−post.italicAngle)` (Smiley Sans, −8°: 0.14); 0 for an upright font.
     pub fn slant(&self) -> f64 {
@@ -215,14 +269,14 @@ impl SourceFont {
             .ok_or_else(|| Error::bad_font(&self.path, format!("glyph {} has no outline data", gid.to_u32())))?;
         let mut pen = BezPen(BezPath::new());
         glyph
-            .draw(DrawSettings::unhinted(Size::unscaled(), LocationRef::default()), &mut pen)
+            .draw(DrawSettings::unhinted(Size::unscaled(), LocationRef::new(&self.location)), &mut pen)
             .map_err(|e| Error::bad_font(&self.path, format!("glyph {}: {e}", gid.to_u32())))?;
         Ok(pen.0)
     }
 
     /// Horizontal advance of a glyph in font units.
     pub fn advance(&self, gid: GlyphId) -> Option<f32> {
-        self.font_ref().glyph_metrics(Size::unscaled(), LocationRef::default()).advance_width(gid)
+        self.font_ref().glyph_metrics(Size::unscaled(), LocationRef::new(&self.location)).advance_width(gid)
     }
 
     /// The box in which the font's ideographs are designed, in font units (y up; upright, as
@@ -239,7 +293,7 @@ impl SourceFont {
 
     fn measure_em_box(&self) -> Rect {
         let cmap = self.cmap();
-        let metrics = self.font_ref().glyph_metrics(Size::unscaled(), LocationRef::default());
+        let metrics = self.font_ref().glyph_metrics(Size::unscaled(), LocationRef::new(&self.location));
         let mut advances = Vec::new();
         let mut centres = Vec::new();
         let mut heights = Vec::new();

@@ -6,7 +6,8 @@
 //! font (read the source) ─┐
 //! ids (decomposition table) ─→ plan (what is missing and buildable, in dependency order, within
 //!                               the glyph budget) ─→ place (a Placer: harvest, CAR, geometric,
-//!                               naive) ─→ compose (transform outlines) ─→ write (font tables)
+//!                               naive) ─→ compose (transform outlines) ─→ vary (a variable
+//!                               font's masters) ─→ write (font tables)
 //! ```
 //!
 //! [`pipeline`] runs that chain: [`pipeline::complete`] (or a [`pipeline::Pipeline`] for several
@@ -19,8 +20,10 @@
 //!   [`compose`]) and hands [`plan`] the parts-in-slots the font does not come back from
 //!   (`plan::Distrusted`, a plan option: the plan itself never places anything).
 //! * [`plan`], [`place`] (the `Placer` trait and the harvest, geometric and naive placers),
-//!   [`car`] (the CAR model: training, and `car::placer::CarPlacer`), [`compose`], [`write`]
-//!   (one file per table; `write::cff` and `write::truetype` for the outlines).
+//!   [`car`] (the CAR model: training, and `car::placer::CarPlacer`), [`compose`], [`vary`] (a
+//!   glyf + gvar font's new glyphs at each master; `font::design` holds the design space),
+//!   [`write`] (one file per table; `write::cff` and `write::truetype` for the outlines,
+//!   `write::gvar` for gvar and HVAR).
 //! * [`standards`] holds the vendored character-standard lists (GB 18030-2022, 通用规范汉字表,
 //!   Big5, …): a plan restricted to one (`PlanOptions::within`) and its coverage, per standard.
 //! * [`raster`] turns outlines into images for the model and for [`metrics`]; [`eval`] rebuilds
@@ -43,6 +46,7 @@ pub mod place;
 pub mod car;
 pub mod check;
 pub mod compose;
+pub mod vary;
 pub mod write;
 pub mod pipeline;
 pub mod metrics;

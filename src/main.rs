@@ -119,6 +119,12 @@ struct CompleteArgs {
     /// Write every new glyph as a simple (flattened) glyph, never as a composite.
     #[arg(long)]
     flatten: bool,
+    /// A variable font's new glyphs: composed at every named instance (`instances`, the
+    /// default: each instance a user picks gets glyphs composed there, at the cost of one delta
+    /// set per instance a glyph needs) or only at the peaks of the font's own variations
+    /// (`peaks`: a font as small as the source's kind, instances in between interpolated).
+    #[arg(long, default_value = "instances", value_parser = ["instances", "peaks"])]
+    masters: String,
     /// New family name for the output (a completed font is a Modified Version: the OFL's
     /// Reserved Font Names may not stay). Replaces the family in every name record that carries
     /// the family, full, PostScript or unique name (all platforms and languages) and in the CFF
@@ -459,6 +465,7 @@ fn pass_options(a: &CompleteArgs, plan: &PlanOptions, companion: bool, chars: Op
             rename,
             drop_glyph_names: a.input.as_ref().is_some_and(|i| i.drop_glyph_names),
             share_forms: a.compact,
+            peak_masters: a.masters == "peaks",
         }),
         plan_only: a.dry_run,
         check: !a.no_check,

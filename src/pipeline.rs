@@ -22,6 +22,7 @@ use crate::error::{Error, Result};
 use crate::font::SourceFont;
 use crate::ids::{IdsTable, Region};
 use crate::layout::Layout;
+use crate::place::harvest::Prescribed;
 use crate::place::{GeometricPlacer, HarvestPlacer, NaivePlacer, PerLayout, Placer};
 use crate::plan::{self, Composition, Distrusted, Plan, PlanOptions};
 use crate::rebuild;
@@ -120,6 +121,8 @@ pub struct Completed {
     pub font: Option<(Vec<u8>, WriteSummary)>,
     /// Stages run: plan, placer, place+compose, build.
     pub stages: Stages,
+    /// A variable font's masters: how they were drawn (`crate::vary`).
+    pub masters: Option<crate::vary::MasterCounts>,
 }
 
 /// Completes `font` with the built-in decomposition table: the one-call form of [`Pipeline`].
@@ -143,6 +146,8 @@ pub struct Pipeline<'a> {
     fitted: OnceLock<Vec<Composition>>,
     distrusted: Mutex<HashMap<&'static str, Arc<Distrusted>>>,
     placers: Mutex<HashMap<PlacerKey, Arc<dyn Placer>>>,
+    /// Forms the harvest placers take as chosen (a variable font's master pass: the default's).
+    prescribed: Option<Arc<Prescribed>>,
 }
 
 /// A built placer's name and CAR model files.
@@ -156,7 +161,7 @@ impl<'a> Pipeline<'a> {
 
     /// A pipeline over the characters the font has given by `have` (computed by the caller).
     pub fn with_chars(font: &'a SourceFont, table: &'a IdsTable, region: Region, have: BTreeMap<char, GlyphId>) -> Pipeline<'a> {
-        Pipeline { font, table, have, region, comps: OnceLock::new(), geometric: OnceLock::new(), harvest: OnceLock::new(), fitted: OnceLock::new(), distrusted: Mutex::new(HashMap::new()), placers: Mutex::new(HashMap::new()) }
+        Pipeline { font, table, have, region, comps: OnceLock::new(), geometric: OnceLock::new(), harvest: OnceLock::new(), fitted: OnceLock::new(), distrusted: Mutex::new(HashMap::new()), placers: Mutex::new(HashMap::new()), prescribed: None }
     }
 
     /// A pipeline that plans as if the font had only `have`, with placers fitted on `comps`:
@@ -209,7 +214,13 @@ impl<'a> Pipeline<'a> {
     /// The harvest placer with the geometric fallback, its forms harvested from
     /// [`Pipeline::fitted_compositions`] once.
     fn harvest(&self) -> &HarvestPlacer {
-        self.harvest.get_or_init(|| HarvestPlacer::from_compositions(self.font, self.fitted_compositions(), self.font.em_box(), Box::new(self.geometric().clone())))
+        self.harvest.get_or_init(|| {
+            let h = HarvestPlacer::from_compositions(self.font, self.fitted_compositions(), self.font.em_box(), Box::new(self.geometric().clone()));
+            match &self.prescribed {
+                Some(p) => h.with_prescribed(p.clone()),
+                None => h,
+            }
+        })
     }
 
     /// The plan for `opts`. The glyph budget is the output's: a companion font holds .notdef, a
@@ -289,13 +300,50 @@ impl<'a> Pipeline<'a> {
         compose::compose_with(self.font, plan, placer, reference, self.font.em_box(), opts, &|done, total| observer.composing(done, total))
     }
 
+    /// A variable font's masters of `glyphs` (`plan` composed with `placer`): `plan` composed
+    /// again at each master with the default's forms (`compose_at`), and the glyphs' masters
+    /// taken from there or drawn with the default's placement (`vary::add_masters`). `None` for
+    /// a static font (or one whose glyphs do not vary). `font_frame`: `glyphs` have the font's
+    /// slant put back (a completion), else they are upright (eval). `peaks_only`: masters at the
+    /// font's own peaks only (`WriteOptions::peak_masters`).
+    #[allow(clippy::too_many_arguments)]
+    pub fn add_masters(&self, plan: &Plan, glyphs: &mut [ComposedGlyph], name: &str, models: &[PathBuf], compose: &ComposeOptions, font_frame: bool, peaks_only: bool) -> Result<Option<crate::vary::MasterCounts>> {
+        let Some(space) = self.font.design_space().filter(|s| !s.regions.is_empty()).map(|s| s.for_masters(peaks_only)) else { return Ok(None) };
+        let space = &space;
+        // The default's choice of forms, for every request as composition asked it.
+        let prescribed: Arc<Prescribed> = Arc::new(
+            glyphs
+                .iter()
+                .map(|g| {
+                    let it = &plan.items[g.item];
+                    ((it.layout, it.parts.iter().map(|p| p.ch).collect(), it.target), g.harvested_from.clone())
+                })
+                .collect(),
+        );
+        let slant = if font_frame { self.font.slant() } else { 0.0 };
+        let mut run_at = |coords: &[read_fonts::types::F2Dot14]| -> Result<Vec<ComposedGlyph>> {
+            let view = self.font.at_location(coords);
+            let mut p = Pipeline::held_out(&view, self.table, self.region, self.have.clone(), self.compositions().to_vec());
+            p.prescribed = Some(prescribed.clone());
+            let placer = p.placer(name, models)?;
+            // No self-check at the master: the default's check already chose each glyph's
+            // placement (its retries are in the prescribed forms: a glyph the check moved to the
+            // fallback's placement has no form there), and a retry at the master would choose
+            // again, with other points.
+            let mut run = p.compose(plan, placer.as_ref(), None, compose, &Quiet)?;
+            compose::to_font_frame(&mut run, slant);
+            Ok(run)
+        };
+        Ok(Some(crate::vary::add_masters(self.font, space, plan, glyphs, &mut run_at, compose, slant)?))
+    }
+
     /// Plan, build (or reuse) the placer, compose, build the font's tables.
     pub fn complete(&self, opts: &Options, observer: &dyn Observer) -> Result<Completed> {
         let mut stages = Stages::start();
         let plan = self.plan(opts)?;
         stages.lap("plan");
         observer.planned(&plan);
-        let mut done = Completed { plan, glyphs: Vec::new(), placer: opts.placer.clone(), font: None, stages };
+        let mut done = Completed { plan, glyphs: Vec::new(), placer: opts.placer.clone(), font: None, stages, masters: None };
         if opts.plan_only {
             return Ok(done);
         }
@@ -308,6 +356,9 @@ impl<'a> Pipeline<'a> {
                 done.stages.lap("build");
             }
             return Ok(done);
+        }
+        if self.font.design_space().is_some() && opts.write.as_ref().is_some_and(|w| w.companion) {
+            return Err(Error::unsupported(&self.font.path, "--split-output is not supported for variable fonts yet (write the completed variable font with -o)"));
         }
         let placer = self.placer(&opts.placer, &opts.models)?;
         done.stages.lap("placer");
@@ -323,6 +374,13 @@ impl<'a> Pipeline<'a> {
         done.stages.lap("place+compose");
         if let Some(min) = opts.min_score {
             compose::leave_out_below(&mut done.plan, &mut done.glyphs, self.font.num_glyphs, min);
+        }
+        // A variable font: the same plan composed at each master (`crate::vary`).
+        let peaks_only = opts.write.as_ref().is_some_and(|w| w.peak_masters);
+        if let Some(counts) = self.add_masters(&done.plan, &mut done.glyphs, &opts.placer, &opts.models, &opts.compose, true, peaks_only)? {
+            log::info!("masters: {} glyph masters placed at their master, {} with the default's placement (other forms or points there)", counts.placed_at_master, counts.default_placement);
+            done.masters = Some(counts);
+            done.stages.lap("masters");
         }
         if let Some(w) = &opts.write {
             // Shared forms (`--compact`) take glyph ids, known only once composed: the last

@@ -120,8 +120,8 @@ fn end_to_end_on_the_wenkai_fixture() {
         let train = pipe.compositions();
         fitted_on.set(train.len());
         Ok(vec![
-            EvalPlacer { name: "geometric".into(), placer: Arc::new(GeometricPlacer::from_compositions(&font, train, em)), reference: None, covers: None },
-            EvalPlacer { name: "naive".into(), placer: Arc::new(NaivePlacer), reference: None, covers: None },
+            EvalPlacer { name: "geometric".into(), placer: Arc::new(GeometricPlacer::from_compositions(&font, train, em)), reference: None, covers: None, models: Vec::new() },
+            EvalPlacer { name: "naive".into(), placer: Arc::new(NaivePlacer), reference: None, covers: None, models: Vec::new() },
         ])
     };
     let dir = tempfile::tempdir().unwrap();

@@ -72,6 +72,12 @@ pub struct EvalArgs {
     /// from), as `fontcomplete --no-rebuild-test` does.
     #[arg(long)]
     pub no_rebuild_test: bool,
+    /// A variable font: also measure at these locations, comma separated, in user units
+    /// (`wght=100,400,900`: a bare value takes the axis before it; `wght=400+wdth=80` sets two
+    /// axes). Each held-out glyph is instanced there from its masters and compared with the
+    /// designer's glyph there; proofs go to a subdirectory per location.
+    #[arg(long)]
+    pub location: Option<String>,
     /// Worker threads (default: all cores).
     #[arg(long)]
     pub threads: Option<usize>,
@@ -93,9 +99,38 @@ impl TryFrom<EvalArgs> for EvalRequest {
             size: a.size,
             compose: ComposeOptions::new(a.stroke_compensation)?,
             rebuild_test: !a.no_rebuild_test,
+            locations: a.location.as_deref().map(parse_locations).transpose()?.unwrap_or_default(),
         };
         Ok(EvalRequest { font: a.font, index: a.index, ids: a.ids, placers: a.placer, models: a.model, proof: a.proof.map(|d| (d, a.proof_columns)), options })
     }
+}
+
+/// `--location wght=100,400,900` (or `wght=400+wdth=80,…`): one location per comma-separated
+/// item, a bare value on the axis named before it.
+fn parse_locations(s: &str) -> Result<Vec<Vec<(String, f32)>>, Error> {
+    let bad = |m: String| Error::Usage(format!("--location {s}: {m}"));
+    let mut last: Option<String> = None;
+    let mut out = Vec::new();
+    for item in s.split(',').map(str::trim).filter(|i| !i.is_empty()) {
+        let mut loc = Vec::new();
+        for part in item.split('+') {
+            let (tag, v) = match part.split_once('=') {
+                Some((t, v)) => (t.trim().to_string(), v),
+                None => (last.clone().ok_or_else(|| bad(format!("'{part}' has no axis (write wght={part})")))?, part),
+            };
+            if tag.is_empty() || tag.len() > 4 || !tag.is_ascii() {
+                return Err(bad(format!("'{tag}' is not an axis tag")));
+            }
+            let v: f32 = v.trim().parse().map_err(|_| bad(format!("'{v}' is not a number")))?;
+            last = Some(tag.clone());
+            loc.push((tag, v));
+        }
+        out.push(loc);
+    }
+    if out.is_empty() {
+        return Err(bad("no location".into()));
+    }
+    Ok(out)
 }
 
 /// `fontcomplete eval`: prints the table (or JSON, or Markdown), writes proofs; returns the exit
@@ -110,8 +145,16 @@ pub fn run(a: EvalArgs) -> Result<u8, Error> {
         println!("{}", report.json()?);
     } else if markdown {
         print!("{}", report.markdown());
+        for (name, r) in &report.locations {
+            println!("\nAt {name}:\n");
+            print!("{}", r.markdown());
+        }
     } else {
         print!("{}", report.table());
+        for (name, r) in &report.locations {
+            println!("\nat {name}:");
+            print!("{}", r.table());
+        }
         if let Some(d) = &proof {
             println!("proofs: {}", d.join("index.html").display());
         }

@@ -240,6 +240,7 @@ impl TrainArgs {
             markdown: false,
             proof: None,
             proof_columns: 8,
+            location: None,
             ids: None,
             region: self.region.clone(),
             stroke_compensation: 0.0,

@@ -163,11 +163,37 @@ pub fn evaluate(
         .map(|h| font.outline(h.comp.gid).map(|o| raster::rasterize_em(&o, em, size)).unwrap_or_else(|_| vec![0.0; size * size]))
         .collect();
 
+    // A variable font measured at locations: each placer's glyphs get their masters.
+    let space = match (opts.locations.is_empty(), font.design_space().filter(|s| !s.regions.is_empty())) {
+        (true, _) => None,
+        (false, None) => return Err(Error::Usage(format!("--location: {} is not a variable font (no glyph variations)", font.path.display()))),
+        (false, Some(s)) => Some(s),
+    };
+    let coords: Vec<(String, Vec<f32>)> = match space {
+        None => Vec::new(),
+        Some(s) => opts
+            .locations
+            .iter()
+            .map(|l| Ok((l.iter().map(|(t, v)| format!("{t}={v}")).collect::<Vec<_>>().join(","), s.normalise(&font.font_ref(), l)?)))
+            .collect::<Result<_>>()?,
+    };
     // Compose with each placer; keep the outlines of the held-out characters.
     let mut generated: Vec<HashMap<char, BezPath>> = Vec::new();
     let mut checks: Vec<HashMap<char, Check>> = Vec::new();
+    let mut at_locations: Vec<Vec<HashMap<char, BezPath>>> = vec![Vec::new(); coords.len()];
     for p in &placers {
-        let glyphs = pipe.compose(&the_plan, p.placer.as_ref(), p.reference.as_deref(), &opts.compose, &Quiet)?;
+        let mut glyphs = pipe.compose(&the_plan, p.placer.as_ref(), p.reference.as_deref(), &opts.compose, &Quiet)?;
+        if let Some(space) = space {
+            pipe.add_masters(&the_plan, &mut glyphs, &p.name, &p.models, &opts.compose, false, false)?;
+            for ((_, c), out) in coords.iter().zip(at_locations.iter_mut()) {
+                let mut m = HashMap::new();
+                for (ch, &i) in &item_of {
+                    let g = &glyphs[i];
+                    m.insert(*ch, crate::vary::instance(space, g, c)?.unwrap_or_else(|| g.outline.to_path()));
+                }
+                out.push(m);
+            }
+        }
         let mut m = HashMap::new();
         let mut ch = HashMap::new();
         for (c, &i) in &item_of {
@@ -180,9 +206,10 @@ pub fn evaluate(
         checks.push(ch);
     }
 
-    let results: Vec<CharResult> = held
+    let measure = |generated: &[HashMap<char, BezPath>], truth: &[Vec<f32>]| -> Vec<CharResult> {
+        held
         .par_iter()
-        .zip(&truth)
+        .zip(truth)
         .map(|(h, t)| {
             let item = item_of.get(&h.comp.ch).map(|&i| &the_plan.items[i]);
             // A part rebuilt first is the held-out decomposition when that part is held out too.
@@ -193,7 +220,7 @@ pub fn evaluate(
             let nested = h.comp.parts.iter().any(|p| held_set.contains(&p.0));
             let metrics = placers
                 .iter()
-                .zip(&generated)
+                .zip(generated)
                 .map(|(p, g)| {
                     let it = item?;
                     if let Some(cov) = &p.covers
@@ -216,8 +243,9 @@ pub fn evaluate(
                 checks: checks.iter().map(|m| m.get(&h.comp.ch).copied()).collect(),
             }
         })
-        .collect();
-
+        .collect()
+    };
+    let results = measure(&generated, &truth);
     let names: Vec<String> = placers.iter().map(|p| p.name.clone()).collect();
     let px = tables::tail_px(size);
     let rows = tables::summarise(&results, &names, px);
@@ -228,7 +256,7 @@ pub fn evaluate(
         size,
         holdout: opts.holdout,
         seed: opts.seed,
-        placers: names,
+        placers: names.clone(),
         car_models: Vec::new(),
         stroke_compensation: opts.compose.stroke_compensation,
         compositions: comps.len(),
@@ -241,14 +269,38 @@ pub fn evaluate(
         tail_px: px,
         tail,
         chars: results,
+        locations: Vec::new(),
         seconds: 0.0,
         notes: Vec::new(),
     };
+    // At each location: the designer's glyph drawn there against each generated glyph instanced
+    // there, with the same tables.
+    let mut located = Vec::new();
+    for ((name, c), generated) in coords.iter().zip(&at_locations) {
+        let f2: Vec<read_fonts::types::F2Dot14> = c.iter().map(|&v| read_fonts::types::F2Dot14::from_f32(v)).collect();
+        let truth: Vec<Vec<f32>> = held
+            .par_iter()
+            .map(|h| font.outline_at(h.comp.gid, &f2).map(|o| raster::rasterize_em(&o, em, size)).unwrap_or_else(|_| vec![0.0; size * size]))
+            .collect();
+        let results = measure(generated, &truth);
+        let rows = tables::summarise(&results, &names, px);
+        let tail = tables::tail_chars(&results, &names, px);
+        let r = EvalReport { rows, tail, chars: results, ..report.clone() };
+        if let Some((dir, columns)) = proof {
+            let sub = dir.join(name.replace(['=', ','], "-"));
+            let proof_data = proofs::ProofData { font, em, held: &held, truth: &truth, generated, report: &r };
+            proofs::write_proofs(&sub, &proof_data, columns)?;
+        }
+        located.push((name.clone(), r));
+    }
+    let report = EvalReport { locations: located, ..report };
     if let Some((dir, columns)) = proof {
         let proof_data = proofs::ProofData { font, em, held: &held, truth: &truth, generated: &generated, report: &report };
         proofs::write_proofs(dir, &proof_data, columns)?;
     }
-    Ok(EvalReport { seconds: t0.elapsed().as_secs_f64(), ..report })
+    let seconds = t0.elapsed().as_secs_f64();
+    let locations = report.locations.iter().map(|(n, r)| (n.clone(), EvalReport { seconds, ..r.clone() })).collect();
+    Ok(EvalReport { seconds, locations, ..report })
 }
 
 /// The placers `eval` compares when `--placer` is not given.
@@ -286,10 +338,10 @@ pub fn evaluate_font(req: &EvalRequest) -> Result<EvalReport> {
             if n == "car" {
                 // Layouts CAR has no model for go to geometric and are not measured for car.
                 if let Some((covers, _)) = &car {
-                    v.push(EvalPlacer { name: n.clone(), placer: pipe.placer(n, &req.models)?, reference: pipe.reference(n, &req.models)?, covers: Some(covers.clone()) });
+                    v.push(EvalPlacer { name: n.clone(), placer: pipe.placer(n, &req.models)?, reference: pipe.reference(n, &req.models)?, covers: Some(covers.clone()), models: req.models.clone() });
                 }
             } else {
-                v.push(EvalPlacer { name: n.clone(), placer: pipe.placer(n, &req.models)?, reference: pipe.reference(n, &req.models)?, covers: None });
+                v.push(EvalPlacer { name: n.clone(), placer: pipe.placer(n, &req.models)?, reference: pipe.reference(n, &req.models)?, covers: None, models: req.models.clone() });
             }
         }
         Ok(v)

@@ -35,11 +35,15 @@ pub struct EvalOptions {
     pub compose: compose::ComposeOptions,
     /// The plan's rebuild test (`crate::rebuild`), as in completion; on the training split.
     pub rebuild_test: bool,
+    /// A variable font: also measure at these locations (user units, `--location wght=400`):
+    /// each generated glyph instanced there from its masters (`crate::vary`) against the
+    /// designer's glyph drawn there.
+    pub locations: Vec<Vec<(String, f32)>>,
 }
 
 impl Default for EvalOptions {
     fn default() -> Self {
-        EvalOptions { region: Region::default(), holdout: 0.2, seed: 30, layouts: None, max_per_layout: None, nested: false, three_part: false, size: 64, compose: Default::default(), rebuild_test: true }
+        EvalOptions { region: Region::default(), holdout: 0.2, seed: 30, layouts: None, max_per_layout: None, nested: false, three_part: false, size: 64, compose: Default::default(), rebuild_test: true, locations: Vec::new() }
     }
 }
 
@@ -51,6 +55,8 @@ pub struct EvalPlacer {
     pub reference: Option<Arc<dyn Placer>>,
     /// Layouts the placer has a method for; `None`: all.
     pub covers: Option<HashSet<Layout>>,
+    /// The CAR model files it was built with (a variable font's masters are placed with the same).
+    pub models: Vec<PathBuf>,
 }
 
 #[derive(Debug, Clone, Serialize)]
@@ -140,6 +146,8 @@ pub struct EvalReport {
     /// Placer name → its characters over 2 % of the em, worst first.
     pub tail: BTreeMap<String, Vec<TailChar>>,
     pub chars: Vec<CharResult>,
+    /// A variable font's figures at each `--location` ("wght=900"), same fields.
+    pub locations: Vec<(String, EvalReport)>,
     pub seconds: f64,
     /// Remarks for the user about how the run was set up (e.g. a placer left out), not part of
     /// the report's figures.

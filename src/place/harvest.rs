@@ -447,7 +447,20 @@ pub struct HarvestPlacer {
     consensus: usize,
     /// Candidates' boundaries corrected for their partners ([`PartEffects`]).
     partner_effects: bool,
+    /// Forms chosen already, per request ([`Prescribed`]).
+    prescribed: Option<Arc<Prescribed>>,
     pub stats: HarvestStats,
+}
+
+/// The source character whose form each slot of a request takes (`None`: the fallback places
+/// it), keyed by the request's layout, parts and target. A variable font's masters are composed
+/// with the default's choices (`crate::vary`): the same forms, fitted where the master's
+/// candidates put them, so that the master's glyph has the default's points.
+pub type Prescribed = HashMap<(Layout, Vec<Option<char>>, Option<char>), Vec<Option<char>>>;
+
+/// The key of a request in [`Prescribed`].
+pub fn prescription_key(r: &PlaceRequest<'_>) -> (Layout, Vec<Option<char>>, Option<char>) {
+    (r.layout, r.parts.iter().map(|p| p.ch).collect(), r.target)
 }
 
 /// Outcome of harvesting one composition.
@@ -579,12 +592,12 @@ impl HarvestPlacer {
             let (ink, shape) = stats.rejected.get(l).copied().unwrap_or_default();
             log::debug!("harvest {l}: {n} compositions, {split} split, {ok} accepted; refused for ink {ink}, shape {shape}, contours {}", stats.rejected_contours.get(l).copied().unwrap_or_default());
         }
-        HarvestPlacer { forms: Arc::new(Forms { sources, index, feats, em, effects }), fallback, consensus: CONSENSUS, partner_effects: true, stats }
+        HarvestPlacer { forms: Arc::new(Forms { sources, index, feats, em, effects }), fallback, consensus: CONSENSUS, partner_effects: true, prescribed: None, stats }
     }
 
     /// The same harvested forms with another fallback placer (the forms are not harvested again).
     pub fn with_fallback(&self, fallback: Box<dyn Placer>) -> HarvestPlacer {
-        HarvestPlacer { forms: self.forms.clone(), fallback, consensus: self.consensus, partner_effects: self.partner_effects, stats: self.stats.clone() }
+        HarvestPlacer { forms: self.forms.clone(), fallback, consensus: self.consensus, partner_effects: self.partner_effects, prescribed: self.prescribed.clone(), stats: self.stats.clone() }
     }
 
     /// The same placer averaging `k` candidates per slot ([`CONSENSUS`]); 1 takes each slot's
@@ -601,6 +614,12 @@ impl HarvestPlacer {
     /// source drew it.
     pub fn with_partner_effects(mut self, on: bool) -> HarvestPlacer {
         self.partner_effects = on;
+        self
+    }
+
+    /// The same placer taking, for the requests in `p`, the forms `p` names ([`Prescribed`]).
+    pub fn with_prescribed(mut self, p: Arc<Prescribed>) -> HarvestPlacer {
+        self.prescribed = Some(p);
         self
     }
 
@@ -669,6 +688,14 @@ impl HarvestPlacer {
             let s = &self.forms.sources[inner as usize];
             if r.parts[0].ch == Some(s.parts[0]) && !excluded.contains(&(0, inner)) {
                 out[0] = Some(inner);
+            }
+        }
+        if let Some(chosen) = self.prescribed.as_ref().and_then(|p| p.get(&prescription_key(r))) {
+            for (slot, (o, want)) in out.iter_mut().zip(chosen).enumerate() {
+                *o = match (want, r.parts[slot].ch) {
+                    (Some(src), Some(c)) => self.forms.index.get(&(r.layout, slot, c)).and_then(|cands| cands.iter().copied().find(|&k| self.forms.sources[k as usize].ch == *src)),
+                    _ => None,
+                };
             }
         }
         (out, peers)
@@ -810,6 +837,10 @@ impl HarvestPlacer {
     fn place_one(&self, em: Rect, r: &PlaceRequest<'_>, fb: Option<&[Placed]>) -> Option<Vec<Placed>> {
         let mut excluded: Vec<(usize, u32)> = Vec::new();
         let (mut choice, mut peers) = self.choose(em, r, &excluded);
+        // Prescribed forms were accepted where they were chosen: fitted, never chosen again.
+        if self.prescribed.as_ref().is_some_and(|p| p.contains_key(&prescription_key(r))) {
+            return self.fit(em, r, &choice, &peers, fb).map(|f| f.0);
+        }
         for round in 0..=MAX_RECHOICE {
             let (placed, strained) = self.fit(em, r, &choice, &peers, fb)?;
             if strained.is_empty() {

@@ -17,6 +17,7 @@ mod maxp;
 mod name;
 mod os2;
 mod post;
+mod gvar;
 mod truetype;
 pub mod vorg;
 
@@ -60,6 +61,9 @@ pub struct WriteOptions {
     /// compensation off: an emboldened part is no affine copy). TrueType only; each form costs a
     /// glyph id ([`forms_needed`]).
     pub share_forms: bool,
+    /// A variable font's new glyphs get masters only at the peaks of the font's own regions,
+    /// not at its named instances too (`--masters peaks`; `DesignSpace::peaks_only`).
+    pub peak_masters: bool,
 }
 
 /// What the writer did, for the report.
@@ -82,6 +86,7 @@ const DROPPED: &[(&[u8; 4], &str)] = &[
     (b"LTSH", "linear threshold per glyph"),
     (b"VDMX", "device metrics"),
     (b"DSIG", "a signature cannot survive any change"),
+    (b"VVAR", "vertical metrics variations per glyph; the rasteriser takes them from gvar's phantom points"),
 ];
 
 /// Glyph name for a new glyph: `uniXXXX`/`uXXXXX` for characters, `fc.ids.N` for intermediates.
@@ -141,7 +146,9 @@ pub fn forms_needed(font: &SourceFont, glyphs: &[ComposedGlyph], opts: &WriteOpt
 }
 
 fn shares_forms(font: &SourceFont, opts: &WriteOptions) -> bool {
-    opts.share_forms && font.flavor == Flavor::TrueType && !opts.flatten && !opts.companion
+    // A variable font's shared forms would need masters of their own (`crate::vary` draws the
+    // new characters' glyphs only): their glyphs stay simple there.
+    opts.share_forms && font.flavor == Flavor::TrueType && !opts.flatten && !opts.companion && font.design_space().is_none()
 }
 
 /// A glyph without ink the writer adds to a companion font: the space and the no-break space,
@@ -256,11 +263,14 @@ pub fn build_font(font: &SourceFont, plan: &Plan, glyphs: &[ComposedGlyph], opts
 
     // Outlines (and maxp, which counts them).
     let bboxes: Vec<Rect>;
+    // A variable font's gvar and HVAR (`gvar`), when its glyphs vary.
+    let mut variable: Vec<(Tag, Vec<u8>)> = Vec::new();
     let mut maxp_table = font.table(b"maxp").unwrap_or_default().to_vec();
     maxp::apply_num_glyphs(&mut maxp_table, n_new as u16);
     match font.flavor {
         Flavor::TrueType => {
-            let out = truetype::build_glyf(&f, keep as u16, glyphs, &composites).map_err(werr)?;
+            let mut out = truetype::build_glyf(&f, keep as u16, glyphs, &composites).map_err(werr)?;
+            variable = variations(font, &f, keep, advance, std::mem::take(&mut out.written), opts, &mut summary.warnings).map_err(werr)?;
             bboxes = out.bboxes.clone();
             summary.composites = out.composites;
             maxp::apply_glyf_maxima(&mut maxp_table, &out);
@@ -284,6 +294,10 @@ pub fn build_font(font: &SourceFont, plan: &Plan, glyphs: &[ComposedGlyph], opts
     }
     builder.add_raw(Tag::new(b"maxp"), maxp_table);
     replaced.insert(Tag::new(b"maxp"));
+    for (tag, table) in variable {
+        builder.add_raw(tag, table);
+        replaced.insert(tag);
+    }
 
     // head: long loca for TrueType, union bbox, optional timestamp.
     let mut head_table = head::source(font.table(b"head").unwrap_or_default()).map_err(werr)?;
@@ -385,6 +399,50 @@ pub fn build_font(font: &SourceFont, plan: &Plan, glyphs: &[ComposedGlyph], opts
         }
     }
     Ok((builder.build(), summary))
+}
+
+/// A variable font's gvar for the output (and HVAR, when the source has one; VVAR is in
+/// [`DROPPED`]) from what `build_glyf` wrote: the new glyphs' own
+/// points and their advance (phantom point 2) varying as the font's ideographs' advance does
+/// (`reference_ideograph`). Nothing for a static font or one whose glyphs do not vary.
+fn variations(font: &SourceFont, f: &read_fonts::FontRef<'_>, keep: usize, advance: u16, written: Vec<truetype::Written>, opts: &WriteOptions, warnings: &mut Vec<String>) -> std::result::Result<Vec<(Tag, Vec<u8>)>, String> {
+    use truetype::Written;
+    let Some(space) = font.design_space().filter(|s| !s.regions.is_empty()).map(|s| s.for_masters(opts.peak_masters)) else { return Ok(Vec::new()) };
+    let space = &space;
+    let masters = space.masters();
+    let reference = reference_ideograph(font, advance);
+    let default_coords = vec![read_fonts::types::F2Dot14::ZERO; space.axes.len()];
+    let adv = |coords: &[read_fonts::types::F2Dot14]| reference.and_then(|r| font.advance_at(r, coords)).map_or(advance as f64, |a| a as f64);
+    let (a0, am): (f64, Vec<f64>) = (adv(&default_coords), masters.iter().map(|m| adv(m)).collect());
+    let advances: Vec<f64> = std::iter::once(advance as f64).chain(am.iter().map(|a| advance as f64 + a - a0)).collect();
+    let new: Vec<Option<gvar::NewVariation>> = written
+        .into_iter()
+        .map(|w| {
+            let points = match w {
+                Written::Static => return None,
+                Written::Simple(points) => points,
+                Written::Composite(n) => vec![vec![[0, 0]; n]; masters.len() + 1],
+            };
+            Some(gvar::NewVariation { points, advances: advances.clone() })
+        })
+        .collect();
+    let added = new.len();
+    let mut tables = vec![(Tag::new(b"gvar"), gvar::build_gvar(f, keep, space, &new)?)];
+    if gvar::has(f, b"HVAR") {
+        let r = reference.ok_or("'HVAR': no ideograph to take the new glyphs' advance variation from")?;
+        let (hvar, note) = gvar::extend_hvar(f, keep, added, r)?;
+        tables.push((Tag::new(b"HVAR"), hvar));
+        warnings.extend(note);
+    }
+    Ok(tables)
+}
+
+/// The ideograph whose advance variation new glyphs take: the first URO ideograph whose default
+/// advance is the new glyphs' (`advance`), else the first URO ideograph.
+fn reference_ideograph(font: &SourceFont, advance: u16) -> Option<GlyphId> {
+    let cmap = font.cmap();
+    let uro = || cmap.range(0x4E00..=0x9FFF).map(|(_, g)| *g);
+    uro().find(|&g| font.advance(g).is_some_and(|a| a.round() as i64 == advance as i64)).or_else(|| uro().next())
 }
 
 /// Extends the CFF table with the new glyphs (always flattened: CFF has no composites). A CID-keyed

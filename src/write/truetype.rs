@@ -23,6 +23,19 @@ pub(crate) struct GlyfOutput {
     pub max_component_elements: u16,
     pub max_component_depth: u16,
     pub composites: usize,
+    /// Per new glyph, in order, the points gvar varies as written (a variable font's glyphs with
+    /// masters only; `crate::write::gvar`).
+    pub written: Vec<Written>,
+}
+
+/// A new glyph as written, for its gvar data.
+pub(crate) enum Written {
+    /// No masters (a static font, a blank) or no ink: no variation data.
+    Static,
+    /// A simple glyph: its points at the default, then at each master (phantom points not included).
+    Simple(Vec<Vec<[i16; 2]>>),
+    /// A composite of this many components (their offsets do not vary: the placement is fixed).
+    Composite(usize),
 }
 
 /// Whether a part's affine can be stored in a composite component record.
@@ -94,6 +107,39 @@ fn rounded(elements: impl Iterator<Item = kurbo::PathEl>) -> BezPath {
     out
 }
 
+/// [`rounded`] for a glyph and its masters together: a line is left out only where rounding makes
+/// it zero-length in every one of them, so that they stay point-compatible.
+fn rounded_all(outlines: &[&crate::compose::Outline]) -> Vec<BezPath> {
+    use kurbo::PathEl::*;
+    let r = |p: kurbo::Point| kurbo::Point::new(p.x.round(), p.y.round());
+    let mut iters: Vec<_> = outlines.iter().map(|o| o.elements()).collect();
+    let mut out: Vec<BezPath> = vec![BezPath::new(); outlines.len()];
+    let mut current = vec![kurbo::Point::ZERO; outlines.len()];
+    loop {
+        let els: Vec<kurbo::PathEl> = iters.iter_mut().filter_map(|i| i.next()).collect();
+        if els.len() != outlines.len() {
+            break;
+        }
+        if els.iter().zip(&current).all(|(e, c)| matches!(e, LineTo(p) if r(*p) == *c)) {
+            continue;
+        }
+        for ((el, o), c) in els.into_iter().zip(out.iter_mut()).zip(current.iter_mut()) {
+            let el = match el {
+                MoveTo(p) => MoveTo(r(p)),
+                LineTo(p) => LineTo(r(p)),
+                QuadTo(p1, p2) => QuadTo(r(p1), r(p2)),
+                CurveTo(p1, p2, p3) => CurveTo(r(p1), r(p2), r(p3)),
+                ClosePath => ClosePath,
+            };
+            if let Some(p) = el.end_point() {
+                *c = p;
+            }
+            o.push(el);
+        }
+    }
+    out
+}
+
 /// Bounding box of every point of a path, control points included.
 pub(crate) fn control_box(path: &BezPath) -> kurbo::Rect {
     points(path)
@@ -106,6 +152,10 @@ fn simple_counts(g: &SimpleGlyph) -> (usize, usize) {
     (g.contours.iter().map(|c| c.len()).sum(), g.contours.len())
 }
 
+/// A glyph with masters as written: its simple-glyph data, its points at the default and at each
+/// master.
+type Joint = (Vec<u8>, Vec<Vec<[i16; 2]>>);
+
 /// A new glyph's outline as [`build_glyf`] writes it, computed ahead (in parallel).
 struct Prepared {
     /// No ink: written as an empty loca range.
@@ -116,12 +166,19 @@ struct Prepared {
     bbox: kurbo::Rect,
     /// The glyph's data as a simple glyph, where it is not planned as a composite.
     simple: Option<Vec<u8>>,
+    /// A glyph with masters: its data as a simple glyph point-compatible with them, and the
+    /// points of the default and each master (computed even when a composite is planned: a
+    /// transform a composite cannot hold makes it simple after all).
+    joint: Option<Joint>,
 }
 
 /// Rounds, checks and converts `g` once; its bytes only where it is not planned as a composite.
 fn prepare(g: &ComposedGlyph, composite_planned: bool) -> Result<Prepared, String> {
     if g.outline.is_empty() {
-        return Ok(Prepared { empty: true, points: 0, contours: 0, bbox: kurbo::Rect::ZERO, simple: None });
+        return Ok(Prepared { empty: true, points: 0, contours: 0, bbox: kurbo::Rect::ZERO, simple: None, joint: None });
+    }
+    if !g.masters.is_empty() {
+        return prepare_joint(g, composite_planned);
     }
     let flat = rounded(g.outline.elements());
     // glyf stores each point as an i16 delta from the previous one (write-fonts panics on an
@@ -135,7 +192,30 @@ fn prepare(g: &ComposedGlyph, composite_planned: bool) -> Result<Prepared, Strin
     // over every point, off-curve ones included, not over the curves' extrema.
     let bbox = control_box(&flat);
     let simple = if composite_planned { None } else { Some(glyph_bytes(g, &Glyph::from(simple))?) };
-    Ok(Prepared { empty: false, points, contours, bbox, simple })
+    Ok(Prepared { empty: false, points, contours, bbox, simple, joint: None })
+}
+
+/// [`prepare`] for a glyph with masters: the glyph and its masters converted together
+/// (write-fonts' interpolatable conversion: an on-curve point is left implied only where it
+/// is in every master).
+fn prepare_joint(g: &ComposedGlyph, composite_planned: bool) -> Result<Prepared, String> {
+    let masters: Vec<crate::compose::Outline> = g.masters.iter().map(|m| g.outline.with_points(m)).collect();
+    let all: Vec<&crate::compose::Outline> = std::iter::once(&g.outline).chain(&masters).collect();
+    let paths = rounded_all(&all);
+    for p in &paths {
+        if let Some(p) = points(p).find(|p| !(COORD_RANGE.contains(&p.x) && COORD_RANGE.contains(&p.y))) {
+            return Err(format!("glyph {}: coordinate ({}, {}) out of range at a master", g.gid().to_u32(), p.x, p.y));
+        }
+    }
+    let glyphs = SimpleGlyph::interpolatable_glyphs_from_bezpaths(&paths).map_err(|e| format!("glyph {}: masters not compatible: {e:?}", g.gid().to_u32()))?;
+    let pts: Vec<Vec<[i16; 2]>> = glyphs.iter().map(|s| s.contours.iter().flat_map(|c| c.iter()).map(|p| [p.x, p.y]).collect()).collect();
+    let default = glyphs.into_iter().next().ok_or("no glyph")?;
+
+    let (npoints, contours) = simple_counts(&default);
+    let bbox = control_box(&paths[0]);
+    let bytes = glyph_bytes(g, &Glyph::from(default))?;
+    let simple = (!composite_planned).then(|| bytes.clone());
+    Ok(Prepared { empty: false, points: npoints, contours, bbox, simple, joint: Some((bytes, pts)) })
 }
 
 /// A glyph's rounded outline as simple-glyph data (a planned composite that cannot be one).
@@ -188,13 +268,16 @@ pub(crate) fn build_glyf(font: &FontRef<'_>, num_glyphs: u16, glyphs: &[&Compose
         max_component_elements: maxp.max_component_elements().unwrap_or(0),
         max_component_depth: maxp.max_component_depth().unwrap_or(0),
         composites: 0,
+        written: Vec::with_capacity(glyphs.len()),
     };
     let existing_depth = out.max_component_depth.max(1);
     let source_glyf = font.glyf().ok();
     // Each new glyph's outline rounded, checked and converted once, in parallel (the writing
     // below is sequential: a composite's box and depth come from the glyphs before it); glyphs
     // written as simple glyphs get their bytes here too.
-    let prepared: Vec<Result<Prepared, String>> = glyphs.par_iter().zip(composites.par_iter()).map(|(g, parts)| prepare(g, parts.is_some())).collect();
+    let mut prepared: Vec<Result<Prepared, String>> = glyphs.par_iter().zip(composites.par_iter()).map(|(g, parts)| prepare(g, parts.is_some())).collect();
+    // The joint points leave `prepared` (which the boxes below borrow) for `written`.
+    let mut joint_points: Vec<Option<Vec<Vec<[i16; 2]>>>> = prepared.iter_mut().map(|p| p.as_mut().ok().and_then(|p| p.joint.as_mut().map(|j| std::mem::take(&mut j.1)))).collect();
     // The box a component glyph's points lie in: a source glyph's header, a new glyph's box (a
     // glyph not written yet is a shared form, simple: its own points).
     let component_box = |id: u32| -> Option<kurbo::Rect> {
@@ -206,13 +289,14 @@ pub(crate) fn build_glyf(font: &FontRef<'_>, num_glyphs: u16, glyphs: &[&Compose
             Some(prepared.get(id - num_glyphs as usize)?.as_ref().ok()?.bbox)
         }
     };
-    for ((g, parts), prep) in glyphs.iter().zip(composites).zip(&prepared) {
+    for (k, ((g, parts), prep)) in glyphs.iter().zip(composites).zip(&prepared).enumerate() {
         let prep = prep.as_ref().map_err(|e| e.clone())?;
         if prep.empty {
             // A glyph without ink (the companion's space): no data, an empty loca range.
             offsets.push(data.len() as u32);
             out.bboxes.push(kurbo::Rect::ZERO);
             counts.push((0, 0, 0));
+            out.written.push(Written::Static);
             continue;
         }
         let (pts, cts, bbox) = (prep.points, prep.contours, prep.bbox);
@@ -271,11 +355,16 @@ pub(crate) fn build_glyf(font: &FontRef<'_>, num_glyphs: u16, glyphs: &[&Compose
                 None
             }
         };
+        out.written.push(match (&glyph, joint_points[k].take()) {
+            (_, None) => Written::Static,
+            (Some(Glyph::Composite(c)), Some(_)) => Written::Composite(c.components().len()),
+            (_, Some(points)) => Written::Simple(points),
+        });
         match glyph {
             Some(glyph) => data.extend_from_slice(&glyph_bytes(g, &glyph)?),
-            None => match &prep.simple {
-                Some(bytes) => data.extend_from_slice(bytes),
-                None => data.extend_from_slice(&simple_bytes(g, &rounded(g.outline.elements()))?),
+            None => match (&prep.simple, &prep.joint) {
+                (Some(bytes), _) | (None, Some((bytes, _))) => data.extend_from_slice(bytes),
+                (None, None) => data.extend_from_slice(&simple_bytes(g, &rounded(g.outline.elements()))?),
             },
         }
         while data.len() % 4 != 0 {
