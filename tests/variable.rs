@@ -106,3 +106,21 @@ fn cff2_variable_fonts_are_refused_with_a_message() {
     assert_ne!(o.status.code(), Some(0));
     assert!(String::from_utf8_lossy(&o.stderr).contains("CFF2"));
 }
+
+#[test]
+fn eval_measures_a_variable_font_at_locations_and_refuses_them_on_a_static_one() {
+    let vf = common::fixture(FONT);
+    let o = common::run(&["eval", vf.to_str().unwrap(), "--placer", "auto", "--location", "wght=100,900", "--json"]);
+    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+    let r: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let locs = r["locations"].as_array().unwrap();
+    assert_eq!(locs.iter().map(|l| l[0].as_str().unwrap()).collect::<Vec<_>>(), ["wght=100", "wght=900"]);
+    let iou = |v: &serde_json::Value| v["rows"].as_array().unwrap().iter().find(|row| row["layout"] == "all").unwrap()["placers"]["auto"]["iou"].as_f64().unwrap();
+    // At the default the figures are the default's; at 900 heavier glyphs against heavier truth.
+    assert!((iou(&locs[0][1]) - iou(&r)).abs() < 1e-9);
+    assert!(iou(&locs[1][1]) > 0.5, "IoU at 900: {}", iou(&locs[1][1]));
+    let stat = common::fixture("LXGWWenKai-subset.ttf");
+    let o = common::run(&["eval", stat.to_str().unwrap(), "--placer", "geometric", "--location", "wght=900"]);
+    assert_ne!(o.status.code(), Some(0));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("not a variable font"), "{}", String::from_utf8_lossy(&o.stderr));
+}

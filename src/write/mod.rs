@@ -212,7 +212,9 @@ pub fn build_font(font: &SourceFont, plan: &Plan, glyphs: &[ComposedGlyph], opts
     let mut composites: Vec<Option<Vec<(GlyphId, Affine)>>> = Vec::with_capacity(glyphs.len());
     for g in glyphs {
         // A form without a glyph of its own (not shared) leaves the glyph simple.
-        let parts = g.exact.as_ref().filter(|_| !(opts.flatten || opts.companion)).and_then(|exact| {
+        // A variable font's new glyphs are simple: each master is composed where it is, and a
+        // composite's component matrices cannot vary (only its offsets could).
+        let parts = g.exact.as_ref().filter(|_| !(opts.flatten || opts.companion || font.design_space().is_some())).and_then(|exact| {
             let mut list = Vec::with_capacity(exact.len());
             for (d, t) in exact {
                 let id = match d {
