@@ -135,6 +135,11 @@ impl Outline {
 pub struct MasterPoints(pub Vec<[f32; 2]>);
 
 impl Outline {
+    /// Every point of the outline, in order (control points included).
+    pub fn points(&self) -> &[kurbo::Point] {
+        &self.points
+    }
+
     /// The outline's points, for a master ([`MasterPoints`]).
     pub fn master_points(&self) -> MasterPoints {
         MasterPoints(self.points.iter().map(|p| [p.x as f32, p.y as f32]).collect())

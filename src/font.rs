@@ -201,16 +201,21 @@ impl SourceFont {
     /// would lean twice as much). Composition puts the slant back ([`crate::compose::to_font_frame`]).
     /// Errors name the glyph.
     pub fn outline(&self, gid: GlyphId) -> Result<BezPath> {
-        let mut p = self.outline_as_drawn(gid)?;
+        self.outline_at(gid, &self.location)
+    }
+
+    /// [`SourceFont::outline`] at normalised coordinates `coords` (one per `fvar` axis) of a
+    /// variable font, upright like it.
+    pub fn outline_at(&self, gid: GlyphId, coords: &[read_fonts::types::F2Dot14]) -> Result<BezPath> {
+        let mut p = self.drawn_at(gid, coords)?;
         if self.slant != 0.0 {
             p.apply_affine(kurbo::Affine::new([1.0, 0.0, -self.slant, 1.0, 0.0, 0.0]));
         }
         Ok(p)
     }
 
-    /// [`SourceFont::outline`] at normalised coordinates `coords` (one per `fvar` axis) of a
-    /// variable font, upright like it.
-    pub fn outline_at(&self, gid: GlyphId, coords: &[read_fonts::types::F2Dot14]) -> Result<BezPath> {
+    /// The glyph as the font draws it at normalised `coords` (slant included). Errors name the glyph.
+    fn drawn_at(&self, gid: GlyphId, coords: &[read_fonts::types::F2Dot14]) -> Result<BezPath> {
         let font = self.font_ref();
         let outlines = font.outline_glyphs();
         let glyph = outlines
@@ -219,12 +224,8 @@ impl SourceFont {
         let mut pen = BezPen(BezPath::new());
         glyph
             .draw(DrawSettings::unhinted(Size::unscaled(), LocationRef::new(coords)), &mut pen)
-            .map_err(|e| Error::bad_font(&self.path, format!("glyph {} at a master: {e}", gid.to_u32())))?;
-        let mut p = pen.0;
-        if self.slant != 0.0 {
-            p.apply_affine(kurbo::Affine::new([1.0, 0.0, -self.slant, 1.0, 0.0, 0.0]));
-        }
-        Ok(p)
+            .map_err(|e| Error::bad_font(&self.path, format!("glyph {}: {e}", gid.to_u32())))?;
+        Ok(pen.0)
     }
 
     /// The font as drawn at normalised `coords`, as if instanced there: every outline, advance
@@ -262,21 +263,12 @@ impl SourceFont {
 
     /// The glyph outline as the font draws it (slant included). Errors name the glyph.
     pub fn outline_as_drawn(&self, gid: GlyphId) -> Result<BezPath> {
-        let font = self.font_ref();
-        let outlines = font.outline_glyphs();
-        let glyph = outlines
-            .get(gid)
-            .ok_or_else(|| Error::bad_font(&self.path, format!("glyph {} has no outline data", gid.to_u32())))?;
-        let mut pen = BezPen(BezPath::new());
-        glyph
-            .draw(DrawSettings::unhinted(Size::unscaled(), LocationRef::new(&self.location)), &mut pen)
-            .map_err(|e| Error::bad_font(&self.path, format!("glyph {}: {e}", gid.to_u32())))?;
-        Ok(pen.0)
+        self.drawn_at(gid, &self.location)
     }
 
     /// Horizontal advance of a glyph in font units.
     pub fn advance(&self, gid: GlyphId) -> Option<f32> {
-        self.font_ref().glyph_metrics(Size::unscaled(), LocationRef::new(&self.location)).advance_width(gid)
+        self.advance_at(gid, &self.location)
     }
 
     /// The box in which the font's ideographs are designed, in font units (y up; upright, as

@@ -209,12 +209,12 @@ fn draw_at(font: &SourceFont, coords: &[F2Dot14], plan: &Plan, glyphs: &[Compose
             .par_iter()
             .map(|&i| {
                 let g = &glyphs[i];
-                let mut parts: Vec<BezPath> = Vec::with_capacity(g.transforms.len());
                 let r = (|| {
+                    let mut all = BezPath::new();
                     for (k, src) in plan.items[i].parts.iter().enumerate() {
                         // The default's transforms are in the font's frame: back to upright.
                         let t = unshear * g.transforms[k] * shear;
-                        if let Some(Some(form)) = g.forms.get(k) {
+                        let placed = if let Some(Some(form)) = g.forms.get(k) {
                             let (gid, idx) = forms.0.get(&(Arc::as_ptr(form) as usize)).ok_or_else(|| Error::Internal("form without a source".into()))?;
                             let cs = contours_of(&drawn[gid]);
                             let mut f = BezPath::new();
@@ -222,22 +222,18 @@ fn draw_at(font: &SourceFont, coords: &[F2Dot14], plan: &Plan, glyphs: &[Compose
                                 let c = cs.get(c).ok_or_else(|| Error::Internal("a master has fewer contours than the default".into()))?;
                                 f.extend(c.elements().iter().copied());
                             }
-                            parts.push(compose::transform_path(&f, t));
-                            continue;
-                        }
-                        let (own, st) = match src.source {
-                            Source::Existing(gid) => (drawn[&gid].clone(), existing_stats[&gid]),
-                            Source::Planned(j) => {
-                                let o = upright[j].clone().ok_or_else(|| Error::Internal(format!("plan order broken at item {i}")))?;
-                                let st = stats(&o);
-                                (o, st)
-                            }
+                            compose::transform_path(&f, t)
+                        } else {
+                            let (own, st) = match src.source {
+                                Source::Existing(gid) => (&drawn[&gid], existing_stats[&gid]),
+                                Source::Planned(j) => {
+                                    let o = upright[j].as_ref().ok_or_else(|| Error::Internal(format!("plan order broken at item {i}")))?;
+                                    (o, stats(o))
+                                }
+                            };
+                            compose::place_part(own, t, st, opts.stroke_compensation).0
                         };
-                        parts.push(compose::place_part(&own, t, st, opts.stroke_compensation).0);
-                    }
-                    let mut all = BezPath::new();
-                    for p in &parts {
-                        all.extend(p.elements().iter().copied());
+                        all.extend(placed.elements().iter().copied());
                     }
                     Ok(all)
                 })();
@@ -267,10 +263,10 @@ pub fn instance(space: &DesignSpace, g: &ComposedGlyph, coords: &[f32]) -> Resul
     if g.masters.is_empty() {
         return Ok(None);
     }
-    let default = outline_points(&g.outline);
+    let default: Vec<(f64, f64)> = g.outline.points().iter().map(|p| (p.x, p.y)).collect();
     let masters: Vec<Vec<(f64, f64)>> = g.masters.iter().map(|m| m.0.iter().map(|p| (p[0] as f64, p[1] as f64)).collect()).collect();
     let deltas = space.solve(&default, &masters)?;
-    let mut out = default.clone();
+    let mut out = default;
     for (r, d) in space.regions.iter().zip(&deltas) {
         let s = DesignSpace::scalar(r, coords) as f64;
         if s != 0.0 {
@@ -280,44 +276,8 @@ pub fn instance(space: &DesignSpace, g: &ComposedGlyph, coords: &[f32]) -> Resul
             }
         }
     }
-    Ok(Some(with_points(&g.outline, &out)))
-}
-
-/// Every point of an outline, in order.
-fn outline_points(o: &Outline) -> Vec<(f64, f64)> {
-    let mut v = Vec::new();
-    for el in o.elements() {
-        match el {
-            PathEl::MoveTo(p) | PathEl::LineTo(p) => v.push((p.x, p.y)),
-            PathEl::QuadTo(a, p) => v.extend([(a.x, a.y), (p.x, p.y)]),
-            PathEl::CurveTo(a, b, p) => v.extend([(a.x, a.y), (b.x, b.y), (p.x, p.y)]),
-            PathEl::ClosePath => {}
-        }
-    }
-    v
-}
-
-/// The outline's elements with their points replaced by `pts`, in order.
-fn with_points(o: &Outline, pts: &[(f64, f64)]) -> BezPath {
-    let mut it = pts.iter().map(|&(x, y)| kurbo::Point::new(x, y));
-    let mut next = || it.next().unwrap_or_default();
-    let mut p = BezPath::new();
-    for el in o.elements() {
-        match el {
-            PathEl::MoveTo(_) => p.move_to(next()),
-            PathEl::LineTo(_) => p.line_to(next()),
-            PathEl::QuadTo(..) => {
-                let (a, b) = (next(), next());
-                p.quad_to(a, b)
-            }
-            PathEl::CurveTo(..) => {
-                let (a, b, c) = (next(), next(), next());
-                p.curve_to(a, b, c)
-            }
-            PathEl::ClosePath => p.close_path(),
-        }
-    }
-    p
+    let at = compose::MasterPoints(out.iter().map(|&(x, y)| [x as f32, y as f32]).collect());
+    Ok(Some(g.outline.with_points(&at).to_path()))
 }
 
 #[cfg(test)]

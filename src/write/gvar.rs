@@ -16,7 +16,7 @@
 //! mapped one, the reference glyph's map entry. Side-bearing mappings are left out (optional;
 //! the new glyphs' side bearings follow their outlines' deltas), said in the summary.
 
-use read_fonts::{FontRead, FontRef, TableProvider, types::Tag};
+use read_fonts::{FontRead, FontRef, TableProvider};
 use skrifa::GlyphId;
 use write_fonts::from_obj::ToOwnedTable;
 use write_fonts::tables::gvar::{GlyphDelta, GlyphDeltas, GlyphVariations, Gvar};
@@ -234,11 +234,6 @@ fn extend_map(map: &mut DeltaSetIndexMap, keep: usize, added: usize, reference: 
         DeltaSetIndexMap::Format1(m) => m.map_count = total as u32,
     }
     Ok(())
-}
-
-/// Whether the font has a table.
-pub(crate) fn has(font: &FontRef<'_>, tag: &[u8; 4]) -> bool {
-    font.table_data(Tag::new(tag)).is_some()
 }
 
 #[cfg(test)]

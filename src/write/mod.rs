@@ -62,7 +62,7 @@ pub struct WriteOptions {
     /// glyph id ([`forms_needed`]).
     pub share_forms: bool,
     /// A variable font's new glyphs get masters only at the peaks of the font's own regions,
-    /// not at its named instances too (`--masters peaks`; `DesignSpace::peaks_only`).
+    /// not at its named instances too (`--masters peaks`; `DesignSpace::for_masters`).
     pub peak_masters: bool,
 }
 
@@ -413,24 +413,21 @@ fn variations(font: &SourceFont, f: &read_fonts::FontRef<'_>, keep: usize, advan
     let space = &space;
     let masters = space.masters();
     let reference = reference_ideograph(font, advance);
-    let default_coords = vec![read_fonts::types::F2Dot14::ZERO; space.axes.len()];
     let adv = |coords: &[read_fonts::types::F2Dot14]| reference.and_then(|r| font.advance_at(r, coords)).map_or(advance as f64, |a| a as f64);
-    let (a0, am): (f64, Vec<f64>) = (adv(&default_coords), masters.iter().map(|m| adv(m)).collect());
+    let (a0, am): (f64, Vec<f64>) = (adv(&[]), masters.iter().map(|m| adv(m)).collect());
     let advances: Vec<f64> = std::iter::once(advance as f64).chain(am.iter().map(|a| advance as f64 + a - a0)).collect();
     let new: Vec<Option<gvar::NewVariation>> = written
         .into_iter()
         .map(|w| {
-            let points = match w {
-                Written::Static => return None,
-                Written::Simple(points) => points,
-                Written::Composite(n) => vec![vec![[0, 0]; n]; masters.len() + 1],
-            };
-            Some(gvar::NewVariation { points, advances: advances.clone() })
+            match w {
+                Written::Static => None,
+                Written::Simple(points) => Some(gvar::NewVariation { points, advances: advances.clone() }),
+            }
         })
         .collect();
     let added = new.len();
     let mut tables = vec![(Tag::new(b"gvar"), gvar::build_gvar(f, keep, space, &new)?)];
-    if gvar::has(f, b"HVAR") {
+    if font.table(b"HVAR").is_some() {
         let r = reference.ok_or("'HVAR': no ideograph to take the new glyphs' advance variation from")?;
         let (hvar, note) = gvar::extend_hvar(f, keep, added, r)?;
         tables.push((Tag::new(b"HVAR"), hvar));

@@ -34,8 +34,6 @@ pub(crate) enum Written {
     Static,
     /// A simple glyph: its points at the default, then at each master (phantom points not included).
     Simple(Vec<Vec<[i16; 2]>>),
-    /// A composite of this many components (their offsets do not vary: the placement is fixed).
-    Composite(usize),
 }
 
 /// Whether a part's affine can be stored in a composite component record.
@@ -86,38 +84,21 @@ fn points(path: &BezPath) -> impl Iterator<Item = kurbo::Point> + '_ {
 /// draw nothing. (A last point equal to the contour's start is dropped by `SimpleGlyph::from_bezpath`.)
 /// Takes the path's elements (a composed glyph's stored outline gives them without a path).
 fn rounded(elements: impl Iterator<Item = kurbo::PathEl>) -> BezPath {
-    use kurbo::PathEl::*;
-    let r = |p: kurbo::Point| kurbo::Point::new(p.x.round(), p.y.round());
-    let mut out = BezPath::new();
-    let mut current = kurbo::Point::ZERO;
-    for el in elements {
-        let el = match el {
-            MoveTo(p) => MoveTo(r(p)),
-            LineTo(p) if r(p) == current => continue,
-            LineTo(p) => LineTo(r(p)),
-            QuadTo(p1, p2) => QuadTo(r(p1), r(p2)),
-            CurveTo(p1, p2, p3) => CurveTo(r(p1), r(p2), r(p3)),
-            ClosePath => ClosePath,
-        };
-        if let Some(p) = el.end_point() {
-            current = p;
-        }
-        out.push(el);
-    }
-    out
+    rounded_all(vec![elements]).pop().unwrap_or_default()
 }
 
-/// [`rounded`] for a glyph and its masters together: a line is left out only where rounding makes
-/// it zero-length in every one of them, so that they stay point-compatible.
-fn rounded_all(outlines: &[&crate::compose::Outline]) -> Vec<BezPath> {
+/// [`rounded`] for a glyph and its masters together (one element sequence each, the same
+/// elements): a line is left out only where rounding makes it zero-length in every one of them,
+/// so that they stay point-compatible.
+fn rounded_all<I: Iterator<Item = kurbo::PathEl>>(mut sequences: Vec<I>) -> Vec<BezPath> {
     use kurbo::PathEl::*;
     let r = |p: kurbo::Point| kurbo::Point::new(p.x.round(), p.y.round());
-    let mut iters: Vec<_> = outlines.iter().map(|o| o.elements()).collect();
-    let mut out: Vec<BezPath> = vec![BezPath::new(); outlines.len()];
-    let mut current = vec![kurbo::Point::ZERO; outlines.len()];
+    let n = sequences.len();
+    let mut out: Vec<BezPath> = vec![BezPath::new(); n];
+    let mut current = vec![kurbo::Point::ZERO; n];
     loop {
-        let els: Vec<kurbo::PathEl> = iters.iter_mut().filter_map(|i| i.next()).collect();
-        if els.len() != outlines.len() {
+        let els: Vec<kurbo::PathEl> = sequences.iter_mut().filter_map(|i| i.next()).collect();
+        if els.len() != n || n == 0 {
             break;
         }
         if els.iter().zip(&current).all(|(e, c)| matches!(e, LineTo(p) if r(*p) == *c)) {
@@ -152,10 +133,6 @@ fn simple_counts(g: &SimpleGlyph) -> (usize, usize) {
     (g.contours.iter().map(|c| c.len()).sum(), g.contours.len())
 }
 
-/// A glyph with masters as written: its simple-glyph data, its points at the default and at each
-/// master.
-type Joint = (Vec<u8>, Vec<Vec<[i16; 2]>>);
-
 /// A new glyph's outline as [`build_glyf`] writes it, computed ahead (in parallel).
 struct Prepared {
     /// No ink: written as an empty loca range.
@@ -166,56 +143,37 @@ struct Prepared {
     bbox: kurbo::Rect,
     /// The glyph's data as a simple glyph, where it is not planned as a composite.
     simple: Option<Vec<u8>>,
-    /// A glyph with masters: its data as a simple glyph point-compatible with them, and the
-    /// points of the default and each master (computed even when a composite is planned: a
-    /// transform a composite cannot hold makes it simple after all).
-    joint: Option<Joint>,
+    /// A glyph with masters (a variable font's, never a composite): its points as written at the
+    /// default, then at each master.
+    at_masters: Option<Vec<Vec<[i16; 2]>>>,
 }
 
 /// Rounds, checks and converts `g` once; its bytes only where it is not planned as a composite.
+/// A glyph with masters is converted together with them: [`rounded_all`], and write-fonts'
+/// interpolatable conversion (which leaves an on-curve point implied only where it is in every
+/// master; for a glyph alone it is `SimpleGlyph::from_bezpath`).
 fn prepare(g: &ComposedGlyph, composite_planned: bool) -> Result<Prepared, String> {
     if g.outline.is_empty() {
-        return Ok(Prepared { empty: true, points: 0, contours: 0, bbox: kurbo::Rect::ZERO, simple: None, joint: None });
+        return Ok(Prepared { empty: true, points: 0, contours: 0, bbox: kurbo::Rect::ZERO, simple: None, at_masters: None });
     }
-    if !g.masters.is_empty() {
-        return prepare_joint(g, composite_planned);
-    }
-    let flat = rounded(g.outline.elements());
+    let masters: Vec<crate::compose::Outline> = g.masters.iter().map(|m| g.outline.with_points(m)).collect();
+    let paths = rounded_all(std::iter::once(&g.outline).chain(&masters).map(|o| o.elements()).collect());
     // glyf stores each point as an i16 delta from the previous one (write-fonts panics on an
     // overflowing delta): keep every coordinate within half the i16 range.
-    if let Some(p) = points(&flat).find(|p| !(COORD_RANGE.contains(&p.x) && COORD_RANGE.contains(&p.y))) {
-        return Err(format!("glyph {}: coordinate ({}, {}) out of range", g.gid().to_u32(), p.x, p.y));
+    for flat in &paths {
+        if let Some(p) = points(flat).find(|p| !(COORD_RANGE.contains(&p.x) && COORD_RANGE.contains(&p.y))) {
+            return Err(format!("glyph {}: coordinate ({}, {}) out of range", g.gid().to_u32(), p.x, p.y));
+        }
     }
-    let simple = SimpleGlyph::from_bezpath(&flat).map_err(|e| format!("glyph {}: {e:?}", g.gid().to_u32()))?;
+    let glyphs = SimpleGlyph::interpolatable_glyphs_from_bezpaths(&paths).map_err(|e| format!("glyph {}: {e:?}", g.gid().to_u32()))?;
+    let at_masters = (!masters.is_empty()).then(|| glyphs.iter().map(|s| s.contours.iter().flat_map(|c| c.iter()).map(|p| [p.x, p.y]).collect()).collect());
+    let simple = glyphs.into_iter().next().ok_or_else(|| format!("glyph {}: no outline converted", g.gid().to_u32()))?;
     let (points, contours) = simple_counts(&simple);
     // TrueType bounding boxes (and hence hmtx lsb, which rasterisers align xMin to) are taken
     // over every point, off-curve ones included, not over the curves' extrema.
-    let bbox = control_box(&flat);
-    let simple = if composite_planned { None } else { Some(glyph_bytes(g, &Glyph::from(simple))?) };
-    Ok(Prepared { empty: false, points, contours, bbox, simple, joint: None })
-}
-
-/// [`prepare`] for a glyph with masters: the glyph and its masters converted together
-/// (write-fonts' interpolatable conversion: an on-curve point is left implied only where it
-/// is in every master).
-fn prepare_joint(g: &ComposedGlyph, composite_planned: bool) -> Result<Prepared, String> {
-    let masters: Vec<crate::compose::Outline> = g.masters.iter().map(|m| g.outline.with_points(m)).collect();
-    let all: Vec<&crate::compose::Outline> = std::iter::once(&g.outline).chain(&masters).collect();
-    let paths = rounded_all(&all);
-    for p in &paths {
-        if let Some(p) = points(p).find(|p| !(COORD_RANGE.contains(&p.x) && COORD_RANGE.contains(&p.y))) {
-            return Err(format!("glyph {}: coordinate ({}, {}) out of range at a master", g.gid().to_u32(), p.x, p.y));
-        }
-    }
-    let glyphs = SimpleGlyph::interpolatable_glyphs_from_bezpaths(&paths).map_err(|e| format!("glyph {}: masters not compatible: {e:?}", g.gid().to_u32()))?;
-    let pts: Vec<Vec<[i16; 2]>> = glyphs.iter().map(|s| s.contours.iter().flat_map(|c| c.iter()).map(|p| [p.x, p.y]).collect()).collect();
-    let default = glyphs.into_iter().next().ok_or("no glyph")?;
-
-    let (npoints, contours) = simple_counts(&default);
     let bbox = control_box(&paths[0]);
-    let bytes = glyph_bytes(g, &Glyph::from(default))?;
-    let simple = (!composite_planned).then(|| bytes.clone());
-    Ok(Prepared { empty: false, points: npoints, contours, bbox, simple, joint: Some((bytes, pts)) })
+    let simple = if composite_planned { None } else { Some(glyph_bytes(g, &Glyph::from(simple))?) };
+    Ok(Prepared { empty: false, points, contours, bbox, simple, at_masters })
 }
 
 /// A glyph's rounded outline as simple-glyph data (a planned composite that cannot be one).
@@ -276,8 +234,8 @@ pub(crate) fn build_glyf(font: &FontRef<'_>, num_glyphs: u16, glyphs: &[&Compose
     // below is sequential: a composite's box and depth come from the glyphs before it); glyphs
     // written as simple glyphs get their bytes here too.
     let mut prepared: Vec<Result<Prepared, String>> = glyphs.par_iter().zip(composites.par_iter()).map(|(g, parts)| prepare(g, parts.is_some())).collect();
-    // The joint points leave `prepared` (which the boxes below borrow) for `written`.
-    let mut joint_points: Vec<Option<Vec<Vec<[i16; 2]>>>> = prepared.iter_mut().map(|p| p.as_mut().ok().and_then(|p| p.joint.as_mut().map(|j| std::mem::take(&mut j.1)))).collect();
+    // The masters' points leave `prepared` (which the boxes below borrow) for `written`.
+    let mut at_masters: Vec<Option<Vec<Vec<[i16; 2]>>>> = prepared.iter_mut().map(|p| p.as_mut().ok().and_then(|p| p.at_masters.take())).collect();
     // The box a component glyph's points lie in: a source glyph's header, a new glyph's box (a
     // glyph not written yet is a shared form, simple: its own points).
     let component_box = |id: u32| -> Option<kurbo::Rect> {
@@ -355,16 +313,16 @@ pub(crate) fn build_glyf(font: &FontRef<'_>, num_glyphs: u16, glyphs: &[&Compose
                 None
             }
         };
-        out.written.push(match (&glyph, joint_points[k].take()) {
+        out.written.push(match (&glyph, at_masters[k].take()) {
             (_, None) => Written::Static,
-            (Some(Glyph::Composite(c)), Some(_)) => Written::Composite(c.components().len()),
-            (_, Some(points)) => Written::Simple(points),
+            (None, Some(points)) => Written::Simple(points),
+            (Some(_), Some(_)) => return Err(format!("glyph {}: a glyph with masters planned as a composite", g.gid().to_u32())),
         });
         match glyph {
             Some(glyph) => data.extend_from_slice(&glyph_bytes(g, &glyph)?),
-            None => match (&prep.simple, &prep.joint) {
-                (Some(bytes), _) | (None, Some((bytes, _))) => data.extend_from_slice(bytes),
-                (None, None) => data.extend_from_slice(&simple_bytes(g, &rounded(g.outline.elements()))?),
+            None => match &prep.simple {
+                Some(bytes) => data.extend_from_slice(bytes),
+                None => data.extend_from_slice(&simple_bytes(g, &rounded(g.outline.elements()))?),
             },
         }
         while data.len() % 4 != 0 {
