@@ -35,6 +35,12 @@
 //! nor leave a gap. Enclosures: the inner part goes into the mean inner box of the outer form's
 //! candidates' sources (or of the fallback's placement), scaled with a limited aspect change.
 //!
+//! **Three parts.** A three-part source (⿲ ⿳) one of whose groups fails the shape check, and
+//! only that, is kept when every group spans its component across the axis ([`PARTIAL_SPAN`]): the groups that pass are forms, every group's box is evidence of where
+//! the rows or columns are. A boundary neither of whose slots has candidates takes the other
+//! slot's; the boundaries of ⿳ also weigh the two-part sources of its outer parts
+//! ([`TWO_PART_EVIDENCE`]).
+//!
 //! **Every part present.** A harvested form must be its whole component: a source is also rejected
 //! when a group's contour count differs from its stand-alone component's ([`CONTOUR_RATIO`]: a cut
 //! at the wrong gap leaves 刂 of 则 in 铡 and puts 贝 with 钅; the other checks pass such pieces,
@@ -114,6 +120,18 @@ pub use super::geometric::CONTOUR_RATIO;
 pub const CLAMP_EVIDENCE: f64 = 1.3;
 /// Re-choices per request after forms were refused for their fit.
 const MAX_RECHOICE: usize = 4;
+/// Weight of the two-part sources' boundaries in a three-part character's (⿲, ⿳), relative to
+/// the three-part candidates', for an outer part with no three-part candidate: the boundary under
+/// the top part of ⿳ABC is then also where the ⿱ sources with A on top put theirs, ranked by how
+/// like B and C together their bottom part is ([`HarvestPlacer::two_part_peers`]); the same for
+/// C at the bottom. A font has a few ⿳ sources per component at most and often hundreds of ⿱
+/// ones. Chosen on the development fonts (docs/results.md, "Three-part rows and columns from
+/// more sources"): ⿳ 0.25 (0.5 and 0.75 lost TW-Kai's tail), ⿲ none (0.5 cost Noto Serif CJK
+/// SC 0.05 NL04 IoU: two columns leave the middle part less room than one column beside it).
+/// Only where the three-part candidates are missing: used beside them too, the font's own ⿳
+/// sequences that wrap a part in 衣 (袞 ⿳亠㕣𧘇) lost (Noto Serif CJK SC 0.96 → 1.20 px), since
+/// ⿱亠X draws 亠 higher above its partner than 衣's top sits above the wrapped part.
+pub const TWO_PART_EVIDENCE: (f64, f64) = (0.0, 0.25);
 /// Partner distance for a different component (the same one is 0).
 const PARTNER_BASE: f64 = 0.3;
 const IOU_WEIGHT: f64 = 0.3;
@@ -301,7 +319,11 @@ struct SourceChar {
     /// Per slot: the group's ink box (font units, in the em of the harvest font).
     boxes: Vec<Rect>,
     outlines: Vec<Arc<BezPath>>,
-    ious: Vec<f64>,
+    /// Per slot: the group's shape IoU with its stand-alone component; `None` where a three-part
+    /// source's group is not a form of its component (穴's 八 in 窗 ⿳宀八囱: the cut is right,
+    /// every group has its component's contours, but 八 is drawn flatter than the stand-alone
+    /// 八): its box still says where the rows are (`judge_groups`), it is never placed.
+    ious: Vec<Option<f64>>,
 }
 
 /// A harvested positional form (for inspection and tests).
@@ -573,11 +595,11 @@ impl HarvestPlacer {
                 }
                 Harvest::Ok(s) => {
                     e.1 += 1;
-                    let lo = s.ious.iter().copied().fold(1.0, f64::min);
+                    let lo = s.ious.iter().flatten().copied().fold(1.0, f64::min);
                     stats.iou_histogram[((lo * 10.0) as usize).min(9)] += 1;
                     e.2 += 1;
                     let k = sources.len() as u32;
-                    for (slot, &p) in s.parts.iter().enumerate() {
+                    for (slot, &p) in s.parts.iter().enumerate().filter(|(slot, _)| s.ious[*slot].is_some()) {
                         index.entry((layout, slot, p)).or_default().push(k);
                     }
                     sources.push(s);
@@ -631,7 +653,7 @@ impl HarvestPlacer {
             .flatten()
             .map(|&k| {
                 let s = &self.forms.sources[k as usize];
-                Form { source: s.ch, outline: &s.outlines[slot], bbox: s.boxes[slot], iou: s.ious[slot] }
+                Form { source: s.ch, outline: &s.outlines[slot], bbox: s.boxes[slot], iou: s.ious[slot].unwrap_or(0.0) }
             })
             .collect()
     }
@@ -655,7 +677,7 @@ impl HarvestPlacer {
         let pf: Vec<Feat> = r.parts.iter().map(|p| feat(p.outline, p.bbox)).collect();
         let score = |k: u32, slot: usize| -> f64 {
             let s = &self.forms.sources[k as usize];
-            let mut d = IOU_WEIGHT * (1.0 - s.ious[slot]);
+            let mut d = IOU_WEIGHT * (1.0 - s.ious[slot].unwrap_or(0.0));
             for j in (0..n).filter(|&j| j != slot) {
                 let partner = s.parts[j];
                 if r.parts[j].ch == Some(partner) {
@@ -699,6 +721,45 @@ impl HarvestPlacer {
             }
         }
         (out, peers)
+    }
+
+    /// For an outer slot (0 or 2) of a three-part request, the two-part sources with its component
+    /// in the same place (⿳ABC: ⿱A· for A, ⿱·C for C), ranked like [`HarvestPlacer::choose`]'s
+    /// candidates with the two other parts taken as one partner: the best [`CONSENSUS`], weighted.
+    fn two_part_peers(&self, em: Rect, r: &PlaceRequest<'_>, outer: usize) -> Peers {
+        let (two, slot, rest) = match (r.layout, outer) {
+            (Layout::LeftMiddleRight, 0) => (Layout::LeftRight, 0, [1, 2]),
+            (Layout::LeftMiddleRight, _) => (Layout::LeftRight, 1, [0, 1]),
+            (Layout::TopMiddleBottom, 0) => (Layout::TopBottom, 0, [1, 2]),
+            (Layout::TopMiddleBottom, _) => (Layout::TopBottom, 1, [0, 1]),
+            _ => return Vec::new(),
+        };
+        let Some(c) = r.parts[outer].ch else { return Vec::new() };
+        let Some(cands) = self.forms.index.get(&(two, slot, c)) else { return Vec::new() };
+        // The other two parts side by side along the layout axis, as one stand-alone partner.
+        let (p, q) = (&r.parts[rest[0]], &r.parts[rest[1]]);
+        let (fp, fq) = (feat(p.outline, p.bbox), feat(q.outline, q.bbox));
+        let (w, h) = if two == Layout::LeftRight {
+            (p.bbox.width() + q.bbox.width(), p.bbox.height().max(q.bbox.height()))
+        } else {
+            (p.bbox.width().max(q.bbox.width()), p.bbox.height() + q.bbox.height())
+        };
+        let together = Feat { bbox: Rect::new(0.0, 0.0, w, h), aspect: ln_aspect(Rect::new(0.0, 0.0, w, h)), ink: fp.ink + fq.ink, contours: fp.contours + fq.contours };
+        let (em_area, h_area) = (em.area().max(1.0), self.forms.em.area().max(1.0));
+        let mut ranked: Vec<(f64, char, u32)> = cands
+            .iter()
+            .filter(|&&k| r.target != Some(self.forms.sources[k as usize].ch))
+            .map(|&k| {
+                let s = &self.forms.sources[k as usize];
+                let partner = s.parts[1 - slot];
+                let d = IOU_WEIGHT * (1.0 - s.ious[slot].unwrap_or(0.0)) + PARTNER_BASE + self.forms.feats.get(&partner).map_or(2.0, |f| feat_dist(f, h_area, &together, em_area));
+                (d, s.ch, k)
+            })
+            .collect();
+        ranked.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        ranked.truncate(self.consensus);
+        let best = ranked.first().map_or(0.0, |x| x.0);
+        ranked.iter().map(|x| (x.2, (-(x.0 - best) / CONSENSUS_TAU).exp())).collect()
     }
 
     /// Fits the chosen forms (and the fallback's placements) together. Also returns the slots whose
@@ -767,7 +828,13 @@ impl HarvestPlacer {
                 for k in 0..n - 1 {
                     let mut est = Vec::new();
                     let fx = &self.forms.effects;
-                    for s in [k, k + 1] {
+                    // The candidates of the two slots; where neither has any, those of the other
+                    // slot of a three-part request (their sources' rows are rows of this layout).
+                    let mut slots = vec![k, k + 1];
+                    if n == 3 && peers[k].is_empty() && peers[k + 1].is_empty() {
+                        slots = (0..n).filter(|s| !peers[*s].is_empty()).collect();
+                    }
+                    for s in slots {
                         for &(src, w) in &peers[s] {
                             let (a, b) = (src_box(src, k), src_box(src, k + 1));
                             // The candidate's partner is not ours: correct by the two partners' effects.
@@ -780,6 +847,17 @@ impl HarvestPlacer {
                                 fx.before(r.layout, k, r.parts[k].ch) - fx.before(r.layout, k, Some(parts[k]))
                             };
                             est.push(((hi(&a) + lo(&b)) / 2.0 + if horizontal { EFFECT_WEIGHT.0 } else { EFFECT_WEIGHT.1 } * shift * extent, lo(&b) - hi(&a), w));
+                        }
+                    }
+                    let w2 = if horizontal { TWO_PART_EVIDENCE.0 } else { TWO_PART_EVIDENCE.1 };
+                    let outer = if k == 0 { 0 } else { 2 };
+                    if n == 3 && w2 > 0.0 && peers[outer].is_empty() {
+                        // The outer part of this boundary, which has no three-part candidate, as
+                        // the first or last of two parts (⿳ABC: A on top of a ⿱ whose bottom
+                        // part is B and C together; [`TWO_PART_EVIDENCE`]).
+                        for (src, w) in self.two_part_peers(em, r, outer) {
+                            let (a, b) = (src_box(src, 0), src_box(src, 1));
+                            est.push(((hi(&a) + lo(&b)) / 2.0, lo(&b) - hi(&a), w2 * w));
                         }
                     }
                     if est.is_empty() {
@@ -1169,8 +1247,18 @@ fn judge_groups(c: &Composition, groups: Vec<BezPath>, refs: &References) -> Har
     // (the whole component and nothing else: a stroke group too few or too many is a wrong cut;
     // the ink and the stretched shape do not see it, a piece stretched onto its own box looks much
     // like the squeezed whole), then its shape.
+    let three = matches!(c.layout, Layout::LeftMiddleRight | Layout::TopMiddleBottom);
     for k in [Refusal::Ink, Refusal::Proportions, Refusal::Contours, Refusal::Shape] {
         if verdicts.iter().any(|v| matches!(v, Slot::Refused(r) if *r == k)) {
+            // Only shapes refused, in a three-part source: the cut is right (every group has
+            // its component's ink and contours), so the source is kept; the groups that pass are
+            // forms, the others only say where their slot is. A font draws a part of a part in
+            // its own way (穴's 八 in 窗 ⿳宀八囱, 貝's 八): whole-source refusal left TW-Kai's
+            // ⿳宀八X characters without a single three-part form (docs/results.md, "Three-part
+            // rows and columns from more sources").
+            if three && k == Refusal::Shape && verdicts.iter().filter(|v| matches!(v, Slot::Refused(_))).count() == 1 && spans_across(c, &boxes, refs) {
+                break;
+            }
             return match k {
                 Refusal::Ink => Harvest::Rejected(true),
                 Refusal::Contours => Harvest::RejectedContours,
@@ -1179,12 +1267,31 @@ fn judge_groups(c: &Composition, groups: Vec<BezPath>, refs: &References) -> Har
         }
     }
     for v in &verdicts {
-        if let Slot::Passed(iou) = v {
-            ious.push(*iou);
-        }
+        ious.push(match v {
+            Slot::Passed(iou) => Some(*iou),
+            Slot::Refused(_) => None,
+        });
     }
     Harvest::Ok(SourceChar { ch: c.ch, parts: c.parts.iter().map(|p| p.0).collect(), own_outer: in_place_of.is_some(), boxes, outlines: groups.into_iter().map(Arc::new).collect(), ious })
 }
+
+/// Whether every group of a three-part cut spans at least [`PARTIAL_SPAN`] of its stand-alone
+/// component's extent across the layout axis (height in ⿲, width in ⿳). A wrong cut can refuse
+/// one group for its shape and pass a piece as another: Zen Hei's 鰍 ⿲魚禾火 cut 禾's dot off as
+/// the middle group (a blob like the squeezed 禾, 15 % of its height), which then placed 楸's 禾
+/// as a dot. A part of a part drawn in its own way keeps its size across the axis: 穴's 八 in
+/// 窗 is flatter than 八, not narrower.
+fn spans_across(c: &Composition, boxes: &[Rect], refs: &References) -> bool {
+    let columns = c.layout == Layout::LeftMiddleRight;
+    boxes.iter().zip(&c.parts).all(|(b, (pc, _))| {
+        let Some(whole) = refs.whole.get(pc) else { return false };
+        let w = whole.1.bbox;
+        if columns { b.height() >= PARTIAL_SPAN * w.height() } else { b.width() >= PARTIAL_SPAN * w.width() }
+    })
+}
+
+/// See [`spans_across`].
+pub const PARTIAL_SPAN: f64 = 0.5;
 
 /// Why one group of a cut is refused.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -1408,6 +1515,37 @@ mod tests {
     }
 
     /// A closed polygon through `pts`.
+    #[test]
+    fn a_three_part_source_keeps_the_forms_of_the_parts_it_draws_as_themselves() {
+        // ⿳ of a wide bar, a part drawn unlike its stand-alone component (a block where the
+        // component is a triangle: 穴's 八 in 窗) and another bar.
+        let bar = |y0: f64, y1: f64| rect(0.0, y0, 1000.0, y1, true);
+        let triangle = polygon(&[(0.0, 0.0), (1000.0, 0.0), (0.0, 1000.0)]);
+        let refs = References { whole: [('一', standalone_of(bar(0.0, 300.0))), ('八', standalone_of(triangle)), ('二', standalone_of(bar(0.0, 300.0)))].into_iter().collect(), own_outer: HashMap::new(), own_strokes: HashMap::new() };
+        let g = skrifa::GlyphId::new;
+        let three = crate::plan::Composition { ch: '㐀', gid: g(1), layout: Layout::TopMiddleBottom, parts: vec![('一', g(2)), ('八', g(3)), ('二', g(4))] };
+        let glyph = |middle: BezPath| {
+            let mut p = bar(800.0, 1000.0);
+            p.extend(middle);
+            p.extend(bar(0.0, 350.0));
+            split_contour_groups(&p, Layout::TopMiddleBottom).unwrap()
+        };
+        // The middle group spans its component's width: the source is kept, the middle slot is
+        // no form.
+        match judge_groups(&three, glyph(rect(100.0, 450.0, 900.0, 700.0, true)), &refs) {
+            Harvest::Ok(s) => assert_eq!(s.ious.iter().map(Option::is_some).collect::<Vec<_>>(), vec![true, false, true]),
+            _ => panic!("a source with one part drawn its own way is kept"),
+        }
+        // A middle group a tenth of its component's width is a piece of a wrong cut (鰍's dot
+        // of 禾): the source is refused.
+        assert!(matches!(judge_groups(&three, glyph(rect(450.0, 450.0, 550.0, 700.0, true)), &refs), Harvest::Rejected(false)));
+        // Two parts: a refused shape still refuses the whole source.
+        let two = crate::plan::Composition { ch: '㐁', gid: g(5), layout: Layout::TopBottom, parts: vec![('一', g(2)), ('八', g(3))] };
+        let mut p = bar(800.0, 1000.0);
+        p.extend(rect(100.0, 0.0, 900.0, 600.0, true));
+        assert!(matches!(judge_groups(&two, split_contour_groups(&p, Layout::TopBottom).unwrap(), &refs), Harvest::Rejected(false)));
+    }
+
     fn polygon(pts: &[(f64, f64)]) -> BezPath {
         let mut p = BezPath::new();
         p.move_to(pts[0]);
