@@ -36,10 +36,11 @@
 //! candidates' sources (or of the fallback's placement), scaled with a limited aspect change.
 //!
 //! **Three parts.** A three-part source (⿲ ⿳) one of whose groups fails the shape check, and
-//! only that, is kept when every group spans its component across the axis ([`PARTIAL_SPAN`]): the groups that pass are forms, every group's box is evidence of where
-//! the rows or columns are. A boundary neither of whose slots has candidates takes the other
-//! slot's; the boundaries of ⿳ also weigh the two-part sources of its outer parts
-//! ([`TWO_PART_EVIDENCE`]).
+//! only that, is kept when every group spans its component across the axis ([`PARTIAL_SPAN`]):
+//! the groups that pass are forms, every group's box is evidence of where the rows or columns
+//! are. A boundary neither of whose slots has candidates takes the third slot's; the boundaries of ⿳ also weigh the two-part sources of an outer part that has no
+//! three-part candidate ([`TWO_PART_EVIDENCE`]), and every three-part boundary the rows (columns)
+//! its components' shares of a stack give (`Shares`, [`SHARE_WEIGHT`]).
 //!
 //! **Every part present.** A harvested form must be its whole component: a source is also rejected
 //! when a group's contour count differs from its stand-alone component's ([`CONTOUR_RATIO`]: a cut
@@ -123,7 +124,7 @@ const MAX_RECHOICE: usize = 4;
 /// Weight of the two-part sources' boundaries in a three-part character's (⿲, ⿳), relative to
 /// the three-part candidates', for an outer part with no three-part candidate: the boundary under
 /// the top part of ⿳ABC is then also where the ⿱ sources with A on top put theirs, ranked by how
-/// like B and C together their bottom part is ([`HarvestPlacer::two_part_peers`]); the same for
+/// like B and C together their bottom part is (`HarvestPlacer::two_part_peers`); the same for
 /// C at the bottom. A font has a few ⿳ sources per component at most and often hundreds of ⿱
 /// ones. Chosen on the development fonts (docs/results.md, "Three-part rows and columns from
 /// more sources"): ⿳ 0.25 (0.5 and 0.75 lost TW-Kai's tail), ⿲ none (0.5 cost Noto Serif CJK
@@ -132,6 +133,16 @@ const MAX_RECHOICE: usize = 4;
 /// sequences that wrap a part in 衣 (袞 ⿳亠㕣𧘇) lost (Noto Serif CJK SC 0.96 → 1.20 px), since
 /// ⿱亠X draws 亠 higher above its partner than 衣's top sits above the wrapped part.
 pub const TWO_PART_EVIDENCE: (f64, f64) = (0.0, 0.25);
+/// Weight of a three-part character's boundaries by its components' shares (`Shares`), as a
+/// multiple of its candidates' total weight (at least 1), columns (⿲) and rows (⿳). Chosen on
+/// the development fonts (docs/results.md, "Three-part rows and columns from more sources, and row shares"): rows 0.25 / 0.5 / 1 / 2 / 4
+/// gave Noto Serif CJK SC NL05 IoU 0.400 / 0.403 / 0.400 / 0.395 / 0.386 at ridge 3, and at
+/// ridge 0.3 weight 2 had the lowest share over 2 % of the em on both fonts; columns 0.5 and 1
+/// about equal (1 chosen: 6.1 / 15.6 % over 2 % against 7.2 / 15.0 %). On two-part characters
+/// (⿱, weight 0.25–1) NL02 moved by less than 0.005 IoU either way: not used there.
+pub const SHARE_WEIGHT: (f64, f64) = (1.0, 2.0);
+/// Ridge of the appetites, in sources (0.1 / 0.3 / 1 / 3 / 10 tried; 0.3 chosen).
+pub const SHARE_RIDGE: f64 = 0.3;
 /// Partner distance for a different component (the same one is 0).
 const PARTNER_BASE: f64 = 0.3;
 const IOU_WEIGHT: f64 = 0.3;
@@ -373,6 +384,89 @@ struct Forms {
     em: Rect,
     /// Where each component puts the boundaries of side-by-side characters ([`PartEffects`]).
     effects: PartEffects,
+    /// How much height each component takes in a stack (`Shares`).
+    shares: Shares,
+}
+
+/// Shares of the rows of stacked parts (⿱ ⿳) and of the columns of parts side by side (⿰ ⿲):
+/// a source is cut at the midpoints between its parts' boxes, and the log extent of each row,
+/// less the mean of the source's rows, is modelled as `slot[(layout, i)] + appetite[c_i] − the
+/// mean appetite of the source's parts`. A component's appetite (rows and columns apart) is
+/// learned from every stack it is in, two parts or three, ridge [`SHARE_RIDGE`] in sources: a
+/// font has hundreds of ⿱ sources and a few ⿳ ones per component, and how much height 宀 or 皿
+/// takes is much the same in both. Used for three-part characters ([`SHARE_WEIGHT`]).
+#[derive(Default)]
+struct Shares {
+    appetite: HashMap<(bool, char), f64>,
+    slot: HashMap<(Layout, usize), f64>,
+}
+
+impl Shares {
+    fn fit(sources: &[SourceChar], layouts: &[Layout], em: Rect) -> Shares {
+        // (layout, components, centred log row heights)
+        let mut obs: Vec<(Layout, Vec<(bool, char)>, Vec<f64>)> = Vec::new();
+        for (s, &layout) in sources.iter().zip(layouts) {
+            let columns = match layout {
+                Layout::TopBottom | Layout::TopMiddleBottom => false,
+                Layout::LeftRight | Layout::LeftMiddleRight => true,
+                _ => continue,
+            };
+            // along the axis, from the top or the left: (start, end) of each part
+            let span = |b: &Rect| if columns { (b.x0, b.x1) } else { (-b.y1, -b.y0) };
+            let n = s.parts.len();
+            let mut edges = vec![span(&s.boxes[0]).0];
+            for k in 0..n - 1 {
+                edges.push((span(&s.boxes[k]).1 + span(&s.boxes[k + 1]).0) / 2.0);
+            }
+            edges.push(span(&s.boxes[n - 1]).1);
+            let rows: Vec<f64> = (0..n).map(|i| edges[i + 1] - edges[i]).collect();
+            if rows.iter().any(|&h| h < 0.02 * em.height()) {
+                continue;
+            }
+            let logs: Vec<f64> = rows.iter().map(|h| h.ln()).collect();
+            let m = logs.iter().sum::<f64>() / n as f64;
+            obs.push((layout, s.parts.iter().map(|&c| (columns, c)).collect(), logs.iter().map(|l| l - m).collect()));
+        }
+        let mut sh = Shares::default();
+        for _ in 0..12 {
+            // slot terms: mean residual per (layout, slot)
+            let mut acc: HashMap<(Layout, usize), (f64, f64)> = HashMap::new();
+            for (l, cs, y) in &obs {
+                let ubar = cs.iter().map(|c| sh.appetite.get(c).copied().unwrap_or(0.0)).sum::<f64>() / cs.len() as f64;
+                for (i, c) in cs.iter().enumerate() {
+                    let e = acc.entry((*l, i)).or_default();
+                    e.0 += y[i] - (sh.appetite.get(c).copied().unwrap_or(0.0) - ubar);
+                    e.1 += 1.0;
+                }
+            }
+            sh.slot = acc.into_iter().map(|(k, v)| (k, v.0 / v.1)).collect();
+            // appetites: ridge mean of the residual with the others' appetites as they are
+            let mut acc: HashMap<(bool, char), (f64, f64)> = HashMap::new();
+            for (l, cs, y) in &obs {
+                let n = cs.len() as f64;
+                let u: Vec<f64> = cs.iter().map(|c| sh.appetite.get(c).copied().unwrap_or(0.0)).collect();
+                let usum: f64 = u.iter().sum();
+                for (i, c) in cs.iter().enumerate() {
+                    // y_i − slot = u_i (1 − 1/n) − (Σ_{j≠i} u_j)/n
+                    let others = (usum - u[i]) / n;
+                    let target = (y[i] - sh.slot[&(*l, i)] + others) / (1.0 - 1.0 / n);
+                    let e = acc.entry(*c).or_default();
+                    e.0 += target;
+                    e.1 += 1.0;
+                }
+            }
+            sh.appetite = acc.into_iter().map(|(k, v)| (k, v.0 / (v.1 + SHARE_RIDGE))).collect();
+        }
+        sh
+    }
+
+    /// Row heights as shares of the stack (summing to 1), for these parts of `layout`.
+    fn of(&self, layout: Layout, parts: &[Option<char>]) -> Vec<f64> {
+        let columns = matches!(layout, Layout::LeftRight | Layout::LeftMiddleRight);
+        let a: Vec<f64> = parts.iter().enumerate().map(|(i, c)| self.slot.get(&(layout, i)).copied().unwrap_or(0.0) + c.and_then(|c| self.appetite.get(&(columns, c)).copied()).unwrap_or(0.0)).collect();
+        let z: f64 = a.iter().map(|x| x.exp()).sum();
+        a.iter().map(|x| x.exp() / z).collect()
+    }
 }
 
 /// How far each component pushes the boundary between two neighbouring slots of side-by-side
@@ -609,12 +703,13 @@ impl HarvestPlacer {
         }
         let feats = standalone.into_iter().map(|(c, (_, f, _, _))| (c, f)).collect();
         let effects = PartEffects::fit(&sources, &layouts, em);
+        let shares = Shares::fit(&sources, &layouts, em);
         stats.seconds = t0.elapsed().as_secs_f64();
         for (l, (n, split, ok)) in &stats.per_layout {
             let (ink, shape) = stats.rejected.get(l).copied().unwrap_or_default();
             log::debug!("harvest {l}: {n} compositions, {split} split, {ok} accepted; refused for ink {ink}, shape {shape}, contours {}", stats.rejected_contours.get(l).copied().unwrap_or_default());
         }
-        HarvestPlacer { forms: Arc::new(Forms { sources, index, feats, em, effects }), fallback, consensus: CONSENSUS, partner_effects: true, prescribed: None, stats }
+        HarvestPlacer { forms: Arc::new(Forms { sources, index, feats, em, effects, shares }), fallback, consensus: CONSENSUS, partner_effects: true, prescribed: None, stats }
     }
 
     /// The same harvested forms with another fallback placer (the forms are not harvested again).
@@ -825,6 +920,15 @@ impl HarvestPlacer {
                 }
                 // (boundary, gap, weight) between slot k and k+1, from the candidates of both slots
                 let mut bounds: Vec<(f64, f64)> = Vec::new();
+                // A three-part character's rows (columns) by its components' shares (`Shares`),
+                // between its outer edges.
+                let wh = if horizontal { SHARE_WEIGHT.0 } else { SHARE_WEIGHT.1 };
+                let share_bounds: Option<Vec<f64>> = (n == 3 && wh > 0.0).then(|| {
+                    let sh = self.forms.shares.of(r.layout, &r.parts.iter().map(|p| p.ch).collect::<Vec<_>>());
+                    let (top, bottom) = (lo(&boxes[0]), hi(&boxes[n - 1]));
+                    let mut acc = top;
+                    (0..n - 1).map(|i| { acc += sh[i] * (bottom - top); acc }).collect()
+                });
                 for k in 0..n - 1 {
                     let mut est = Vec::new();
                     let fx = &self.forms.effects;
@@ -859,6 +963,11 @@ impl HarvestPlacer {
                             let (a, b) = (src_box(src, 0), src_box(src, 1));
                             est.push(((hi(&a) + lo(&b)) / 2.0, lo(&b) - hi(&a), w2 * w));
                         }
+                    }
+                    if let Some(sb) = &share_bounds {
+                        let w: f64 = est.iter().map(|e: &(f64, f64, f64)| e.2).sum();
+                        let g = if w > 0.0 { est.iter().map(|e| e.1 * e.2).sum::<f64>() / w } else { lo(&boxes[k + 1]) - hi(&boxes[k]) };
+                        est.push((sb[k], g, wh * w.max(1.0)));
                     }
                     if est.is_empty() {
                         est.push(((hi(&boxes[k]) + lo(&boxes[k + 1])) / 2.0, lo(&boxes[k + 1]) - hi(&boxes[k]), 1.0));
@@ -1544,6 +1653,33 @@ mod tests {
         let mut p = bar(800.0, 1000.0);
         p.extend(rect(100.0, 0.0, 900.0, 600.0, true));
         assert!(matches!(judge_groups(&two, split_contour_groups(&p, Layout::TopBottom).unwrap(), &refs), Harvest::Rejected(false)));
+    }
+
+    #[test]
+    fn a_components_share_of_a_stack_is_learned_from_stacks_of_two_and_used_in_three() {
+        // 一 takes a fifth of its stacks' height and 口 half of theirs, whatever their partner.
+        let em = Rect::new(0.0, -120.0, 1000.0, 880.0);
+        let source = |parts: [char; 2], split: f64| SourceChar {
+            ch: '㐀',
+            parts: parts.to_vec(),
+            own_outer: false,
+            boxes: vec![Rect::new(0.0, split + 10.0, 1000.0, 860.0), Rect::new(0.0, -100.0, 1000.0, split - 10.0)],
+            outlines: Vec::new(),
+            ious: vec![Some(1.0); 2],
+        };
+        let mut sources = Vec::new();
+        for partner in ['木', '火', '水'] {
+            sources.push(source(['一', partner], 860.0 - 0.2 * 960.0));
+            sources.push(source(['口', partner], 860.0 - 0.5 * 960.0));
+        }
+        let layouts = vec![Layout::TopBottom; sources.len()];
+        let sh = Shares::fit(&sources, &layouts, em);
+        let two = |c| sh.of(Layout::TopBottom, &[Some(c), Some('木')])[0];
+        assert!((two('一') - 0.2).abs() < 0.06 && (two('口') - 0.5).abs() < 0.06, "{} {}", two('一'), two('口'));
+        // In a stack of three (no ⿳ source at all), 一 gets less of the height than 口.
+        let three = sh.of(Layout::TopMiddleBottom, &[Some('一'), Some('口'), Some('木')]);
+        assert!((three.iter().sum::<f64>() - 1.0).abs() < 1e-9);
+        assert!(three[0] < 0.6 * three[1], "{three:?}");
     }
 
     fn polygon(pts: &[(f64, f64)]) -> BezPath {
