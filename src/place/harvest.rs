@@ -40,7 +40,8 @@
 //! the groups that pass are forms, every group's box is evidence of where the rows or columns
 //! are. A boundary neither of whose slots has candidates takes the third slot's; the boundaries of ⿳ also weigh the two-part sources of an outer part that has no
 //! three-part candidate ([`TWO_PART_EVIDENCE`]), and every three-part boundary the rows (columns)
-//! its components' shares of a stack give (`Shares`, [`SHARE_WEIGHT`]).
+//! its components' shares of a stack give (`Shares`, [`SHARE_WEIGHT`]). An outer column of ⿲
+//! whose component has no ⿲ form there takes the component's ⿰ forms (`lend_column_forms`).
 //!
 //! **Every part present.** A harvested form must be its whole component: a source is also rejected
 //! when a group's contour count differs from its stand-alone component's ([`CONTOUR_RATIO`]: a cut
@@ -335,6 +336,9 @@ struct SourceChar {
     /// every group has its component's contours, but 八 is drawn flatter than the stand-alone
     /// 八): its box still says where the rows are (`judge_groups`), it is never placed.
     ious: Vec<Option<f64>>,
+    /// A two-part source's form lent to an outer slot of a three-part layout that has no form of
+    /// its component: only that slot is a form; its other slots are no rows of the layout.
+    borrowed: bool,
 }
 
 /// A harvested positional form (for inspection and tests).
@@ -704,6 +708,7 @@ impl HarvestPlacer {
         let feats = standalone.into_iter().map(|(c, (_, f, _, _))| (c, f)).collect();
         let effects = PartEffects::fit(&sources, &layouts, em);
         let shares = Shares::fit(&sources, &layouts, em);
+        lend_column_forms(&mut sources, &mut layouts, &mut index);
         stats.seconds = t0.elapsed().as_secs_f64();
         for (l, (n, split, ok)) in &stats.per_layout {
             let (ink, shape) = stats.rejected.get(l).copied().unwrap_or_default();
@@ -939,7 +944,7 @@ impl HarvestPlacer {
                         slots = (0..n).filter(|s| !peers[*s].is_empty()).collect();
                     }
                     for s in slots {
-                        for &(src, w) in &peers[s] {
+                        for &(src, w) in peers[s].iter().filter(|p| !self.forms.sources[p.0 as usize].borrowed) {
                             let (a, b) = (src_box(src, k), src_box(src, k + 1));
                             // The candidate's partner is not ours: correct by the two partners' effects.
                             let parts = &self.forms.sources[src as usize].parts;
@@ -1381,7 +1386,47 @@ fn judge_groups(c: &Composition, groups: Vec<BezPath>, refs: &References) -> Har
             Slot::Refused(_) => None,
         });
     }
-    Harvest::Ok(SourceChar { ch: c.ch, parts: c.parts.iter().map(|p| p.0).collect(), own_outer: in_place_of.is_some(), boxes, outlines: groups.into_iter().map(Arc::new).collect(), ious })
+    Harvest::Ok(SourceChar { ch: c.ch, parts: c.parts.iter().map(|p| p.0).collect(), own_outer: in_place_of.is_some(), boxes, outlines: groups.into_iter().map(Arc::new).collect(), ious, borrowed: false })
+}
+
+/// Forms of the outer columns of ⿲ lent by ⿰ sources: where the font has no ⿲ form of a
+/// component in its left (right) column, each ⿰ source's left (right) form of it becomes a
+/// candidate there (`SourceChar::borrowed`; its other slots are no columns and give no
+/// boundaries). A column beside two parts is drawn much as a column beside one: 氵 or 彳 on the
+/// left, 刂 or 阝 on the right. Development fonts, `eval --three-part`, NL04 IoU / chamfer px /
+/// over 2 %: Noto Serif CJK SC 0.515 / 0.854 / 6.1 % → 0.536 / 0.811 / 5.0 %, TW-Kai 0.416 /
+/// 1.028 / 15.6 % → 0.427 / 0.994 / 12.7 %. Lent to ⿳ too, the top part's ⿱ form lost on
+/// TW-Kai (NL05 chamfer 1.211 → 1.240 px) and the bottom part's lost on Noto Serif CJK SC's own
+/// ⿳ sequences (1.038 → 1.113 px): rows are not lent.
+fn lend_column_forms(sources: &mut Vec<SourceChar>, layouts: &mut Vec<Layout>, index: &mut HashMap<(Layout, usize, char), Vec<u32>>) {
+    let three = Layout::LeftMiddleRight;
+    let real: std::collections::HashSet<(Layout, usize, char)> = index.keys().copied().collect();
+    for k in 0..sources.len() {
+        if layouts[k] != Layout::LeftRight {
+            continue;
+        }
+        for (slot3, slot2) in [(0usize, 0usize), (2, 1)] {
+            let s = &sources[k];
+            let c = s.parts[slot2];
+            if s.ious[slot2].is_none() || real.contains(&(three, slot3, c)) {
+                continue;
+            }
+            // the source's slot behind each slot of the lent three-part source
+            let from = |i: usize| if slot3 == 0 { [0, 1, 1][i] } else { [0, 0, 1][i] };
+            let lent = SourceChar {
+                ch: s.ch,
+                parts: if slot3 == 0 { vec![s.parts[0], s.parts[1], '\u{0}'] } else { vec!['\u{0}', s.parts[0], s.parts[1]] },
+                own_outer: false,
+                boxes: (0..3).map(|i| s.boxes[from(i)]).collect(),
+                outlines: (0..3).map(|i| s.outlines[from(i)].clone()).collect(),
+                ious: (0..3).map(|i| if i == slot3 { s.ious[slot2] } else { None }).collect(),
+                borrowed: true,
+            };
+            index.entry((three, slot3, c)).or_default().push(sources.len() as u32);
+            sources.push(lent);
+            layouts.push(three);
+        }
+    }
 }
 
 /// Whether every group of a three-part cut spans at least [`PARTIAL_SPAN`] of its stand-alone
@@ -1666,6 +1711,7 @@ mod tests {
             boxes: vec![Rect::new(0.0, split + 10.0, 1000.0, 860.0), Rect::new(0.0, -100.0, 1000.0, split - 10.0)],
             outlines: Vec::new(),
             ious: vec![Some(1.0); 2],
+            borrowed: false,
         };
         let mut sources = Vec::new();
         for partner in ['木', '火', '水'] {
@@ -1680,6 +1726,37 @@ mod tests {
         let three = sh.of(Layout::TopMiddleBottom, &[Some('一'), Some('口'), Some('木')]);
         assert!((three.iter().sum::<f64>() - 1.0).abs() < 1e-9);
         assert!(three[0] < 0.6 * three[1], "{three:?}");
+    }
+
+    #[test]
+    fn side_by_side_sources_lend_their_outer_columns_only_where_three_columns_have_none() {
+        let source = |ch: char, parts: Vec<char>| SourceChar {
+            ch,
+            boxes: parts.iter().enumerate().map(|(i, _)| Rect::new(300.0 * i as f64, 0.0, 300.0 * i as f64 + 250.0, 800.0)).collect(),
+            outlines: parts.iter().map(|_| Arc::new(rect(0.0, 0.0, 10.0, 10.0, true))).collect(),
+            ious: vec![Some(0.9); parts.len()],
+            parts,
+            own_outer: false,
+            borrowed: false,
+        };
+        // 氵 has a ⿲ form of its own (in 湖), 彳 only ⿰ ones (in 徒); 刂 (in 别) none in ⿲.
+        let mut sources = vec![source('湖', vec!['氵', '古', '月']), source('徒', vec!['彳', '走']), source('别', vec!['另', '刂']), source('江', vec!['氵', '工'])];
+        let mut layouts = vec![Layout::LeftMiddleRight, Layout::LeftRight, Layout::LeftRight, Layout::LeftRight];
+        let mut index: HashMap<(Layout, usize, char), Vec<u32>> = HashMap::new();
+        for (k, (s, l)) in sources.iter().zip(&layouts).enumerate() {
+            for (slot, &c) in s.parts.iter().enumerate() {
+                index.entry((*l, slot, c)).or_default().push(k as u32);
+            }
+        }
+        lend_column_forms(&mut sources, &mut layouts, &mut index);
+        let lent = |slot: usize, c: char| index.get(&(Layout::LeftMiddleRight, slot, c)).map(|v| v.iter().map(|&k| (sources[k as usize].ch, sources[k as usize].borrowed)).collect::<Vec<_>>());
+        assert_eq!(lent(0, '氵'), Some(vec![('湖', false)]), "a component with ⿲ forms borrows none");
+        assert_eq!(lent(0, '彳'), Some(vec![('徒', true)]));
+        assert_eq!(lent(2, '刂'), Some(vec![('别', true)]));
+        assert_eq!(lent(2, '走'), Some(vec![('徒', true)]));
+        let k = index[&(Layout::LeftMiddleRight, 2, '刂')][0] as usize;
+        assert_eq!(sources[k].boxes[2], sources[2].boxes[1], "the right column is the ⿰ source's right part");
+        assert!(sources[k].ious[0].is_none() && sources[k].ious[1].is_none());
     }
 
     fn polygon(pts: &[(f64, f64)]) -> BezPath {
