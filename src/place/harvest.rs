@@ -41,7 +41,8 @@
 //! are. A boundary neither of whose slots has candidates takes the third slot's; the boundaries of ⿳ also weigh the two-part sources of an outer part that has no
 //! three-part candidate ([`TWO_PART_EVIDENCE`]), and every three-part boundary the rows (columns)
 //! its components' shares of a stack give (`Shares`, [`SHARE_WEIGHT`]). An outer column of ⿲
-//! whose component has no ⿲ form there takes the component's ⿰ forms (`lend_column_forms`).
+//! whose component has no ⿲ form there takes the component's ⿰ forms, the middle row of ⿳ its ⿱
+//! top forms (`lend_forms`).
 //!
 //! **Every part present.** A harvested form must be its whole component: a source is also rejected
 //! when a group's contour count differs from its stand-alone component's ([`CONTOUR_RATIO`]: a cut
@@ -708,7 +709,7 @@ impl HarvestPlacer {
         let feats = standalone.into_iter().map(|(c, (_, f, _, _))| (c, f)).collect();
         let effects = PartEffects::fit(&sources, &layouts, em);
         let shares = Shares::fit(&sources, &layouts, em);
-        lend_column_forms(&mut sources, &mut layouts, &mut index);
+        lend_forms(&mut sources, &mut layouts, &mut index);
         stats.seconds = t0.elapsed().as_secs_f64();
         for (l, (n, split, ok)) in &stats.per_layout {
             let (ink, shape) = stats.rejected.get(l).copied().unwrap_or_default();
@@ -1389,33 +1390,45 @@ fn judge_groups(c: &Composition, groups: Vec<BezPath>, refs: &References) -> Har
     Harvest::Ok(SourceChar { ch: c.ch, parts: c.parts.iter().map(|p| p.0).collect(), own_outer: in_place_of.is_some(), boxes, outlines: groups.into_iter().map(Arc::new).collect(), ious, borrowed: false })
 }
 
-/// Forms of the outer columns of ⿲ lent by ⿰ sources: where the font has no ⿲ form of a
-/// component in its left (right) column, each ⿰ source's left (right) form of it becomes a
-/// candidate there (`SourceChar::borrowed`; its other slots are no columns and give no
-/// boundaries). A column beside two parts is drawn much as a column beside one: 氵 or 彳 on the
-/// left, 刂 or 阝 on the right. Development fonts, `eval --three-part`, NL04 IoU / chamfer px /
-/// over 2 %: Noto Serif CJK SC 0.515 / 0.854 / 6.1 % → 0.536 / 0.811 / 5.0 %, TW-Kai 0.416 /
-/// 1.028 / 15.6 % → 0.427 / 0.994 / 12.7 %. Lent to ⿳ too, the top part's ⿱ form lost on
-/// TW-Kai (NL05 chamfer 1.211 → 1.240 px) and the bottom part's lost on Noto Serif CJK SC's own
-/// ⿳ sequences (1.038 → 1.113 px): rows are not lent.
-fn lend_column_forms(sources: &mut Vec<SourceChar>, layouts: &mut Vec<Layout>, index: &mut HashMap<(Layout, usize, char), Vec<u32>>) {
-    let three = Layout::LeftMiddleRight;
+/// Forms lent by two-part sources to three-part slots that have none of a component
+/// (`SourceChar::borrowed`: the lent slot is a form, the others are no rows or columns and give
+/// no boundaries). The outer columns of ⿲ take the ⿰ forms of the same side: a column beside
+/// two parts is drawn much as a column beside one (氵 彳 on the left, 刂 阝 on the right);
+/// development fonts, `eval --three-part`, NL04 IoU / chamfer px / over 2 %: Noto Serif CJK SC
+/// 0.515 / 0.854 / 6.1 % → 0.536 / 0.811 / 5.0 %, TW-Kai 0.416 / 1.028 / 15.6 % → 0.427 / 0.994
+/// / 12.7 %. The middle row of ⿳ takes the component's forms on top of a ⿱ (a middle part is
+/// drawn flat like a top one, 冖 in 蒙 as in 冗): NL05 0.409 / 1.022 → 0.413 / 1.013 and 0.337 /
+/// 1.211 / 36.6 % → 0.341 / 1.185 / 31.7 %, the fonts' own ⿳ sequences 1.038 → 1.029 and 1.151 →
+/// 1.100 px (the ⿱ bottom form there: 0.407 / 1.028 and 0.338 / 1.207). The outer rows of ⿳ are
+/// not lent: the top part's ⿱ form lost on TW-Kai (NL05 1.211 → 1.240 px), the bottom part's on
+/// Noto Serif CJK SC's own ⿳ sequences (1.038 → 1.113).
+fn lend_forms(sources: &mut Vec<SourceChar>, layouts: &mut Vec<Layout>, index: &mut HashMap<(Layout, usize, char), Vec<u32>>) {
     let real: std::collections::HashSet<(Layout, usize, char)> = index.keys().copied().collect();
     for k in 0..sources.len() {
-        if layouts[k] != Layout::LeftRight {
-            continue;
-        }
-        for (slot3, slot2) in [(0usize, 0usize), (2, 1)] {
+        let (three, pairs): (Layout, Vec<(usize, usize)>) = match layouts[k] {
+            Layout::LeftRight => (Layout::LeftMiddleRight, vec![(0, 0), (2, 1)]),
+            Layout::TopBottom => (Layout::TopMiddleBottom, vec![(1, 0)]),
+            _ => continue,
+        };
+        for (slot3, slot2) in pairs {
             let s = &sources[k];
             let c = s.parts[slot2];
             if s.ious[slot2].is_none() || real.contains(&(three, slot3, c)) {
                 continue;
             }
             // the source's slot behind each slot of the lent three-part source
-            let from = |i: usize| if slot3 == 0 { [0, 1, 1][i] } else { [0, 0, 1][i] };
+            let from = |i: usize| match slot3 {
+                0 => [0, 1, 1][i],
+                2 => [0, 0, 1][i],
+                _ => slot2,
+            };
             let lent = SourceChar {
                 ch: s.ch,
-                parts: if slot3 == 0 { vec![s.parts[0], s.parts[1], '\u{0}'] } else { vec!['\u{0}', s.parts[0], s.parts[1]] },
+                parts: match slot3 {
+                    0 => vec![s.parts[0], s.parts[1], '\u{0}'],
+                    2 => vec!['\u{0}', s.parts[0], s.parts[1]],
+                    _ => vec!['\u{0}', c, '\u{0}'],
+                },
                 own_outer: false,
                 boxes: (0..3).map(|i| s.boxes[from(i)]).collect(),
                 outlines: (0..3).map(|i| s.outlines[from(i)].clone()).collect(),
@@ -1729,7 +1742,7 @@ mod tests {
     }
 
     #[test]
-    fn side_by_side_sources_lend_their_outer_columns_only_where_three_columns_have_none() {
+    fn two_part_sources_lend_outer_columns_and_middle_rows_only_where_three_parts_have_none() {
         let source = |ch: char, parts: Vec<char>| SourceChar {
             ch,
             boxes: parts.iter().enumerate().map(|(i, _)| Rect::new(300.0 * i as f64, 0.0, 300.0 * i as f64 + 250.0, 800.0)).collect(),
@@ -1748,7 +1761,7 @@ mod tests {
                 index.entry((*l, slot, c)).or_default().push(k as u32);
             }
         }
-        lend_column_forms(&mut sources, &mut layouts, &mut index);
+        lend_forms(&mut sources, &mut layouts, &mut index);
         let lent = |slot: usize, c: char| index.get(&(Layout::LeftMiddleRight, slot, c)).map(|v| v.iter().map(|&k| (sources[k as usize].ch, sources[k as usize].borrowed)).collect::<Vec<_>>());
         assert_eq!(lent(0, '氵'), Some(vec![('湖', false)]), "a component with ⿲ forms borrows none");
         assert_eq!(lent(0, '彳'), Some(vec![('徒', true)]));
@@ -1757,6 +1770,14 @@ mod tests {
         let k = index[&(Layout::LeftMiddleRight, 2, '刂')][0] as usize;
         assert_eq!(sources[k].boxes[2], sources[2].boxes[1], "the right column is the ⿰ source's right part");
         assert!(sources[k].ious[0].is_none() && sources[k].ious[1].is_none());
+        // Stacks lend their top part to the middle row of ⿳ only.
+        let mut sources = vec![source('冗', vec!['冖', '几'])];
+        let mut layouts = vec![Layout::TopBottom];
+        let mut index: HashMap<(Layout, usize, char), Vec<u32>> = [((Layout::TopBottom, 0, '冖'), vec![0]), ((Layout::TopBottom, 1, '几'), vec![0])].into_iter().collect();
+        lend_forms(&mut sources, &mut layouts, &mut index);
+        assert_eq!(index.get(&(Layout::TopMiddleBottom, 1, '冖')), Some(&vec![1]));
+        assert!(index.keys().all(|k| k.0 != Layout::TopMiddleBottom || k.1 == 1));
+        assert_eq!((sources[1].boxes[1], sources[1].borrowed), (sources[0].boxes[0], true));
     }
 
     fn polygon(pts: &[(f64, f64)]) -> BezPath {
