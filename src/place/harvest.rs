@@ -38,9 +38,10 @@
 //! **Three parts.** A three-part source (⿲ ⿳) one of whose groups fails the shape check, and
 //! only that, is kept when every group spans its component across the axis ([`PARTIAL_SPAN`]):
 //! the groups that pass are forms, every group's box is evidence of where the rows or columns
-//! are. A boundary neither of whose slots has candidates takes the third slot's; the boundaries of ⿳ also weigh the two-part sources of an outer part that has no
-//! three-part candidate ([`TWO_PART_EVIDENCE`]), and every three-part boundary the rows (columns)
-//! its components' shares of a stack give (`Shares`, [`SHARE_WEIGHT`]). An outer column of ⿲
+//! are. A boundary neither of whose slots has candidates takes the third slot's; the boundaries
+//! of ⿳ also weigh the two-part sources of an outer part that has no three-part candidate
+//! ([`TWO_PART_EVIDENCE`]), and every three-part boundary the rows (columns) its components'
+//! shares of a stack give (`Shares`, [`SHARE_WEIGHT`]). An outer column of ⿲
 //! whose component has no ⿲ form there takes the component's ⿰ forms, the middle row of ⿳ its ⿱
 //! top forms (`lend_forms`).
 //!
@@ -137,8 +138,8 @@ const MAX_RECHOICE: usize = 4;
 pub const TWO_PART_EVIDENCE: (f64, f64) = (0.0, 0.25);
 /// Weight of a three-part character's boundaries by its components' shares (`Shares`), as a
 /// multiple of its candidates' total weight (at least 1), columns (⿲) and rows (⿳). Chosen on
-/// the development fonts (docs/results.md, "Three-part rows and columns from more sources, and row shares"): rows 0.25 / 0.5 / 1 / 2 / 4
-/// gave Noto Serif CJK SC NL05 IoU 0.400 / 0.403 / 0.400 / 0.395 / 0.386 at ridge 3, and at
+/// the development fonts (docs/results.md, "Three-part rows and columns from more sources, and
+/// row shares"): rows 0.25 / 0.5 / 1 / 2 / 4 gave Noto Serif CJK SC NL05 IoU 0.400 / 0.403 / 0.400 / 0.395 / 0.386 at ridge 3, and at
 /// ridge 0.3 weight 2 had the lowest share over 2 % of the em on both fonts; columns 0.5 and 1
 /// about equal (1 chosen: 6.1 / 15.6 % over 2 % against 7.2 / 15.0 %). On two-part characters
 /// (⿱, weight 0.25–1) NL02 moved by less than 0.005 IoU either way: not used there.
@@ -337,8 +338,9 @@ struct SourceChar {
     /// every group has its component's contours, but 八 is drawn flatter than the stand-alone
     /// 八): its box still says where the rows are (`judge_groups`), it is never placed.
     ious: Vec<Option<f64>>,
-    /// A two-part source's form lent to an outer slot of a three-part layout that has no form of
-    /// its component: only that slot is a form; its other slots are no rows of the layout.
+    /// A two-part source's form lent to a slot of a three-part layout that has no form of its
+    /// component (`lend_forms`): only that slot is a form; its other slots are no rows or columns
+    /// of the layout.
     borrowed: bool,
 }
 
@@ -759,9 +761,10 @@ impl HarvestPlacer {
             .collect()
     }
 
-    /// Number of source characters whose forms were harvested.
+    /// Number of source characters whose forms were harvested (forms lent to three-part slots,
+    /// `lend_forms`, are not counted again).
     pub fn num_sources(&self) -> usize {
-        self.forms.sources.len()
+        self.forms.sources.iter().filter(|s| !s.borrowed).count()
     }
 
     /// The chosen source (index into `sources`) for every slot of a request, `None` to fall back;
@@ -774,7 +777,6 @@ impl HarvestPlacer {
             return (out, peers);
         }
         let em_area = em.area().max(1.0);
-        let h_area = self.forms.em.area().max(1.0);
         let pf: Vec<Feat> = r.parts.iter().map(|p| feat(p.outline, p.bbox)).collect();
         let score = |k: u32, slot: usize| -> f64 {
             let s = &self.forms.sources[k as usize];
@@ -784,28 +786,20 @@ impl HarvestPlacer {
                 if r.parts[j].ch == Some(partner) {
                     continue;
                 }
-                d += PARTNER_BASE + self.forms.feats.get(&partner).map_or(2.0, |f| feat_dist(f, h_area, &pf[j], em_area));
+                d += PARTNER_BASE + self.partner_dist(partner, &pf[j], em_area);
             }
             d
         };
         for (slot, p) in r.parts.iter().enumerate() {
             let Some(c) = p.ch else { continue };
             let Some(cands) = self.forms.index.get(&(r.layout, slot, c)) else { continue };
-            let mut ranked: Vec<(f64, char, u32)> = cands
+            let ranked: Vec<(f64, char, u32)> = cands
                 .iter()
                 .filter(|&&k| !excluded.contains(&(slot, k)) && r.target != Some(self.forms.sources[k as usize].ch))
                 .map(|&k| (score(k, slot), self.forms.sources[k as usize].ch, k))
                 .collect();
-            // Only the best `consensus` are needed in order (a slot has up to hundreds of sources).
-            let by = |a: &(f64, char, u32), b: &(f64, char, u32)| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1));
-            if ranked.len() > self.consensus {
-                ranked.select_nth_unstable_by(self.consensus - 1, by);
-                ranked.truncate(self.consensus);
-            }
-            ranked.sort_by(by);
-            out[slot] = ranked.first().map(|x| x.2);
-            let best = ranked.first().map_or(0.0, |x| x.0);
-            peers[slot] = ranked.iter().map(|x| (x.2, (-(x.0 - best) / CONSENSUS_TAU).exp())).collect();
+            peers[slot] = self.consensus_of(ranked);
+            out[slot] = peers[slot].first().map(|x| x.0);
         }
         if let (Layout::Enclosed(_), Some(inner)) = (r.layout, out.get(1).copied().flatten()) {
             let s = &self.forms.sources[inner as usize];
@@ -846,19 +840,38 @@ impl HarvestPlacer {
             (p.bbox.width().max(q.bbox.width()), p.bbox.height() + q.bbox.height())
         };
         let together = Feat { bbox: Rect::new(0.0, 0.0, w, h), aspect: ln_aspect(Rect::new(0.0, 0.0, w, h)), ink: fp.ink + fq.ink, contours: fp.contours + fq.contours };
-        let (em_area, h_area) = (em.area().max(1.0), self.forms.em.area().max(1.0));
-        let mut ranked: Vec<(f64, char, u32)> = cands
+        let em_area = em.area().max(1.0);
+        let ranked: Vec<(f64, char, u32)> = cands
             .iter()
             .filter(|&&k| r.target != Some(self.forms.sources[k as usize].ch))
             .map(|&k| {
                 let s = &self.forms.sources[k as usize];
                 let partner = s.parts[1 - slot];
-                let d = IOU_WEIGHT * (1.0 - s.ious[slot].unwrap_or(0.0)) + PARTNER_BASE + self.forms.feats.get(&partner).map_or(2.0, |f| feat_dist(f, h_area, &together, em_area));
+                let d = IOU_WEIGHT * (1.0 - s.ious[slot].unwrap_or(0.0)) + PARTNER_BASE + self.partner_dist(partner, &together, em_area);
                 (d, s.ch, k)
             })
             .collect();
-        ranked.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-        ranked.truncate(self.consensus);
+        self.consensus_of(ranked)
+    }
+
+    /// The feature distance of a source's partner component to a request's part (features
+    /// `theirs`, in a request em of area `em_area`); 2 when the partner has no stand-alone
+    /// features. A different partner costs [`PARTNER_BASE`] on top.
+    fn partner_dist(&self, partner: char, theirs: &Feat, em_area: f64) -> f64 {
+        self.forms.feats.get(&partner).map_or(2.0, |f| feat_dist(f, self.forms.em.area().max(1.0), theirs, em_area))
+    }
+
+    /// The best [`HarvestPlacer::with_consensus`] of scored candidates (score, source character,
+    /// source), best first, each weighted by exp(−Δscore / [`CONSENSUS_TAU`]); ties by the source's
+    /// code point.
+    fn consensus_of(&self, mut ranked: Vec<(f64, char, u32)>) -> Peers {
+        // Only the best `consensus` are needed in order (a slot has up to hundreds of sources).
+        let by = |a: &(f64, char, u32), b: &(f64, char, u32)| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1));
+        if ranked.len() > self.consensus {
+            ranked.select_nth_unstable_by(self.consensus - 1, by);
+            ranked.truncate(self.consensus);
+        }
+        ranked.sort_by(by);
         let best = ranked.first().map_or(0.0, |x| x.0);
         ranked.iter().map(|x| (x.2, (-(x.0 - best) / CONSENSUS_TAU).exp())).collect()
     }
