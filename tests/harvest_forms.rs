@@ -276,3 +276,49 @@ fn the_fallback_is_asked_only_where_a_part_needs_it() {
         assert_eq!(key(&alone[0]), key(&all[k]), "{} placed alone", comps[k].ch);
     }
 }
+
+#[test]
+fn a_stack_of_three_borrows_the_outer_rows_forms_from_stacks_of_two() {
+    // The fixture has two ⿲ characters and no ⿳ one: every row of a ⿳ request borrows.
+    let (font, h, comps) = harvest(&common::fixture("SmileySans-compositions.ttf"), 0);
+    assert!(comps.iter().all(|c| c.layout != Layout::TopMiddleBottom));
+    let tops = |c: char| h.forms(Layout::TopBottom, 0, c);
+    let bottoms = |c: char| h.forms(Layout::TopBottom, 1, c);
+    // The components most often on top of a ⿱ and at its bottom (other than the top one).
+    let count = |slot: usize| {
+        let mut n: std::collections::BTreeMap<char, usize> = Default::default();
+        for c in comps.iter().filter(|c| c.layout == Layout::TopBottom) {
+            *n.entry(c.parts[slot].0).or_default() += 1;
+        }
+        n
+    };
+    let (nt, nb) = (count(0), count(1));
+    let top = *nt.iter().filter(|(c, _)| !tops(**c).is_empty()).max_by_key(|(c, n)| (**n, std::cmp::Reverse(**c))).unwrap().0;
+    let bottom = *nb.iter().filter(|(c, _)| **c != top && !bottoms(**c).is_empty()).max_by_key(|(c, n)| (**n, std::cmp::Reverse(**c))).unwrap().0;
+    let middle = *nt.iter().filter(|(c, _)| **c != top && **c != bottom && !tops(**c).is_empty()).max_by_key(|(c, n)| (**n, std::cmp::Reverse(**c))).unwrap().0;
+    for (slot, c, two) in [(0, top, tops(top)), (1, middle, tops(middle)), (2, bottom, bottoms(bottom))] {
+        let lent = h.forms(Layout::TopMiddleBottom, slot, c);
+        assert_eq!(lent.len(), two.len(), "{c} in row {slot}: every ⿱ form lent");
+        assert!(lent.iter().zip(&two).all(|(a, b)| a.source == b.source && a.outline.elements() == b.outline.elements()));
+    }
+    let chars = [top, middle, bottom];
+    let cmap = font.cmap();
+    let outlines: Vec<kurbo::BezPath> = chars.iter().map(|c| font.outline(cmap[&(*c as u32)]).unwrap()).collect();
+    let parts: Vec<Part<'_>> = outlines.iter().zip(chars).map(|(o, c)| Part { outline: o, bbox: o.bounding_box(), ch: Some(c) }).collect();
+    let placed = h.place_forms(font.em_box(), &[PlaceRequest { layout: Layout::TopMiddleBottom, parts, target: None }]).unwrap();
+    let p = &placed[0];
+    for (slot, two) in [(0, tops(top)), (1, tops(middle)), (2, bottoms(bottom))] {
+        let from = p[slot].from.unwrap_or_else(|| panic!("row {slot} of ⿳{top}{middle}{bottom} not harvested"));
+        assert!(two.iter().any(|f| f.source == from), "row {slot} took its form from {from}, not a ⿱ source");
+    }
+    // The rows stack top to bottom: each row's ink is below the one above it, reaching into it
+    // at most as far as the font's stacks interleave their parts (穴's legs beside the top of the
+    // part under it: 3 % of the em here).
+    let boxes: Vec<Rect> = p.iter().map(|q| q.transform.transform_rect_bbox(q.outline.as_ref().unwrap().bounding_box())).collect();
+    let em = font.em_box();
+    for k in 0..2 {
+        assert!(boxes[k].center().y > boxes[k + 1].center().y, "{boxes:?}");
+        assert!(boxes[k + 1].y1 < boxes[k].y0 + 0.05 * em.height(), "⿳{top}{middle}{bottom}: rows {k} and {} overlap: {boxes:?}, from {:?}", k + 1, p.iter().map(|q| q.from).collect::<Vec<_>>());
+    }
+    assert!(boxes.iter().all(|b| b.y0 >= em.y0 - 0.05 * em.height() && b.y1 <= em.y1 + 0.05 * em.height()), "{boxes:?}");
+}

@@ -38,12 +38,13 @@
 //! **Three parts.** A three-part source (⿲ ⿳) one of whose groups fails the shape check, and
 //! only that, is kept when every group spans its component across the axis ([`PARTIAL_SPAN`]):
 //! the groups that pass are forms, every group's box is evidence of where the rows or columns
-//! are. A boundary neither of whose slots has candidates takes the third slot's; the boundaries
-//! of ⿳ also weigh the two-part sources of an outer part that has no three-part candidate
-//! ([`TWO_PART_EVIDENCE`]), and every three-part boundary the rows (columns) its components'
-//! shares of a stack give (`Shares`, [`SHARE_WEIGHT`]). An outer column of ⿲
-//! whose component has no ⿲ form there takes the component's ⿰ forms, the middle row of ⿳ its ⿱
-//! top forms (`lend_forms`).
+//! are. A boundary neither of whose slots has three-part candidates takes the third slot's; the
+//! boundaries of ⿳ also weigh the two-part sources of an outer part that has no three-part
+//! candidate ([`TWO_PART_EVIDENCE`]), and every three-part boundary the rows (columns) its
+//! components' shares of a stack give (`Shares`, [`SHARE_WEIGHT`]). A slot whose component has no
+//! three-part form there borrows two-part forms (`lend_forms`): the outer columns of ⿲ the ⿰
+//! forms of the same side, the top and middle rows of ⿳ the ⿱ top forms, the bottom row the ⿱
+//! bottom forms. Borrowed forms are shapes only: they never count as candidates of a boundary.
 //!
 //! **Every part present.** A harvested form must be its whole component: a source is also rejected
 //! when a group's contour count differs from its stand-alone component's ([`CONTOUR_RATIO`]: a cut
@@ -122,6 +123,14 @@ pub use super::geometric::CONTOUR_RATIO;
 /// and TW-Kai held-out characters (share with chamfer > 2 % of the em, contour check on): no
 /// refusal 5.45 % / 22.20 %, 1.0 (every clamped fit) 5.61 % / 22.97 %, 1.3 5.40 % / 22.02 %.
 pub const CLAMP_EVIDENCE: f64 = 1.3;
+/// [`CLAMP_EVIDENCE`] for a form borrowed by a three-part slot from a two-part source
+/// (`lend_forms`). Such a form is drawn for another number of rows (日 on top of 旦 takes most of
+/// its height): clamped at [`AXIS_SCALE`], it overflowed its row onto its neighbours (Smiley Sans
+/// ⿳穴日心, `tests/harvest_forms.rs`). Development fonts, `eval --three-part`, NL05 IoU / chamfer
+/// px / over 2 % of the em, Noto Serif CJK SC · TW-Kai: 1.3 0.438 / 0.960 / 17.2 % · 0.348 / 1.173 /
+/// 31.0 %; 1.15 0.436 / 0.963 / 15.9 % · 0.348 / 1.166 / 29.7 %; 1.0 0.426 / 0.981 / 17.2 % · 0.346
+/// / 1.169 / 29.7 % (glyphs with over 5 % of a part's ink under another: 13 · 8 at 1.3, 12 · 6).
+pub const BORROWED_CLAMP_EVIDENCE: f64 = 1.15;
 /// Re-choices per request after forms were refused for their fit.
 const MAX_RECHOICE: usize = 4;
 /// Weight of the two-part sources' boundaries in a three-part character's (⿲, ⿳), relative to
@@ -402,6 +411,10 @@ struct Forms {
 /// learned from every stack it is in, two parts or three, ridge [`SHARE_RIDGE`] in sources: a
 /// font has hundreds of ⿱ sources and a few ⿳ ones per component, and how much height 宀 or 皿
 /// takes is much the same in both. Used for three-part characters ([`SHARE_WEIGHT`]).
+/// One source's rows for [`Shares::fit`]: (layout, (columns?, component) per row, centred log
+/// row heights).
+type ShareObs = (Layout, Vec<(bool, char)>, Vec<f64>);
+
 #[derive(Default)]
 struct Shares {
     appetite: HashMap<(bool, char), f64>,
@@ -410,8 +423,7 @@ struct Shares {
 
 impl Shares {
     fn fit(sources: &[SourceChar], layouts: &[Layout], em: Rect) -> Shares {
-        // (layout, components, centred log row heights)
-        let mut obs: Vec<(Layout, Vec<(bool, char)>, Vec<f64>)> = Vec::new();
+        let mut obs: Vec<ShareObs> = Vec::new();
         for (s, &layout) in sources.iter().zip(layouts) {
             let columns = match layout {
                 Layout::TopBottom | Layout::TopMiddleBottom => false,
@@ -937,6 +949,9 @@ impl HarvestPlacer {
                         boxes[slot] = a.transform_rect_bbox(boxes[slot]);
                     }
                 }
+                // Whether a slot has candidates that are rows (columns) of this layout: forms lent
+                // by two-part sources (`lend_forms`) are not.
+                let real = |s: usize| peers[s].iter().any(|p| !self.forms.sources[p.0 as usize].borrowed);
                 // (boundary, gap, weight) between slot k and k+1, from the candidates of both slots
                 let mut bounds: Vec<(f64, f64)> = Vec::new();
                 // A three-part character's rows (columns) by its components' shares (`Shares`),
@@ -954,8 +969,8 @@ impl HarvestPlacer {
                     // The candidates of the two slots; where neither has any, those of the other
                     // slot of a three-part request (their sources' rows are rows of this layout).
                     let mut slots = vec![k, k + 1];
-                    if n == 3 && peers[k].is_empty() && peers[k + 1].is_empty() {
-                        slots = (0..n).filter(|s| !peers[*s].is_empty()).collect();
+                    if n == 3 && !real(k) && !real(k + 1) {
+                        slots = (0..n).filter(|s| real(*s)).collect();
                     }
                     for s in slots {
                         for &(src, w) in peers[s].iter().filter(|p| !self.forms.sources[p.0 as usize].borrowed) {
@@ -974,7 +989,7 @@ impl HarvestPlacer {
                     }
                     let w2 = if horizontal { TWO_PART_EVIDENCE.0 } else { TWO_PART_EVIDENCE.1 };
                     let outer = if k == 0 { 0 } else { 2 };
-                    if n == 3 && w2 > 0.0 && peers[outer].is_empty() {
+                    if n == 3 && w2 > 0.0 && !real(outer) {
                         // The outer part of this boundary, which has no three-part candidate, as
                         // the first or last of two parts (⿳ABC: A on top of a ⿱ whose bottom
                         // part is B and C together; [`TWO_PART_EVIDENCE`]).
@@ -1003,7 +1018,11 @@ impl HarvestPlacer {
                     if (l1 - l0).abs() < 0.01 * extent && (h1 - h0).abs() < 0.01 * extent {
                         continue; // the sources agree: keep the form where the designer drew it
                     }
-                    if choice[slot].is_some() && strained_fit(l0, h0, l1, h1, extent) {
+                    let e = match choice[slot] {
+                        Some(k) if self.forms.sources[k as usize].borrowed => BORROWED_CLAMP_EVIDENCE,
+                        _ => CLAMP_EVIDENCE,
+                    };
+                    if choice[slot].is_some() && strained_fit(l0, h0, l1, h1, extent, e) {
                         strained.push(slot);
                     }
                     let (s, t) = axis_map(l0, h0, l1, h1, extent);
@@ -1071,13 +1090,12 @@ impl HarvestPlacer {
 }
 
 /// Whether moving [l0, h0] to [l1, h1] needs a scale beyond [`AXIS_SCALE`] by more than
-/// [`CLAMP_EVIDENCE`] (flat parts are only moved: never strained).
-fn strained_fit(l0: f64, h0: f64, l1: f64, h1: f64, extent: f64) -> bool {
+/// `e` ([`CLAMP_EVIDENCE`], [`BORROWED_CLAMP_EVIDENCE`]; flat parts are only moved: never strained).
+fn strained_fit(l0: f64, h0: f64, l1: f64, h1: f64, extent: f64, e: f64) -> bool {
     let (w0, w1) = (h0 - l0, h1 - l1);
     if w0 < 0.12 * extent {
         return false;
     }
-    let e = CLAMP_EVIDENCE;
     w1 <= 0.0 || w1 / w0 > AXIS_SCALE.1 * e + 1e-9 || w1 / w0 < AXIS_SCALE.0 / e - 1e-9
 }
 
@@ -1412,15 +1430,20 @@ fn judge_groups(c: &Composition, groups: Vec<BezPath>, refs: &References) -> Har
 /// / 12.7 %. The middle row of ⿳ takes the component's forms on top of a ⿱ (a middle part is
 /// drawn flat like a top one, 冖 in 蒙 as in 冗): NL05 0.409 / 1.022 → 0.413 / 1.013 and 0.337 /
 /// 1.211 / 36.6 % → 0.341 / 1.185 / 31.7 %, the fonts' own ⿳ sequences 1.038 → 1.029 and 1.151 →
-/// 1.100 px (the ⿱ bottom form there: 0.407 / 1.028 and 0.338 / 1.207). The outer rows of ⿳ are
-/// not lent: the top part's ⿱ form lost on TW-Kai (NL05 1.211 → 1.240 px), the bottom part's on
-/// Noto Serif CJK SC's own ⿳ sequences (1.038 → 1.113).
+/// 1.100 px (the ⿱ bottom form there: 0.407 / 1.028 and 0.338 / 1.207). The top row takes the
+/// top forms of ⿱ sources and the bottom row their bottom forms: NL05 0.418 / 1.003 → 0.438 /
+/// 0.960 and 0.341 / 1.185 → 0.348 / 1.173, the fonts' own ⿳ sequences 1.029 → 1.064 and 1.100 →
+/// 1.047 (bottom rows alone: 0.428 / 0.988 and 0.351 / 1.164, own sequences 1.091 and 1.107; top
+/// rows alone lost TW-Kai 0.011 IoU). Lending the outer rows had lost before the boundaries
+/// ignored lent forms (`HarvestPlacer::fit`): a lent form hid that its slot had no row of a
+/// three-part source, so the boundary beside it took neither the third slot's rows nor the two-part
+/// evidence.
 fn lend_forms(sources: &mut Vec<SourceChar>, layouts: &mut Vec<Layout>, index: &mut HashMap<(Layout, usize, char), Vec<u32>>) {
     let real: std::collections::HashSet<(Layout, usize, char)> = index.keys().copied().collect();
     for k in 0..sources.len() {
         let (three, pairs): (Layout, Vec<(usize, usize)>) = match layouts[k] {
             Layout::LeftRight => (Layout::LeftMiddleRight, vec![(0, 0), (2, 1)]),
-            Layout::TopBottom => (Layout::TopMiddleBottom, vec![(1, 0)]),
+            Layout::TopBottom => (Layout::TopMiddleBottom, vec![(0, 0), (1, 0), (2, 1)]),
             _ => continue,
         };
         for (slot3, slot2) in pairs {
@@ -1755,7 +1778,7 @@ mod tests {
     }
 
     #[test]
-    fn two_part_sources_lend_outer_columns_and_middle_rows_only_where_three_parts_have_none() {
+    fn two_part_sources_lend_their_parts_to_three_part_slots_only_where_those_have_none() {
         let source = |ch: char, parts: Vec<char>| SourceChar {
             ch,
             boxes: parts.iter().enumerate().map(|(i, _)| Rect::new(300.0 * i as f64, 0.0, 300.0 * i as f64 + 250.0, 800.0)).collect(),
@@ -1783,14 +1806,26 @@ mod tests {
         let k = index[&(Layout::LeftMiddleRight, 2, '刂')][0] as usize;
         assert_eq!(sources[k].boxes[2], sources[2].boxes[1], "the right column is the ⿰ source's right part");
         assert!(sources[k].ious[0].is_none() && sources[k].ious[1].is_none());
-        // Stacks lend their top part to the middle row of ⿳ only.
-        let mut sources = vec![source('冗', vec!['冖', '几'])];
-        let mut layouts = vec![Layout::TopBottom];
-        let mut index: HashMap<(Layout, usize, char), Vec<u32>> = [((Layout::TopBottom, 0, '冖'), vec![0]), ((Layout::TopBottom, 1, '几'), vec![0])].into_iter().collect();
+        // Stacks lend their top part to the top and middle rows of ⿳ and their bottom part to
+        // the bottom row, where the font has no ⿳ form of that component there: 冖 is drawn in
+        // the middle of 蒙-like ⿳ sources of its own, so 冗 lends it to the top row only.
+        let mut sources = vec![source('冗', vec!['冖', '几']), source('㝉', vec!['艹', '冖', '豕'])];
+        let mut layouts = vec![Layout::TopBottom, Layout::TopMiddleBottom];
+        let mut index: HashMap<(Layout, usize, char), Vec<u32>> = HashMap::new();
+        for (k, (s, l)) in sources.iter().zip(&layouts).enumerate() {
+            for (slot, &c) in s.parts.iter().enumerate() {
+                index.entry((*l, slot, c)).or_default().push(k as u32);
+            }
+        }
         lend_forms(&mut sources, &mut layouts, &mut index);
-        assert_eq!(index.get(&(Layout::TopMiddleBottom, 1, '冖')), Some(&vec![1]));
-        assert!(index.keys().all(|k| k.0 != Layout::TopMiddleBottom || k.1 == 1));
-        assert_eq!((sources[1].boxes[1], sources[1].borrowed), (sources[0].boxes[0], true));
+        let rows = |slot: usize, c: char| index.get(&(Layout::TopMiddleBottom, slot, c)).map(|v| v.iter().map(|&k| (sources[k as usize].ch, sources[k as usize].borrowed)).collect::<Vec<_>>());
+        assert_eq!(rows(1, '冖'), Some(vec![('㝉', false)]), "a component with ⿳ forms in a row borrows none there");
+        assert_eq!(rows(0, '冖'), Some(vec![('冗', true)]));
+        assert_eq!(rows(2, '几'), Some(vec![('冗', true)]));
+        assert_eq!((rows(1, '几'), rows(0, '几'), rows(2, '冖')), (None, None, None), "a bottom part is lent to the bottom row only, a top part to the upper two");
+        let k = index[&(Layout::TopMiddleBottom, 2, '几')][0] as usize;
+        assert_eq!(sources[k].boxes[2], sources[0].boxes[1], "the bottom row is the ⿱ source's bottom part");
+        assert!(sources[k].ious[0].is_none() && sources[k].ious[1].is_none());
     }
 
     fn polygon(pts: &[(f64, f64)]) -> BezPath {
