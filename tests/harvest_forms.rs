@@ -322,3 +322,40 @@ fn a_stack_of_three_borrows_the_outer_rows_forms_from_stacks_of_two() {
     }
     assert!(boxes.iter().all(|b| b.y0 >= em.y0 - 0.05 * em.height() && b.y1 <= em.y1 + 0.05 * em.height()), "{boxes:?}");
 }
+
+#[test]
+fn a_part_the_fallback_places_keeps_its_components_centre_across_the_layout_axis() {
+    let (font, h, comps) = harvest(&common::fixture("SmileySans-compositions.ttf"), 0);
+    let em = font.em_box();
+    let geo = GeometricPlacer::from_compositions(&font, &comps, em);
+    let cmap = font.cmap();
+    let outline = |c: char| font.outline(cmap[&(c as u32)]).unwrap();
+    // 口 drawn off the middle of its glyph (moved right and up by 15 % of the em), as a part
+    // without a character: no form can be harvested for it, the fallback places it, beside or
+    // over a part with harvested forms. It stays where it is drawn across the layout axis.
+    let shift = 0.15 * em.width();
+    let odd = Affine::translate((shift, shift)) * outline('口');
+    let own = odd.bounding_box().center();
+    // The partner: the component with the most forms in its slot.
+    let partner = |layout: Layout, slot: usize| -> char {
+        let mut cs: Vec<char> = comps.iter().filter(|c| c.layout == layout).map(|c| c.parts[slot].0).collect();
+        cs.sort();
+        cs.dedup();
+        cs.into_iter().max_by_key(|&c| (h.forms(layout, slot, c).len(), std::cmp::Reverse(c))).unwrap()
+    };
+    for (layout, odd_slot) in [(Layout::TopBottom, 0), (Layout::TopBottom, 1), (Layout::LeftRight, 0), (Layout::LeftRight, 1)] {
+        let other_slot = 1 - odd_slot;
+        let pc = partner(layout, other_slot);
+        let other = outline(pc);
+        let mut parts = vec![Part { outline: &other, bbox: other.bounding_box(), ch: Some(pc) }; 2];
+        parts[odd_slot] = Part { outline: &odd, bbox: odd.bounding_box(), ch: None };
+        let req = PlaceRequest { layout, parts, target: None };
+        let placed = &h.place_forms(em, std::slice::from_ref(&req)).unwrap()[0];
+        assert!(placed[odd_slot].outline.is_none() && placed[other_slot].outline.is_some(), "{layout:?}: the fallback places only 口");
+        let at = placed[odd_slot].transform.transform_rect_bbox(odd.bounding_box()).center();
+        let by_fallback = geo.place(em, std::slice::from_ref(&req)).unwrap()[0][odd_slot].transform_rect_bbox(odd.bounding_box()).center();
+        let (kept, guessed) = if layout == Layout::TopBottom { (at.x - own.x, by_fallback.x - own.x) } else { (at.y - own.y, by_fallback.y - own.y) };
+        assert!(kept.abs() < 1.0, "{layout:?} slot {odd_slot}: 口 moved {kept} across the axis");
+        assert!(guessed.abs() > 0.02 * em.width(), "{layout:?} slot {odd_slot}: the fallback alone already keeps the centre ({guessed})");
+    }
+}

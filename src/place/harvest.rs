@@ -919,6 +919,13 @@ impl HarvestPlacer {
             }
         }
         let mut strained = Vec::new();
+        // A part the fallback placed keeps its stand-alone component's centre across the layout
+        // axis ([`keep_centre`]).
+        for slot in (0..n).filter(|&s| choice[s].is_none()) {
+            let a = keep_centre(r.layout, r.parts[slot].bbox, boxes[slot]);
+            placed[slot].transform = a * placed[slot].transform;
+            boxes[slot] = a.transform_rect_bbox(boxes[slot]);
+        }
         if choice.iter().all(|c| c.is_none()) {
             return Some((placed, strained));
         }
@@ -1086,6 +1093,22 @@ impl HarvestPlacer {
             (choice, peers) = self.choose(em, r, &excluded);
         }
         self.fit(em, r, &choice, &peers, fb).map(|f| f.0)
+    }
+}
+
+/// The move that puts a part the fallback placed (its ink box `placed`) at its stand-alone
+/// component's centre (of `own`) across the layout axis of a ⿰ ⿱ ⿲ ⿳ character: x in a stack, y
+/// side by side (identity in other layouts). The designer drew the component where it sits in a
+/// character (⺊ right of the middle, its stroke over the centre); the fallback's guess of that
+/// place only adds error. Development fonts (docs/results.md, "Fallback parts keep their
+/// centre"): NL05 chamfer 0.963 → 0.954 and 1.166 → 1.154 px, NL02 0.766 → 0.759 and 1.047 →
+/// 1.044; half the way was worse on NL05.
+fn keep_centre(layout: Layout, own: Rect, placed: Rect) -> Affine {
+    let (want, have) = (own.center(), placed.center());
+    match layout {
+        Layout::TopBottom | Layout::TopMiddleBottom => Affine::translate((want.x - have.x, 0.0)),
+        Layout::LeftRight | Layout::LeftMiddleRight => Affine::translate((0.0, want.y - have.y)),
+        _ => Affine::IDENTITY,
     }
 }
 
@@ -1576,14 +1599,22 @@ impl Placer for HarvestPlacer {
         if fb.iter().zip(&sub).any(|(p, r)| p.len() != r.parts.len()) {
             return Err(Error::Internal(format!("fallback placer '{}' returned the wrong number of placements", self.fallback.name())));
         }
-        // The fallback's placements go along as the self-check's second opinion.
+        // The fallback's placements go along as the self-check's second opinion; a part the
+        // fallback placed is compared where the fallback put it, centred as in `fit`
+        // ([`keep_centre`]): that rule is not a disagreement between the placers.
         let placed: Vec<Option<Vec<Placed>>> = sub
             .par_iter()
             .zip(fb.par_iter())
             .map(|(r, f)| {
                 let mut placed = self.place_one(em, r, Some(f))?;
-                for (p, f) in placed.iter_mut().zip(f) {
-                    p.reference = Some(f.transform);
+                for ((p, f), part) in placed.iter_mut().zip(f).zip(&r.parts) {
+                    let centre = if p.outline.is_none() {
+                        let b = f.outline.as_deref().map(|o| o.bounding_box()).unwrap_or(part.bbox);
+                        keep_centre(r.layout, part.bbox, f.transform.transform_rect_bbox(b))
+                    } else {
+                        Affine::IDENTITY
+                    };
+                    p.reference = Some(centre * f.transform);
                 }
                 Some(placed)
             })
