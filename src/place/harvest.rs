@@ -1096,18 +1096,26 @@ impl HarvestPlacer {
     }
 }
 
-/// The move that puts a part the fallback placed (its ink box `placed`) at its stand-alone
-/// component's centre (of `own`) across the layout axis of a ⿰ ⿱ ⿲ ⿳ character: x in a stack, y
-/// side by side (identity in other layouts). The designer drew the component where it sits in a
-/// character (⺊ right of the middle, its stroke over the centre); the fallback's guess of that
-/// place only adds error. Development fonts (docs/results.md, "Fallback parts keep their
-/// centre"): NL05 chamfer 0.963 → 0.954 and 1.166 → 1.154 px, NL02 0.766 → 0.759 and 1.047 →
-/// 1.044; half the way was worse on NL05.
+/// The move that puts a part the fallback placed (its ink box `placed`) where its stand-alone
+/// component (box `own`) is across the layout axis of a ⿰ ⿱ ⿲ ⿳ character — x in a stack, y side
+/// by side (identity in other layouts): at the component's own centre, and no wider (taller) than
+/// the component. The designer drew the component where it sits in a character (⺊ right of the
+/// middle, its stroke over the centre) and at its largest; the fallback's guess of the place only
+/// adds error, and CAR widened ⺊ by an eighth. Development fonts (docs/results.md, "Fallback
+/// parts keep their centre"): the centre, NL05 chamfer 0.963 → 0.954 and 1.166 → 1.154 px, NL02
+/// 0.766 → 0.759 and 1.047 → 1.044 (half the way was worse on NL05); the extent capped at the
+/// component's, NL02 0.753 and 1.041 (at 0.95 or 0.9 of it Noto Serif CJK SC's NL01 lost).
 fn keep_centre(layout: Layout, own: Rect, placed: Rect) -> Affine {
     let (want, have) = (own.center(), placed.center());
     match layout {
-        Layout::TopBottom | Layout::TopMiddleBottom => Affine::translate((want.x - have.x, 0.0)),
-        Layout::LeftRight | Layout::LeftMiddleRight => Affine::translate((0.0, want.y - have.y)),
+        Layout::TopBottom | Layout::TopMiddleBottom => {
+            let k = if placed.width() > own.width() && own.width() > 0.0 { own.width() / placed.width() } else { 1.0 };
+            Affine::translate((want.x, 0.0)) * Affine::scale_non_uniform(k, 1.0) * Affine::translate((-have.x, 0.0))
+        }
+        Layout::LeftRight | Layout::LeftMiddleRight => {
+            let k = if placed.height() > own.height() && own.height() > 0.0 { own.height() / placed.height() } else { 1.0 };
+            Affine::translate((0.0, want.y)) * Affine::scale_non_uniform(1.0, k) * Affine::translate((0.0, -have.y))
+        }
         _ => Affine::IDENTITY,
     }
 }
@@ -1857,6 +1865,23 @@ mod tests {
         let k = index[&(Layout::TopMiddleBottom, 2, '几')][0] as usize;
         assert_eq!(sources[k].boxes[2], sources[0].boxes[1], "the bottom row is the ⿱ source's bottom part");
         assert!(sources[k].ious[0].is_none() && sources[k].ious[1].is_none());
+    }
+
+    #[test]
+    fn a_fallback_part_goes_to_its_components_centre_and_extent_across_the_axis() {
+        // ⺊ as drawn alone: right of the middle, 490 units wide.
+        let own = Rect::new(376.0, -78.0, 866.0, 838.0);
+        // Where the fallback put it in a stack: at the left, an eighth wider, 300 units tall.
+        let placed = Rect::new(30.0, 560.0, 582.0, 860.0);
+        let b = keep_centre(Layout::TopMiddleBottom, own, placed).transform_rect_bbox(placed);
+        assert!((b.center().x - own.center().x).abs() < 1e-9 && (b.width() - own.width()).abs() < 1e-9, "{b:?}");
+        assert_eq!((b.y0, b.y1), (placed.y0, placed.y1), "along the axis nothing moves");
+        // Side by side the same across y; a part narrower than its component keeps its size.
+        let placed = Rect::new(30.0, 100.0, 400.0, 500.0);
+        let b = keep_centre(Layout::LeftRight, own, placed).transform_rect_bbox(placed);
+        assert!((b.center().y - own.center().y).abs() < 1e-9 && (b.height() - placed.height()).abs() < 1e-9, "{b:?}");
+        assert_eq!((b.x0, b.x1), (placed.x0, placed.x1));
+        assert_eq!(keep_centre(Layout::Enclosed(crate::layout::Enclosure::Full), own, placed), Affine::IDENTITY);
     }
 
     fn polygon(pts: &[(f64, f64)]) -> BezPath {
