@@ -42,9 +42,9 @@
 //! boundaries of ⿳ also weigh the two-part sources of an outer part that has no three-part
 //! candidate ([`TWO_PART_EVIDENCE`]), and every three-part boundary the rows (columns) its
 //! components' shares of a stack give (`Shares`, [`SHARE_WEIGHT`]). A slot whose component has no
-//! three-part form there borrows two-part forms (`lend_forms`): the outer columns of ⿲ the ⿰
-//! forms of the same side, the top and middle rows of ⿳ the ⿱ top forms, the bottom row the ⿱
-//! bottom forms. Borrowed forms are shapes only: they never count as candidates of a boundary.
+//! three-part form there borrows two-part forms (`lend_forms`): the left and middle columns of
+//! ⿲ the ⿰ left forms, the right column the right ones, the top and middle rows of ⿳ the ⿱ top
+//! forms, the bottom row the ⿱ bottom forms. Borrowed forms are shapes only: they never count as candidates of a boundary.
 //!
 //! **Every part present.** A harvested form must be its whole component: a source is also rejected
 //! when a group's contour count differs from its stand-alone component's ([`CONTOUR_RATIO`]: a cut
@@ -1458,7 +1458,10 @@ fn judge_groups(c: &Composition, groups: Vec<BezPath>, refs: &References) -> Har
 /// two parts is drawn much as a column beside one (氵 彳 on the left, 刂 阝 on the right);
 /// development fonts, `eval --three-part`, NL04 IoU / chamfer px / over 2 %: Noto Serif CJK SC
 /// 0.515 / 0.854 / 6.1 % → 0.536 / 0.811 / 5.0 %, TW-Kai 0.416 / 1.028 / 15.6 % → 0.427 / 0.994
-/// / 12.7 %. The middle row of ⿳ takes the component's forms on top of a ⿱ (a middle part is
+/// / 12.7 %. The middle column takes the ⿰ left forms (a middle column is drawn narrow, with
+/// a part on its right, like a left one): NL04 0.545 / 0.794 → 0.555 / 0.779 and 0.429 / 0.986 /
+/// 11.0 % → 0.431 / 0.979 / 9.2 %, the fonts' own ⿲ sequences 0.700 → 0.674 and 1.012 → 0.981
+/// px (the right forms: 0.543 / 0.796 and 0.429 / 0.985). The middle row of ⿳ takes the component's forms on top of a ⿱ (a middle part is
 /// drawn flat like a top one, 冖 in 蒙 as in 冗): NL05 0.409 / 1.022 → 0.413 / 1.013 and 0.337 /
 /// 1.211 / 36.6 % → 0.341 / 1.185 / 31.7 %, the fonts' own ⿳ sequences 1.038 → 1.029 and 1.151 →
 /// 1.100 px (the ⿱ bottom form there: 0.407 / 1.028 and 0.338 / 1.207). The top row takes the
@@ -1473,7 +1476,7 @@ fn lend_forms(sources: &mut Vec<SourceChar>, layouts: &mut Vec<Layout>, index: &
     let real: std::collections::HashSet<(Layout, usize, char)> = index.keys().copied().collect();
     for k in 0..sources.len() {
         let (three, pairs): (Layout, Vec<(usize, usize)>) = match layouts[k] {
-            Layout::LeftRight => (Layout::LeftMiddleRight, vec![(0, 0), (2, 1)]),
+            Layout::LeftRight => (Layout::LeftMiddleRight, vec![(0, 0), (1, 0), (2, 1)]),
             Layout::TopBottom => (Layout::TopMiddleBottom, vec![(0, 0), (1, 0), (2, 1)]),
             _ => continue,
         };
@@ -1842,6 +1845,12 @@ mod tests {
         assert_eq!(lent(0, '彳'), Some(vec![('徒', true)]));
         assert_eq!(lent(2, '刂'), Some(vec![('别', true)]));
         assert_eq!(lent(2, '走'), Some(vec![('徒', true)]));
+        // The middle column takes left forms: 古 has a ⿲ middle form of its own (in 湖), 另 and
+        // 彳 only ⿰ left ones; a right part (刂) is never lent to the middle.
+        assert_eq!(lent(1, '古'), Some(vec![('湖', false)]));
+        assert_eq!(lent(1, '另'), Some(vec![('别', true)]));
+        assert_eq!(lent(1, '彳'), Some(vec![('徒', true)]));
+        assert_eq!(lent(1, '刂'), None);
         let k = index[&(Layout::LeftMiddleRight, 2, '刂')][0] as usize;
         assert_eq!(sources[k].boxes[2], sources[2].boxes[1], "the right column is the ⿰ source's right part");
         assert!(sources[k].ious[0].is_none() && sources[k].ious[1].is_none());
