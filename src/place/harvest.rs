@@ -141,10 +141,15 @@ const MAX_RECHOICE: usize = 4;
 /// ones. Chosen on the development fonts (docs/results.md, "Three-part rows and columns from
 /// more sources"): ⿳ 0.25 (0.5 and 0.75 lost TW-Kai's tail), ⿲ none (0.5 cost Noto Serif CJK
 /// SC 0.05 NL04 IoU: two columns leave the middle part less room than one column beside it).
+/// Since only three-part candidates count as a slot's candidates (lent forms do not: "Outer rows
+/// of ⿳ from stacks of two"), ⿲ gains from a little: NL04 at 0 / 0.05 / 0.1 / 0.15 / 0.25,
+/// Noto Serif CJK SC 0.555 / 0.565 / 0.564 / **0.566** / 0.564 IoU (0.779 / 0.752 / 0.749 / 0.746
+/// / 0.749 px), TW-Kai 0.979 / 0.975 / 0.976 / 0.976 / 0.979 px; ⿳ at 0.1 / 0.5 / 1 still lost
+/// TW-Kai's tail (28.3 / 29.0 / 28.3 % against 26.9 % at 0.25).
 /// Only where the three-part candidates are missing: used beside them too, the font's own ⿳
 /// sequences that wrap a part in 衣 (袞 ⿳亠㕣𧘇) lost (Noto Serif CJK SC 0.96 → 1.20 px), since
 /// ⿱亠X draws 亠 higher above its partner than 衣's top sits above the wrapped part.
-pub const TWO_PART_EVIDENCE: (f64, f64) = (0.0, 0.25);
+pub const TWO_PART_EVIDENCE: (f64, f64) = (0.15, 0.25);
 /// Weight of a three-part character's boundaries by its components' shares (`Shares`), as a
 /// multiple of its candidates' total weight (at least 1), columns (⿲) and rows (⿳). Chosen on
 /// the development fonts (docs/results.md, "Three-part rows and columns from more sources, and
