@@ -315,6 +315,19 @@ fn feat(p: &BezPath, bbox: Rect) -> Feat {
 }
 
 /// Contours with ink (a zero-area contour is no stroke; `split_contour_groups` drops them).
+/// The features of two parts of a request as one stand-alone partner, side by side (`columns`)
+/// or stacked along the layout axis: what a two-part source's partner stands for beside an
+/// outer part of a three-part character ([`HarvestPlacer::two_part_peers`]).
+fn together(columns: bool, p: &super::placer::Part<'_>, q: &super::placer::Part<'_>) -> Feat {
+    let (fp, fq) = (feat(p.outline, p.bbox), feat(q.outline, q.bbox));
+    let (w, h) = if columns {
+        (p.bbox.width() + q.bbox.width(), p.bbox.height().max(q.bbox.height()))
+    } else {
+        (p.bbox.width().max(q.bbox.width()), p.bbox.height() + q.bbox.height())
+    };
+    Feat { bbox: Rect::new(0.0, 0.0, w, h), aspect: ln_aspect(Rect::new(0.0, 0.0, w, h)), ink: fp.ink + fq.ink, contours: fp.contours + fq.contours }
+}
+
 fn inked_contours(p: &BezPath) -> usize {
     contours(p).iter().filter(|c| c.area().abs() > 0.0).count()
 }
@@ -354,7 +367,8 @@ struct SourceChar {
     ious: Vec<Option<f64>>,
     /// A two-part source's form lent to a slot of a three-part layout that has no form of its
     /// component (`lend_forms`): only that slot is a form; its other slots are no rows or columns
-    /// of the layout.
+    /// of the layout, and its `parts` keep the two-part source's partner next to the lent slot
+    /// (for ranking the borrowed forms by their partner, `HarvestPlacer::choose`).
     borrowed: bool,
 }
 
@@ -797,7 +811,17 @@ impl HarvestPlacer {
         let pf: Vec<Feat> = r.parts.iter().map(|p| feat(p.outline, p.bbox)).collect();
         let score = |k: u32, slot: usize| -> f64 {
             let s = &self.forms.sources[k as usize];
-            let mut d = IOU_WEIGHT * (1.0 - s.ious[slot].unwrap_or(0.0));
+            let d = IOU_WEIGHT * (1.0 - s.ious[slot].unwrap_or(0.0));
+            // A form an outer slot borrowed from a two-part source: that source's partner stands
+            // for the other two parts together, as in `two_part_peers` (development fonts,
+            // docs/results.md "Borrowed forms ranked by their partner": NL04 0.566 → 0.571 and
+            // 0.431 → 0.437 IoU, NL05 0.950 → 0.936 and 1.150 → 1.141 px with the middle's partner).
+            if s.borrowed && n == 3 && slot != 1 {
+                let rest = if slot == 0 { [1, 2] } else { [0, 1] };
+                let t = together(r.layout == Layout::LeftMiddleRight, &r.parts[rest[0]], &r.parts[rest[1]]);
+                return d + PARTNER_BASE + self.partner_dist(s.parts[1], &t, em_area);
+            }
+            let mut d = d;
             for j in (0..n).filter(|&j| j != slot) {
                 let partner = s.parts[j];
                 if r.parts[j].ch == Some(partner) {
@@ -849,14 +873,7 @@ impl HarvestPlacer {
         let Some(c) = r.parts[outer].ch else { return Vec::new() };
         let Some(cands) = self.forms.index.get(&(two, slot, c)) else { return Vec::new() };
         // The other two parts side by side along the layout axis, as one stand-alone partner.
-        let (p, q) = (&r.parts[rest[0]], &r.parts[rest[1]]);
-        let (fp, fq) = (feat(p.outline, p.bbox), feat(q.outline, q.bbox));
-        let (w, h) = if two == Layout::LeftRight {
-            (p.bbox.width() + q.bbox.width(), p.bbox.height().max(q.bbox.height()))
-        } else {
-            (p.bbox.width().max(q.bbox.width()), p.bbox.height() + q.bbox.height())
-        };
-        let together = Feat { bbox: Rect::new(0.0, 0.0, w, h), aspect: ln_aspect(Rect::new(0.0, 0.0, w, h)), ink: fp.ink + fq.ink, contours: fp.contours + fq.contours };
+        let together = together(two == Layout::LeftRight, &r.parts[rest[0]], &r.parts[rest[1]]);
         let em_area = em.area().max(1.0);
         let ranked: Vec<(f64, char, u32)> = cands
             .iter()
@@ -1502,7 +1519,9 @@ fn lend_forms(sources: &mut Vec<SourceChar>, layouts: &mut Vec<Layout>, index: &
                 parts: match slot3 {
                     0 => vec![s.parts[0], s.parts[1], '\u{0}'],
                     2 => vec!['\u{0}', s.parts[0], s.parts[1]],
-                    _ => vec!['\u{0}', c, '\u{0}'],
+                    // a middle row or column lent by a top or left part: its partner is what
+                    // follows it in both (below it, right of it)
+                    _ => vec!['\u{0}', c, s.parts[1]],
                 },
                 own_outer: false,
                 boxes: (0..3).map(|i| s.boxes[from(i)]).collect(),
@@ -1856,6 +1875,8 @@ mod tests {
         assert_eq!(lent(1, '另'), Some(vec![('别', true)]));
         assert_eq!(lent(1, '彳'), Some(vec![('徒', true)]));
         assert_eq!(lent(1, '刂'), None);
+        let k = index[&(Layout::LeftMiddleRight, 1, '另')][0] as usize;
+        assert_eq!(sources[k].parts, vec!['\u{0}', '另', '刂'], "a borrowed middle column keeps its partner on its right");
         let k = index[&(Layout::LeftMiddleRight, 2, '刂')][0] as usize;
         assert_eq!(sources[k].boxes[2], sources[2].boxes[1], "the right column is the ⿰ source's right part");
         assert!(sources[k].ious[0].is_none() && sources[k].ious[1].is_none());
