@@ -313,7 +313,7 @@ fn a_stack_of_three_borrows_the_outer_rows_forms_from_stacks_of_two() {
     }
     // The rows stack top to bottom: each row's ink is below the one above it, reaching into it
     // at most as far as the font's stacks interleave their parts (穴's legs beside the top of the
-    // part under it: 3 % of the em here).
+    // part under it: 3 % of the em in this fixture; 5 % allowed).
     let boxes: Vec<Rect> = p.iter().map(|q| q.transform.transform_rect_bbox(q.outline.as_ref().unwrap().bounding_box())).collect();
     let em = font.em_box();
     for k in 0..2 {

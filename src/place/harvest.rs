@@ -44,7 +44,8 @@
 //! components' shares of a stack give (`Shares`, [`SHARE_WEIGHT`]). A slot whose component has no
 //! three-part form there borrows two-part forms (`lend_forms`): the left and middle columns of
 //! ⿲ the ⿰ left forms, the right column the right ones, the top and middle rows of ⿳ the ⿱ top
-//! forms, the bottom row the ⿱ bottom forms. Borrowed forms are shapes only: they never count as candidates of a boundary.
+//! forms, the bottom row the ⿱ bottom forms. Borrowed forms are shapes only: they never count
+//! as candidates of a boundary.
 //!
 //! **Every part present.** A harvested form must be its whole component: a source is also rejected
 //! when a group's contour count differs from its stand-alone component's ([`CONTOUR_RATIO`]: a cut
@@ -314,7 +315,6 @@ fn feat(p: &BezPath, bbox: Rect) -> Feat {
     Feat { bbox, aspect: ln_aspect(bbox), ink: p.area().abs(), contours: n }
 }
 
-/// Contours with ink (a zero-area contour is no stroke; `split_contour_groups` drops them).
 /// The features of two parts of a request as one stand-alone partner, side by side (`columns`)
 /// or stacked along the layout axis: what a two-part source's partner stands for beside an
 /// outer part of a three-part character ([`HarvestPlacer::two_part_peers`]).
@@ -328,6 +328,7 @@ fn together(columns: bool, p: &super::placer::Part<'_>, q: &super::placer::Part<
     Feat { bbox: Rect::new(0.0, 0.0, w, h), aspect: ln_aspect(Rect::new(0.0, 0.0, w, h)), ink: fp.ink + fq.ink, contours: fp.contours + fq.contours }
 }
 
+/// Contours with ink (a zero-area contour is no stroke; `split_contour_groups` drops them).
 fn inked_contours(p: &BezPath) -> usize {
     contours(p).iter().filter(|c| c.area().abs() > 0.0).count()
 }
@@ -423,6 +424,10 @@ struct Forms {
     shares: Shares,
 }
 
+/// One source's rows for [`Shares::fit`]: (layout, (columns?, component) per row, centred log
+/// row heights).
+type ShareObs = (Layout, Vec<(bool, char)>, Vec<f64>);
+
 /// Shares of the rows of stacked parts (⿱ ⿳) and of the columns of parts side by side (⿰ ⿲):
 /// a source is cut at the midpoints between its parts' boxes, and the log extent of each row,
 /// less the mean of the source's rows, is modelled as `slot[(layout, i)] + appetite[c_i] − the
@@ -430,10 +435,6 @@ struct Forms {
 /// learned from every stack it is in, two parts or three, ridge [`SHARE_RIDGE`] in sources: a
 /// font has hundreds of ⿱ sources and a few ⿳ ones per component, and how much height 宀 or 皿
 /// takes is much the same in both. Used for three-part characters ([`SHARE_WEIGHT`]).
-/// One source's rows for [`Shares::fit`]: (layout, (columns?, component) per row, centred log
-/// row heights).
-type ShareObs = (Layout, Vec<(bool, char)>, Vec<f64>);
-
 #[derive(Default)]
 struct Shares {
     appetite: HashMap<(bool, char), f64>,
@@ -811,7 +812,7 @@ impl HarvestPlacer {
         let pf: Vec<Feat> = r.parts.iter().map(|p| feat(p.outline, p.bbox)).collect();
         let score = |k: u32, slot: usize| -> f64 {
             let s = &self.forms.sources[k as usize];
-            let d = IOU_WEIGHT * (1.0 - s.ious[slot].unwrap_or(0.0));
+            let mut d = IOU_WEIGHT * (1.0 - s.ious[slot].unwrap_or(0.0));
             // A form an outer slot borrowed from a two-part source: that source's partner stands
             // for the other two parts together, as in `two_part_peers` (development fonts,
             // docs/results.md "Borrowed forms ranked by their partner": NL04 0.566 → 0.571 and
@@ -821,7 +822,6 @@ impl HarvestPlacer {
                 let t = together(r.layout == Layout::LeftMiddleRight, &r.parts[rest[0]], &r.parts[rest[1]]);
                 return d + PARTNER_BASE + self.partner_dist(s.parts[1], &t, em_area);
             }
-            let mut d = d;
             for j in (0..n).filter(|&j| j != slot) {
                 let partner = s.parts[j];
                 if r.parts[j].ch == Some(partner) {
@@ -934,8 +934,7 @@ impl HarvestPlacer {
                 }
                 None => {
                     let p = fb?[slot].clone();
-                    let b = p.outline.as_deref().map(|o| o.bounding_box()).unwrap_or(r.parts[slot].bbox);
-                    boxes.push(p.transform.transform_rect_bbox(b));
+                    boxes.push(placed_box(&p, &r.parts[slot]));
                     placed.push(p);
                 }
             }
@@ -978,9 +977,10 @@ impl HarvestPlacer {
                         boxes[slot] = a.transform_rect_bbox(boxes[slot]);
                     }
                 }
-                // Whether a slot has candidates that are rows (columns) of this layout: forms lent
-                // by two-part sources (`lend_forms`) are not.
-                let real = |s: usize| peers[s].iter().any(|p| !self.forms.sources[p.0 as usize].borrowed);
+                // Candidates that are rows (columns) of this layout: forms lent by two-part
+                // sources (`lend_forms`) are not, and give no boundary.
+                let is_row = |p: &&(u32, f64)| !self.forms.sources[p.0 as usize].borrowed;
+                let real = |s: usize| peers[s].iter().any(|p| is_row(&p));
                 // (boundary, gap, weight) between slot k and k+1, from the candidates of both slots
                 let mut bounds: Vec<(f64, f64)> = Vec::new();
                 // A three-part character's rows (columns) by its components' shares (`Shares`),
@@ -1002,7 +1002,7 @@ impl HarvestPlacer {
                         slots = (0..n).filter(|s| real(*s)).collect();
                     }
                     for s in slots {
-                        for &(src, w) in peers[s].iter().filter(|p| !self.forms.sources[p.0 as usize].borrowed) {
+                        for &(src, w) in peers[s].iter().filter(is_row) {
                             let (a, b) = (src_box(src, k), src_box(src, k + 1));
                             // The candidate's partner is not ours: correct by the two partners' effects.
                             let parts = &self.forms.sources[src as usize].parts;
@@ -1116,6 +1116,11 @@ impl HarvestPlacer {
         }
         self.fit(em, r, &choice, &peers, fb).map(|f| f.0)
     }
+}
+
+/// The ink box of a part as placed (its replacement outline's, else its own).
+fn placed_box(p: &Placed, part: &super::placer::Part<'_>) -> Rect {
+    p.transform.transform_rect_bbox(p.outline.as_deref().map(|o| o.bounding_box()).unwrap_or(part.bbox))
 }
 
 /// The move that puts a part the fallback placed (its ink box `placed`) where its stand-alone
@@ -1483,8 +1488,9 @@ fn judge_groups(c: &Composition, groups: Vec<BezPath>, refs: &References) -> Har
 /// / 12.7 %. The middle column takes the ⿰ left forms (a middle column is drawn narrow, with
 /// a part on its right, like a left one): NL04 0.545 / 0.794 → 0.555 / 0.779 and 0.429 / 0.986 /
 /// 11.0 % → 0.431 / 0.979 / 9.2 %, the fonts' own ⿲ sequences 0.700 → 0.674 and 1.012 → 0.981
-/// px (the right forms: 0.543 / 0.796 and 0.429 / 0.985). The middle row of ⿳ takes the component's forms on top of a ⿱ (a middle part is
-/// drawn flat like a top one, 冖 in 蒙 as in 冗): NL05 0.409 / 1.022 → 0.413 / 1.013 and 0.337 /
+/// px (the right forms: 0.543 / 0.796 and 0.429 / 0.985). The middle row of ⿳ takes the
+/// component's forms on top of a ⿱ (a middle part is drawn flat like a top one, 冖 in 蒙 as in
+/// 冗): NL05 0.409 / 1.022 → 0.413 / 1.013 and 0.337 /
 /// 1.211 / 36.6 % → 0.341 / 1.185 / 31.7 %, the fonts' own ⿳ sequences 1.038 → 1.029 and 1.151 →
 /// 1.100 px (the ⿱ bottom form there: 0.407 / 1.028 and 0.338 / 1.207). The top row takes the
 /// top forms of ⿱ sources and the bottom row their bottom forms: NL05 0.418 / 1.003 → 0.438 /
@@ -1643,12 +1649,7 @@ impl Placer for HarvestPlacer {
             .map(|(r, f)| {
                 let mut placed = self.place_one(em, r, Some(f))?;
                 for ((p, f), part) in placed.iter_mut().zip(f).zip(&r.parts) {
-                    let centre = if p.outline.is_none() {
-                        let b = f.outline.as_deref().map(|o| o.bounding_box()).unwrap_or(part.bbox);
-                        keep_centre(r.layout, part.bbox, f.transform.transform_rect_bbox(b))
-                    } else {
-                        Affine::IDENTITY
-                    };
+                    let centre = if p.outline.is_none() { keep_centre(r.layout, part.bbox, placed_box(f, part)) } else { Affine::IDENTITY };
                     p.reference = Some(centre * f.transform);
                 }
                 Some(placed)
@@ -1843,6 +1844,17 @@ mod tests {
         assert!(three[0] < 0.6 * three[1], "{three:?}");
     }
 
+    /// The (layout, slot, component) index of `sources`, as `from_compositions` builds it.
+    fn index_of(sources: &[SourceChar], layouts: &[Layout]) -> HashMap<(Layout, usize, char), Vec<u32>> {
+        let mut index: HashMap<(Layout, usize, char), Vec<u32>> = HashMap::new();
+        for (k, (s, l)) in sources.iter().zip(layouts).enumerate() {
+            for (slot, &c) in s.parts.iter().enumerate().filter(|(slot, _)| s.ious[*slot].is_some()) {
+                index.entry((*l, slot, c)).or_default().push(k as u32);
+            }
+        }
+        index
+    }
+
     #[test]
     fn two_part_sources_lend_their_parts_to_three_part_slots_only_where_those_have_none() {
         let source = |ch: char, parts: Vec<char>| SourceChar {
@@ -1857,12 +1869,7 @@ mod tests {
         // 氵 has a ⿲ form of its own (in 湖), 彳 only ⿰ ones (in 徒); 刂 (in 别) none in ⿲.
         let mut sources = vec![source('湖', vec!['氵', '古', '月']), source('徒', vec!['彳', '走']), source('别', vec!['另', '刂']), source('江', vec!['氵', '工'])];
         let mut layouts = vec![Layout::LeftMiddleRight, Layout::LeftRight, Layout::LeftRight, Layout::LeftRight];
-        let mut index: HashMap<(Layout, usize, char), Vec<u32>> = HashMap::new();
-        for (k, (s, l)) in sources.iter().zip(&layouts).enumerate() {
-            for (slot, &c) in s.parts.iter().enumerate() {
-                index.entry((*l, slot, c)).or_default().push(k as u32);
-            }
-        }
+        let mut index = index_of(&sources, &layouts);
         lend_forms(&mut sources, &mut layouts, &mut index);
         let lent = |slot: usize, c: char| index.get(&(Layout::LeftMiddleRight, slot, c)).map(|v| v.iter().map(|&k| (sources[k as usize].ch, sources[k as usize].borrowed)).collect::<Vec<_>>());
         assert_eq!(lent(0, '氵'), Some(vec![('湖', false)]), "a component with ⿲ forms borrows none");
@@ -1885,12 +1892,7 @@ mod tests {
         // the middle of 蒙-like ⿳ sources of its own, so 冗 lends it to the top row only.
         let mut sources = vec![source('冗', vec!['冖', '几']), source('㝉', vec!['艹', '冖', '豕'])];
         let mut layouts = vec![Layout::TopBottom, Layout::TopMiddleBottom];
-        let mut index: HashMap<(Layout, usize, char), Vec<u32>> = HashMap::new();
-        for (k, (s, l)) in sources.iter().zip(&layouts).enumerate() {
-            for (slot, &c) in s.parts.iter().enumerate() {
-                index.entry((*l, slot, c)).or_default().push(k as u32);
-            }
-        }
+        let mut index = index_of(&sources, &layouts);
         lend_forms(&mut sources, &mut layouts, &mut index);
         let rows = |slot: usize, c: char| index.get(&(Layout::TopMiddleBottom, slot, c)).map(|v| v.iter().map(|&k| (sources[k as usize].ch, sources[k as usize].borrowed)).collect::<Vec<_>>());
         assert_eq!(rows(1, '冖'), Some(vec![('㝉', false)]), "a component with ⿳ forms in a row borrows none there");
