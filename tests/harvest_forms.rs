@@ -359,3 +359,49 @@ fn a_part_the_fallback_places_keeps_its_components_centre_across_the_layout_axis
         assert!(guessed.abs() > 0.02 * em.width(), "{layout:?} slot {odd_slot}: the fallback alone already keeps the centre ({guessed})");
     }
 }
+
+/// A fallback that squeezes the first part of a stack to a strip at its top (as the geometric
+/// placer did with 名 of ⿱名井 in TW-Kai, where only 井 had statistics, measured under flat caps).
+struct Squeezing(GeometricPlacer, f64);
+
+impl Placer for Squeezing {
+    fn name(&self) -> &str {
+        "squeezing"
+    }
+    fn place(&self, em: Rect, requests: &[PlaceRequest<'_>]) -> fontcomplete::error::Result<Vec<Vec<Affine>>> {
+        let mut out = self.0.place(em, requests)?;
+        for (r, ts) in requests.iter().zip(&mut out) {
+            let top = ts[0].transform_rect_bbox(r.parts[0].bbox).y1;
+            ts[0] = Affine::translate((0.0, top)) * Affine::scale_non_uniform(1.0, self.1) * Affine::translate((0.0, -top)) * ts[0];
+        }
+        Ok(out)
+    }
+}
+
+/// A part the fallback squeezed flat grows back to the row its harvested partner's sources leave
+/// it (up to its stand-alone component's height): 口, as a part without a character (no form),
+/// on top of the component with the most forms at the bottom of a stack.
+#[test]
+fn a_part_the_fallback_squeezed_grows_back_to_its_row() {
+    let (font, _, comps) = harvest(&common::fixture("SmileySans-compositions.ttf"), 0);
+    let em = font.em_box();
+    let geo = GeometricPlacer::from_compositions(&font, &comps, em);
+    let squeeze = 0.15;
+    let h = HarvestPlacer::from_compositions(&font, &comps, em, Box::new(Squeezing(geo.clone(), squeeze)));
+    let cmap = font.cmap();
+    let outline = |c: char| font.outline(cmap[&(c as u32)]).unwrap();
+    let mut bottoms: Vec<char> = comps.iter().filter(|c| c.layout == Layout::TopBottom).map(|c| c.parts[1].0).collect();
+    bottoms.sort();
+    bottoms.dedup();
+    let pc = bottoms.into_iter().max_by_key(|&c| (h.forms(Layout::TopBottom, 1, c).len(), std::cmp::Reverse(c))).unwrap();
+    let (top, bottom) = (outline('口'), outline(pc));
+    let parts = vec![Part { outline: &top, bbox: top.bounding_box(), ch: None }, Part { outline: &bottom, bbox: bottom.bounding_box(), ch: Some(pc) }];
+    let req = PlaceRequest { layout: Layout::TopBottom, parts, target: None };
+    let placed = &h.place_forms(em, std::slice::from_ref(&req)).unwrap()[0];
+    assert!(placed[0].outline.is_none() && placed[1].outline.is_some(), "the fallback places only 口");
+    let at = placed[0].transform.transform_rect_bbox(top.bounding_box());
+    let under = placed[1].transform.transform_rect_bbox(placed[1].outline.as_ref().unwrap().bounding_box());
+    let grown = at.height() / top.bounding_box().height();
+    assert!(grown > 2.0 * squeeze && grown <= 1.0 + 1e-9, "口 at {grown:.2} of its height (squeezed to {squeeze}): {at:?} over {pc} {under:?}");
+    assert!(at.y0 >= under.y1 - 0.02 * em.height(), "口 {at:?} reaches into {pc}'s row {under:?}");
+}

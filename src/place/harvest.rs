@@ -1054,7 +1054,13 @@ impl HarvestPlacer {
                     if choice[slot].is_some() && strained_fit(l0, h0, l1, h1, extent, e) {
                         strained.push(slot);
                     }
-                    let (s, t) = axis_map(l0, h0, l1, h1, extent);
+                    let (s, t) = match choice[slot] {
+                        Some(_) => axis_map(l0, h0, l1, h1, extent),
+                        None => {
+                            let own = if horizontal { r.parts[slot].bbox.width() } else { r.parts[slot].bbox.height() };
+                            fallback_axis_map(l0, h0, l1, h1, own, extent)
+                        }
+                    };
                     let a = if horizontal { Affine::new([s, 0.0, 0.0, 1.0, t, 0.0]) } else { Affine::new([1.0, 0.0, 0.0, s, 0.0, -t]) };
                     placed[slot].transform = a * placed[slot].transform;
                 }
@@ -1175,6 +1181,23 @@ fn axis_map(l0: f64, h0: f64, l1: f64, h1: f64, extent: f64) -> (f64, f64) {
     let w0 = h0 - l0;
     let w1 = h1 - l1;
     let s = if w0 < 0.12 * extent || w1 <= 0.0 { 1.0 } else { (w1 / w0).clamp(AXIS_SCALE.0, AXIS_SCALE.1) };
+    let t = (l1 + h1) / 2.0 - s * (l0 + h0) / 2.0;
+    (s, t)
+}
+
+/// [`axis_map`] for a part the fallback placed at [l0, h0] whose stand-alone component's extent
+/// along the axis is `own`: it may also grow back up to that extent, and it is flat (only moved)
+/// when the component is, not when the fallback squashed it. The fallback's slot boxes come from
+/// the statistics of one part where only one has them (the geometric placer's, CAR's frame): in
+/// TW-Kai, 井 at the bottom is measured under flat caps only (䨍 宑 穽), and 名 of ⿱名井 was put
+/// in the 14 % of the height those leave — a strip of ink under 1.15 × that, too flat to be
+/// moved further as a part, while the harvested sources' boundary gives it 45 %. Development
+/// fonts (docs/results.md, "Squeezed fallback parts grow back"): held-out figures within 0.002
+/// IoU / 0.005 px on every layout, 26 of 35 and 7 of 15 changed characters closer; in a full
+/// TW-Kai completion 995 glyphs change, the ⿱X井 and ⿱X八 ones from unreadable to readable.
+fn fallback_axis_map(l0: f64, h0: f64, l1: f64, h1: f64, own: f64, extent: f64) -> (f64, f64) {
+    let (w0, w1) = (h0 - l0, h1 - l1);
+    let s = if own < 0.12 * extent || w0 <= 1e-6 || w1 <= 0.0 { 1.0 } else { (w1 / w0).clamp(AXIS_SCALE.0, AXIS_SCALE.1.max(own / w0)) };
     let t = (l1 + h1) / 2.0 - s * (l0 + h0) / 2.0;
     (s, t)
 }
