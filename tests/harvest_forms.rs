@@ -405,3 +405,32 @@ fn a_part_the_fallback_squeezed_grows_back_to_its_row() {
     assert!(grown > 2.0 * squeeze && grown <= 1.0 + 1e-9, "口 at {grown:.2} of its height (squeezed to {squeeze}): {at:?} over {pc} {under:?}");
     assert!(at.y0 >= under.y1 - 0.02 * em.height(), "口 {at:?} reaches into {pc}'s row {under:?}");
 }
+
+/// A part of a stack that no source of the font has in its slot takes a row in proportion to its
+/// own height: over the component with the most forms at the bottom of a stack, 口 as a part
+/// without a character (so without learned effects) leaves it less room than 口 drawn at 60 %
+/// of its height does.
+#[test]
+fn a_part_without_sources_takes_a_row_by_its_own_height() {
+    let (font, h, comps) = harvest(&common::fixture("SmileySans-compositions.ttf"), 0);
+    let em = font.em_box();
+    let cmap = font.cmap();
+    let outline = |c: char| font.outline(cmap[&(c as u32)]).unwrap();
+    let mut bottoms: Vec<char> = comps.iter().filter(|c| c.layout == Layout::TopBottom).map(|c| c.parts[1].0).collect();
+    bottoms.sort();
+    bottoms.dedup();
+    let pc = bottoms.into_iter().max_by_key(|&c| (h.forms(Layout::TopBottom, 1, c).len(), std::cmp::Reverse(c))).unwrap();
+    let bottom = outline(pc);
+    let top_of_bottom = |top: &kurbo::BezPath| -> f64 {
+        let parts = vec![Part { outline: top, bbox: top.bounding_box(), ch: None }, Part { outline: &bottom, bbox: bottom.bounding_box(), ch: Some(pc) }];
+        let placed = &h.place_forms(em, &[PlaceRequest { layout: Layout::TopBottom, parts, target: None }]).unwrap()[0];
+        // Its form, or its own outline where the fit refused the form for the room left.
+        let drawn = placed[1].outline.as_deref().unwrap_or(&bottom);
+        placed[1].transform.transform_rect_bbox(drawn.bounding_box()).y1
+    };
+    let tall = outline('口');
+    let c = tall.bounding_box().center();
+    let flat = Affine::translate((0.0, c.y)) * Affine::scale_non_uniform(1.0, 0.6) * Affine::translate((0.0, -c.y)) * tall.clone();
+    let (under_tall, under_flat) = (top_of_bottom(&tall), top_of_bottom(&flat));
+    assert!(under_tall < under_flat - 0.02 * em.height(), "{pc} reaches {under_tall} under 口 and {under_flat} under a flatter 口");
+}

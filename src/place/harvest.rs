@@ -584,14 +584,6 @@ impl PartEffects {
         }
         fx
     }
-
-    fn before(&self, layout: Layout, k: usize, c: Option<char>) -> f64 {
-        c.and_then(|c| self.before.get(&(layout, k, c)).copied()).unwrap_or(0.0)
-    }
-
-    fn after(&self, layout: Layout, k: usize, c: Option<char>) -> f64 {
-        c.and_then(|c| self.after.get(&(layout, k, c)).copied()).unwrap_or(0.0)
-    }
 }
 
 /// The `harvest` placer (see the module documentation).
@@ -895,6 +887,32 @@ impl HarvestPlacer {
         self.forms.feats.get(&partner).map_or(2.0, |f| feat_dist(f, self.forms.em.area().max(1.0), theirs, em_area))
     }
 
+    /// How far the boundary of a two-part request moves from where candidate `src` of slot `s`
+    /// has it, because the candidate's partner is not the request's (a fraction of the em along
+    /// the layout axis, towards the second part). By the two partners' effects ([`PartEffects`],
+    /// × [`EFFECT_WEIGHT`]) where the request's partner has one; where it has none (no source
+    /// of the font has that component in that slot: 巋 over 免, 名 over 井) the unknown effect
+    /// was taken as the mean one, and the boundary stayed where the candidate's partner — most
+    /// often a flat cap, 艹 of 莬 — had put it. There, the move the two pairings make when each
+    /// part takes a share of the axis in proportion to its stand-alone extent
+    /// ([`natural_shift`]), in full. Development fonts (docs/results.md, "Unknown partners by
+    /// their extent"): NL02 0.543 / 0.753 → 0.546 / 0.747 px (Noto Serif CJK SC) and 0.396 /
+    /// 1.041 → 0.398 / 1.035 (TW-Kai), NL01 +0.001 IoU on both.
+    fn partner_shift(&self, em: Rect, r: &PlaceRequest<'_>, s: usize, src: u32) -> f64 {
+        let (fx, layout) = (&self.forms.effects, r.layout);
+        let horizontal = layout == Layout::LeftRight;
+        let theirs = self.forms.sources[src as usize].parts[1 - s];
+        // The partner's slot is the other one; the boundary is 0 (between slots 0 and 1).
+        let (ours, partner_first) = (&r.parts[1 - s], s == 1);
+        let effect = |c: char| if partner_first { fx.before.get(&(layout, 0, c)) } else { fx.after.get(&(layout, 0, c)) }.copied();
+        let known = ours.ch.and_then(effect);
+        let along = |b: Rect, e: Rect| if horizontal { b.width() / e.width().max(1.0) } else { b.height() / e.height().max(1.0) };
+        match (known, self.forms.feats.get(&theirs)) {
+            (None, Some(f)) => natural_shift(along(r.parts[s].bbox, em), along(ours.bbox, em), along(f.bbox, self.forms.em), partner_first),
+            _ => (if horizontal { EFFECT_WEIGHT.0 } else { EFFECT_WEIGHT.1 }) * (known.unwrap_or(0.0) - effect(theirs).unwrap_or(0.0)),
+        }
+    }
+
     /// The best [`HarvestPlacer::with_consensus`] of scored candidates (score, source character,
     /// source), best first, each weighted by exp(−Δscore / [`CONSENSUS_TAU`]); ties by the source's
     /// code point.
@@ -994,7 +1012,6 @@ impl HarvestPlacer {
                 });
                 for k in 0..n - 1 {
                     let mut est = Vec::new();
-                    let fx = &self.forms.effects;
                     // The candidates of the two slots; where neither has any, those of the other
                     // slot of a three-part request (their sources' rows are rows of this layout).
                     let mut slots = vec![k, k + 1];
@@ -1004,16 +1021,9 @@ impl HarvestPlacer {
                     for s in slots {
                         for &(src, w) in peers[s].iter().filter(is_row) {
                             let (a, b) = (src_box(src, k), src_box(src, k + 1));
-                            // The candidate's partner is not ours: correct by the two partners' effects.
-                            let parts = &self.forms.sources[src as usize].parts;
-                            let shift = if n != 2 || !self.partner_effects {
-                                0.0
-                            } else if s == k {
-                                fx.after(r.layout, k, r.parts[k + 1].ch) - fx.after(r.layout, k, Some(parts[k + 1]))
-                            } else {
-                                fx.before(r.layout, k, r.parts[k].ch) - fx.before(r.layout, k, Some(parts[k]))
-                            };
-                            est.push(((hi(&a) + lo(&b)) / 2.0 + if horizontal { EFFECT_WEIGHT.0 } else { EFFECT_WEIGHT.1 } * shift * extent, lo(&b) - hi(&a), w));
+                            // The candidate's partner is not ours ([`HarvestPlacer::partner_shift`]).
+                            let shift = if n != 2 || !self.partner_effects { 0.0 } else { self.partner_shift(em, r, s, src) };
+                            est.push(((hi(&a) + lo(&b)) / 2.0 + shift * extent, lo(&b) - hi(&a), w));
                         }
                     }
                     let w2 = if horizontal { TWO_PART_EVIDENCE.0 } else { TWO_PART_EVIDENCE.1 };
@@ -1122,6 +1132,15 @@ impl HarvestPlacer {
         }
         self.fit(em, r, &choice, &peers, fb).map(|f| f.0)
     }
+}
+
+/// The move of a two-part boundary (fraction of the axis, towards the second part) when the
+/// partner of a kept part (stand-alone extent `kept` along the axis, fractions of the em) is one
+/// of extent `ours` instead of `theirs`, each part taking a share of the axis in proportion to
+/// its extent; `partner_first`: the partner is the first part (top, left).
+fn natural_shift(kept: f64, ours: f64, theirs: f64, partner_first: bool) -> f64 {
+    let first_share = |first: f64, second: f64| first / (first + second).max(1e-9);
+    if partner_first { first_share(ours, kept) - first_share(theirs, kept) } else { first_share(kept, ours) - first_share(kept, theirs) }
 }
 
 /// The ink box of a part as placed (its replacement outline's, else its own).
@@ -1991,6 +2010,19 @@ mod tests {
         assert_eq!(contours(&g[0]).len(), 2);
         assert_eq!(g[1].bounding_box(), Rect::new(300.0, 300.0, 700.0, 700.0));
         assert!(split_contour_groups(&rect(0.0, 0.0, 1.0, 1.0, true), Layout::LeftRight).is_none());
+    }
+
+    #[test]
+    fn a_partner_takes_a_share_of_the_axis_in_proportion_to_its_extent() {
+        // 免 (0.85 of the em tall) kept at the bottom; its source's top was a flat cap (0.35),
+        // ours is a full component (0.9): the boundary moves down by 0.51 − 0.29 of the em.
+        let d = natural_shift(0.85, 0.9, 0.35, true);
+        assert!((d - (0.9 / 1.75 - 0.35 / 1.2)).abs() < 1e-12, "{d}");
+        // The same partner as the source's: no move; a partner after the boundary that is
+        // larger than the source's moves it towards the first part.
+        assert_eq!(natural_shift(0.85, 0.5, 0.5, false), 0.0);
+        assert!(natural_shift(0.4, 0.9, 0.5, false) < 0.0);
+        assert!(natural_shift(0.4, 0.9, 0.5, true) > 0.0);
     }
 
     #[test]
