@@ -1209,9 +1209,9 @@ fn axis_map(l0: f64, h0: f64, l1: f64, h1: f64, extent: f64) -> (f64, f64) {
 /// moved further as a part, while the harvested sources' boundary gives it 45 %. Development
 /// fonts (docs/results.md, "Squeezed fallback parts grow back"): held-out figures within 0.002
 /// IoU on every layout but NL05 (0.974 → 0.935 and 1.058 → 1.039 px), 26 of 35 and 7 of 15
-/// changed characters closer; in a full
-/// TW-Kai completion 995 glyphs change, the ⿱X井 and ⿱X八 ones from unreadable to readable.
-/// ([`axis_map`] is this map for a part whose own extent is the one it has.)
+/// changed characters closer; in a full TW-Kai completion 995 glyphs change, the ⿱X井 and ⿱X八
+/// ones from unreadable to readable. ([`axis_map`] is this map for a part whose own extent is
+/// the one it has.)
 fn fallback_axis_map(l0: f64, h0: f64, l1: f64, h1: f64, own: f64, extent: f64) -> (f64, f64) {
     let (w0, w1) = (h0 - l0, h1 - l1);
     let s = if own < 0.12 * extent || w0 <= 1e-6 || w1 <= 0.0 { 1.0 } else { (w1 / w0).clamp(AXIS_SCALE.0, AXIS_SCALE.1.max(own / w0)) };
