@@ -323,6 +323,14 @@ fn a_stack_of_three_borrows_the_outer_rows_forms_from_stacks_of_two() {
     assert!(boxes.iter().all(|b| b.y0 >= em.y0 - 0.05 * em.height() && b.y1 <= em.y1 + 0.05 * em.height()), "{boxes:?}");
 }
 
+/// The component with the most harvested forms in `slot` of `layout` (ties: the lowest code point).
+fn most_formed(h: &HarvestPlacer, comps: &[fontcomplete::plan::Composition], layout: Layout, slot: usize) -> char {
+    let mut cs: Vec<char> = comps.iter().filter(|c| c.layout == layout).map(|c| c.parts[slot].0).collect();
+    cs.sort();
+    cs.dedup();
+    cs.into_iter().max_by_key(|&c| (h.forms(layout, slot, c).len(), std::cmp::Reverse(c))).unwrap()
+}
+
 #[test]
 fn a_part_the_fallback_places_keeps_its_components_centre_across_the_layout_axis() {
     let (font, h, comps) = harvest(&common::fixture("SmileySans-compositions.ttf"), 0);
@@ -336,16 +344,10 @@ fn a_part_the_fallback_places_keeps_its_components_centre_across_the_layout_axis
     let shift = 0.15 * em.width();
     let odd = Affine::translate((shift, shift)) * outline('口');
     let own = odd.bounding_box().center();
-    // The partner: the component with the most forms in its slot.
-    let partner = |layout: Layout, slot: usize| -> char {
-        let mut cs: Vec<char> = comps.iter().filter(|c| c.layout == layout).map(|c| c.parts[slot].0).collect();
-        cs.sort();
-        cs.dedup();
-        cs.into_iter().max_by_key(|&c| (h.forms(layout, slot, c).len(), std::cmp::Reverse(c))).unwrap()
-    };
     for (layout, odd_slot) in [(Layout::TopBottom, 0), (Layout::TopBottom, 1), (Layout::LeftRight, 0), (Layout::LeftRight, 1)] {
         let other_slot = 1 - odd_slot;
-        let pc = partner(layout, other_slot);
+        // The partner: the component with the most forms in its slot.
+        let pc = most_formed(&h, &comps, layout, other_slot);
         let other = outline(pc);
         let mut parts = vec![Part { outline: &other, bbox: other.bounding_box(), ch: Some(pc) }; 2];
         parts[odd_slot] = Part { outline: &odd, bbox: odd.bounding_box(), ch: None };
@@ -383,17 +385,13 @@ impl Placer for Squeezing {
 /// on top of the component with the most forms at the bottom of a stack.
 #[test]
 fn a_part_the_fallback_squeezed_grows_back_to_its_row() {
-    let (font, _, comps) = harvest(&common::fixture("SmileySans-compositions.ttf"), 0);
+    let (font, h, comps) = harvest(&common::fixture("SmileySans-compositions.ttf"), 0);
     let em = font.em_box();
-    let geo = GeometricPlacer::from_compositions(&font, &comps, em);
     let squeeze = 0.15;
-    let h = HarvestPlacer::from_compositions(&font, &comps, em, Box::new(Squeezing(geo.clone(), squeeze)));
+    let h = h.with_fallback(Box::new(Squeezing(GeometricPlacer::from_compositions(&font, &comps, em), squeeze)));
     let cmap = font.cmap();
     let outline = |c: char| font.outline(cmap[&(c as u32)]).unwrap();
-    let mut bottoms: Vec<char> = comps.iter().filter(|c| c.layout == Layout::TopBottom).map(|c| c.parts[1].0).collect();
-    bottoms.sort();
-    bottoms.dedup();
-    let pc = bottoms.into_iter().max_by_key(|&c| (h.forms(Layout::TopBottom, 1, c).len(), std::cmp::Reverse(c))).unwrap();
+    let pc = most_formed(&h, &comps, Layout::TopBottom, 1);
     let (top, bottom) = (outline('口'), outline(pc));
     let parts = vec![Part { outline: &top, bbox: top.bounding_box(), ch: None }, Part { outline: &bottom, bbox: bottom.bounding_box(), ch: Some(pc) }];
     let req = PlaceRequest { layout: Layout::TopBottom, parts, target: None };
@@ -416,10 +414,7 @@ fn a_part_without_sources_takes_a_row_by_its_own_height() {
     let em = font.em_box();
     let cmap = font.cmap();
     let outline = |c: char| font.outline(cmap[&(c as u32)]).unwrap();
-    let mut bottoms: Vec<char> = comps.iter().filter(|c| c.layout == Layout::TopBottom).map(|c| c.parts[1].0).collect();
-    bottoms.sort();
-    bottoms.dedup();
-    let pc = bottoms.into_iter().max_by_key(|&c| (h.forms(Layout::TopBottom, 1, c).len(), std::cmp::Reverse(c))).unwrap();
+    let pc = most_formed(&h, &comps, Layout::TopBottom, 1);
     let bottom = outline(pc);
     let top_of_bottom = |top: &kurbo::BezPath| -> f64 {
         let parts = vec![Part { outline: top, bbox: top.bounding_box(), ch: None }, Part { outline: &bottom, bbox: bottom.bounding_box(), ch: Some(pc) }];

@@ -699,7 +699,6 @@ impl HarvestPlacer {
         let mut stats = HarvestStats::default();
         let mut sources = Vec::new();
         let mut layouts = Vec::new();
-        let mut index: HashMap<(Layout, usize, char), Vec<u32>> = HashMap::new();
         for (layout, h) in results {
             let e = stats.per_layout.entry(layout.code()).or_default();
             e.0 += 1;
@@ -723,15 +722,12 @@ impl HarvestPlacer {
                     let lo = s.ious.iter().flatten().copied().fold(1.0, f64::min);
                     stats.iou_histogram[((lo * 10.0) as usize).min(9)] += 1;
                     e.2 += 1;
-                    let k = sources.len() as u32;
-                    for (slot, &p) in s.parts.iter().enumerate().filter(|(slot, _)| s.ious[*slot].is_some()) {
-                        index.entry((layout, slot, p)).or_default().push(k);
-                    }
                     sources.push(s);
                     layouts.push(layout);
                 }
             }
         }
+        let mut index = index_of(&sources, &layouts);
         let feats = standalone.into_iter().map(|(c, (_, f, _, _))| (c, f)).collect();
         let effects = PartEffects::fit(&sources, &layouts, em);
         let shares = Shares::fit(&sources, &layouts, em);
@@ -1141,6 +1137,17 @@ impl HarvestPlacer {
 fn natural_shift(kept: f64, ours: f64, theirs: f64, partner_first: bool) -> f64 {
     let first_share = |first: f64, second: f64| first / (first + second).max(1e-9);
     if partner_first { first_share(ours, kept) - first_share(theirs, kept) } else { first_share(kept, ours) - first_share(kept, theirs) }
+}
+
+/// The (layout, slot, component) → sources index of `sources`: every slot with a form.
+fn index_of(sources: &[SourceChar], layouts: &[Layout]) -> HashMap<(Layout, usize, char), Vec<u32>> {
+    let mut index: HashMap<(Layout, usize, char), Vec<u32>> = HashMap::new();
+    for (k, (s, l)) in sources.iter().zip(layouts).enumerate() {
+        for (slot, &c) in s.parts.iter().enumerate().filter(|(slot, _)| s.ious[*slot].is_some()) {
+            index.entry((*l, slot, c)).or_default().push(k as u32);
+        }
+    }
+    index
 }
 
 /// The ink box of a part as placed (its replacement outline's, else its own).
@@ -1882,17 +1889,6 @@ mod tests {
         let three = sh.of(Layout::TopMiddleBottom, &[Some('一'), Some('口'), Some('木')]);
         assert!((three.iter().sum::<f64>() - 1.0).abs() < 1e-9);
         assert!(three[0] < 0.6 * three[1], "{three:?}");
-    }
-
-    /// The (layout, slot, component) index of `sources`, as `from_compositions` builds it.
-    fn index_of(sources: &[SourceChar], layouts: &[Layout]) -> HashMap<(Layout, usize, char), Vec<u32>> {
-        let mut index: HashMap<(Layout, usize, char), Vec<u32>> = HashMap::new();
-        for (k, (s, l)) in sources.iter().zip(layouts).enumerate() {
-            for (slot, &c) in s.parts.iter().enumerate().filter(|(slot, _)| s.ious[*slot].is_some()) {
-                index.entry((*l, slot, c)).or_default().push(k as u32);
-            }
-        }
-        index
     }
 
     #[test]
