@@ -190,6 +190,10 @@ pub struct ComposedGlyph {
     /// A variable font's new glyph at each master of its design space (`crate::vary`), point
     /// for point like `outline`; empty for a static font.
     pub masters: Vec<MasterPoints>,
+    /// The smallest size any of its parts is drawn at, as the square root of its ink box's area
+    /// over the part's own outline's ([`part_size`]), and of any intermediate's parts where that
+    /// was composed (1 for a glyph of no plan item). Below [`MIN_PART_SIZE`] the part cannot be read ([`leave_out_illegible`]).
+    pub smallest_part: f64,
 }
 
 impl ComposedGlyph {
@@ -219,6 +223,7 @@ impl ComposedGlyph {
             check: None,
             forms: Vec::new(),
             masters: Vec::new(),
+            smallest_part: 1.0,
         }
     }
 }
@@ -587,7 +592,23 @@ pub fn compose_with(font: &SourceFont, plan: &Plan, placer: &dyn Placer, referen
                         }
                     }
                     let exact = is_exact.then_some(exact);
-                    ComposedGlyph { item: i, gid: gids[i], outline, components, transforms: ts.iter().map(|t| t.transform).collect(), harvested_from: ts.iter().map(|t| t.from).collect(), exact, check, forms: ts.iter().map(|t| t.outline.clone()).collect(), masters: Vec::new() }
+                    // How small each part is drawn against its own outline; an intermediate against
+                    // its whole outline, and its own smallest part where it was composed (a speck
+                    // in a part is one in the glyph; a part shrunk whole with it is not: the font
+                    // draws 殼's 一 in its ⿱士冖一 small).
+                    let smallest_part = plan.items[i]
+                        .parts
+                        .iter()
+                        .zip(&drawn)
+                        .map(|(p, d)| match p.source {
+                            Source::Existing(g) => part_size(existing[&g].1, d.bounding_box()),
+                            Source::Planned(j) => {
+                                let own = planned_parts.get(&j).map_or(1.0, |q| part_size(q.1, d.bounding_box()));
+                                own.min(out[j].as_ref().map_or(1.0, |g| g.smallest_part))
+                            }
+                        })
+                        .fold(1.0, f64::min);
+                    ComposedGlyph { item: i, gid: gids[i], outline, components, transforms: ts.iter().map(|t| t.transform).collect(), harvested_from: ts.iter().map(|t| t.from).collect(), exact, check, forms: ts.iter().map(|t| t.outline.clone()).collect(), masters: Vec::new(), smallest_part }
                 })
                 .collect();
             drop(requests);
@@ -600,6 +621,26 @@ pub fn compose_with(font: &SourceFont, plan: &Plan, placer: &dyn Placer, referen
         }
     }
     out.into_iter().enumerate().map(|(i, g)| g.ok_or_else(|| Error::Internal(format!("plan item {i} was never composed")))).collect()
+}
+
+/// Below this size ([`ComposedGlyph::smallest_part`]: the square root of a part's ink box area in
+/// the glyph over its stand-alone outline's) a part is a speck: the glyph reads as its other
+/// parts, another character. The development fonts' own characters never draw a part that
+/// small: of the 34,050 parts of Noto Serif CJK SC's harvested compositions two are under 0.3
+/// (毤's 毛 0.24, 䴠's 夭 0.30; the 0.1th percentile is 0.40), of TW-Kai's 37,807 none (smallest
+/// 0.36, 0.1th percentile 0.43). Their full completions drew such parts in a handful of
+/// enclosures and stacks (⿹弓口, ⿺大虫, ⿴井水: the inner part a dot). See docs/results.md,
+/// "Parts too small to read".
+pub const MIN_PART_SIZE: f64 = 0.3;
+
+/// The size a part is drawn at in a glyph (`drawn`: its ink box there) against its own outline's
+/// ink box `own`: the square root of the ratio of their areas (1 when the outline has no area).
+pub fn part_size(own: Rect, drawn: Rect) -> f64 {
+    let a = own.width().abs() * own.height().abs();
+    if a < 1e-9 {
+        return 1.0;
+    }
+    (drawn.width().abs() * drawn.height().abs() / a).sqrt()
 }
 
 /// The check's view of one glyph: each part as drawn, as the other placement draws it, and
@@ -849,6 +890,25 @@ pub fn leave_out_below(plan: &mut Plan, glyphs: &mut [ComposedGlyph], num_glyphs
         if k.score < min {
             plan.items[g.item].target = None;
             plan.skipped.push(Skipped { ch, reason: format!("self-check score {:.3} below --min-score {min}", k.score) });
+            left += 1;
+        }
+    }
+    if left > 0 {
+        renumber(plan, glyphs, num_glyphs);
+    }
+    left
+}
+
+/// Leaves out of the font every new character with a part drawn below [`MIN_PART_SIZE`] (an
+/// intermediate's counts for every character built on it): as [`leave_out_below`] does, each is
+/// added to the plan's skipped list, with the size. Returns how many were left out.
+pub fn leave_out_illegible(plan: &mut Plan, glyphs: &mut [ComposedGlyph], num_glyphs: u16) -> usize {
+    let mut left = 0;
+    for g in glyphs.iter() {
+        let Some(ch) = plan.items[g.item].target else { continue };
+        if g.smallest_part < MIN_PART_SIZE {
+            plan.items[g.item].target = None;
+            plan.skipped.push(Skipped { ch, reason: format!("a part drawn at {:.0} % of its size, too small to read (under {:.0} %)", 100.0 * g.smallest_part, 100.0 * MIN_PART_SIZE) });
             left += 1;
         }
     }

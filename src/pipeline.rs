@@ -372,6 +372,11 @@ impl<'a> Pipeline<'a> {
         // Composed upright; the font's slant back for everything after (writer, report, proofs).
         compose::to_font_frame(&mut done.glyphs, self.font.slant());
         done.stages.lap("place+compose");
+        // A part drawn as a speck reads as another character: worse than no glyph.
+        let illegible = compose::leave_out_illegible(&mut done.plan, &mut done.glyphs, self.font.num_glyphs);
+        if illegible > 0 {
+            log::warn!("{illegible} new characters left out: a part too small to read (--report lists them as skipped)");
+        }
         if let Some(min) = opts.min_score {
             compose::leave_out_below(&mut done.plan, &mut done.glyphs, self.font.num_glyphs, min);
         }

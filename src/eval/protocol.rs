@@ -180,6 +180,7 @@ pub fn evaluate(
     // Compose with each placer; keep the outlines of the held-out characters.
     let mut generated: Vec<HashMap<char, BezPath>> = Vec::new();
     let mut checks: Vec<HashMap<char, Check>> = Vec::new();
+    let mut illegible: BTreeMap<String, Vec<char>> = BTreeMap::new();
     let mut at_locations: Vec<Vec<HashMap<char, BezPath>>> = vec![Vec::new(); coords.len()];
     for p in &placers {
         let mut glyphs = pipe.compose(&the_plan, p.placer.as_ref(), p.reference.as_deref(), &opts.compose, &Quiet)?;
@@ -196,7 +197,13 @@ pub fn evaluate(
         }
         let mut m = HashMap::new();
         let mut ch = HashMap::new();
+        let mut specks = Vec::new();
         for (c, &i) in &item_of {
+            // Completion leaves such a glyph out (`compose::leave_out_illegible`): not built here either.
+            if glyphs[i].smallest_part < crate::compose::MIN_PART_SIZE {
+                specks.push(*c);
+                continue;
+            }
             m.insert(*c, glyphs[i].outline.to_path());
             if let Some(k) = glyphs[i].check {
                 ch.insert(*c, k);
@@ -204,6 +211,8 @@ pub fn evaluate(
         }
         generated.push(m);
         checks.push(ch);
+        specks.sort_unstable();
+        illegible.insert(p.name.clone(), specks);
     }
 
     let measure = |generated: &[HashMap<char, BezPath>], truth: &[Vec<f32>]| -> Vec<CharResult> {
@@ -268,6 +277,7 @@ pub fn evaluate(
         rows,
         tail_px: px,
         tail,
+        illegible,
         chars: results,
         locations: Vec::new(),
         seconds: 0.0,

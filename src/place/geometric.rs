@@ -145,6 +145,13 @@ impl GeometricPlacer {
             if c.layout == Layout::Single {
                 continue;
             }
+            // An enclosure around a single stroke (戍 ⿵戊丶, 犬 ⿺大丶, 弔 ⿹弓丨) measures where
+            // the stroke is, not the room a component takes: from 戍 and 戌 alone, TW-Kai's 戊 put
+            // every new inner part in the dot's corner, a speck (docs/results.md, "Parts too small
+            // to read").
+            if stroke_enclosure(c.layout, c.parts.get(1).map(|p| p.0)) {
+                continue;
+            }
             let Ok(outline) = font.outline(c.gid) else { continue };
             let Some(groups) = split_contours(&outline, c.layout) else { continue };
             // Every part present: in a side-by-side layout, a group whose contour count is not its
@@ -250,6 +257,14 @@ impl GeometricPlacer {
         }
         b
     }
+}
+
+/// Whether a composition of `layout` with inner part `inner` is an enclosure around a single
+/// stroke (`ids::few_strokes`): its inner box is the stroke's, which says nothing about where a
+/// component goes inside the outer part (the geometric placer's statistics and the harvest
+/// placer's outer forms for a component leave such characters out).
+pub fn stroke_enclosure(layout: Layout, inner: Option<char>) -> bool {
+    matches!(layout, Layout::Enclosed(_)) && inner.and_then(crate::ids::few_strokes) == Some(1)
 }
 
 impl Placer for GeometricPlacer {

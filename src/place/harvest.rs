@@ -819,12 +819,17 @@ impl HarvestPlacer {
             }
             d
         };
+        // An outer form from a character around a single stroke (大 of 犬 ⿺大丶, 弓 of 㢧, 井 of
+        // 丼) leaves the stroke's room for the inner part: a component put there is a speck
+        // (TW-Kai's ⿺大虫 read as 大). Such forms serve requests around a stroke only.
+        let around_stroke = super::geometric::stroke_enclosure(r.layout, r.parts.get(1).and_then(|p| p.ch));
+        let stroke_box = |k: u32| !around_stroke && super::geometric::stroke_enclosure(r.layout, self.forms.sources[k as usize].parts.get(1).copied());
         for (slot, p) in r.parts.iter().enumerate() {
             let Some(c) = p.ch else { continue };
             let Some(cands) = self.forms.index.get(&(r.layout, slot, c)) else { continue };
             let ranked: Vec<(f64, char, u32)> = cands
                 .iter()
-                .filter(|&&k| !excluded.contains(&(slot, k)) && r.target != Some(self.forms.sources[k as usize].ch))
+                .filter(|&&k| !excluded.contains(&(slot, k)) && r.target != Some(self.forms.sources[k as usize].ch) && !stroke_box(k))
                 .map(|&k| (score(k, slot), self.forms.sources[k as usize].ch, k))
                 .collect();
             peers[slot] = self.consensus_of(ranked);

@@ -1,0 +1,120 @@
+//! A part drawn as a speck: the glyph reads as its other parts, another character (TW-Kai's full
+//! completion drew 38 such glyphs, ⿵戊X with X a dot in 戊's corner, ⿺大虫 as 大, ⿴井水 as 井;
+//! most scored as good). Completion leaves such characters out, and every character built on
+//! an intermediate with a speck; a part drawn small but readable is kept.
+//!
+//! The real fixture's compositions, placed by the font's geometric placer with one part shrunk
+//! about its centre (the placer TW-Kai's glyphs came from is not reproducible on a fixture's few
+//! hundred characters: its own parts there are placed legibly).
+
+mod common;
+
+use common::*;
+use fontcomplete::compose::{self, MIN_PART_SIZE};
+use fontcomplete::font::SourceFont;
+use fontcomplete::ids::IdsTable;
+use fontcomplete::pipeline::{Options, Pipeline, Quiet};
+use fontcomplete::place::{PlaceRequest, Placer};
+use fontcomplete::plan::{PlanOptions, Source};
+use kurbo::{Affine, Rect, Shape};
+
+/// The geometric placer with the last part of every two-part request (of intermediates only, with
+/// `intermediates`) drawn at `scale` of its size, about the centre of where the placer put it.
+struct Shrinking {
+    inner: std::sync::Arc<dyn Placer>,
+    scale: f64,
+    intermediates: bool,
+}
+
+impl Placer for Shrinking {
+    fn name(&self) -> &str {
+        "shrinking"
+    }
+    fn place(&self, em: Rect, requests: &[PlaceRequest<'_>]) -> fontcomplete::error::Result<Vec<Vec<Affine>>> {
+        let mut out = self.inner.place(em, requests)?;
+        for (ts, r) in out.iter_mut().zip(requests) {
+            if ts.len() == 2 && (!self.intermediates || r.target.is_none()) {
+                let c = ts[1].transform_rect_bbox(r.parts[1].bbox).center().to_vec2();
+                ts[1] = Affine::translate(c) * Affine::scale(self.scale) * Affine::translate(-c) * ts[1];
+            }
+        }
+        Ok(out)
+    }
+}
+
+#[test]
+fn a_part_too_small_to_read_leaves_its_character_out() {
+    let font = SourceFont::open(fixture("SmileySans-compositions.ttf"), 0).unwrap();
+    let pipe = Pipeline::new(&font, IdsTable::builtin(), Default::default());
+    // 𠱣 ⿰口⿱弓土 (an intermediate ⿱弓土 under it), 𡘗 ⿺大虫, 𢎥 ⿹弓二, 𫸧 ⿹弓口 — characters the
+    // font lacks whose speck-drawn twins TW-Kai's completion had.
+    let opts = Options { plan: PlanOptions { chars: Some("𠱣𡘗𢎥𫸧".chars().collect()), ..Default::default() }, rebuild_test: false, ..Options::default() };
+    let plan = pipe.plan(&opts).unwrap();
+    let built: String = plan.items.iter().filter_map(|i| i.target).collect();
+    assert_eq!(built.chars().count(), 4, "{built}");
+    // The nested one really is built on an intermediate (⿱弓土).
+    assert!(plan.items.iter().any(|i| i.target == Some('𠱣') && i.parts.iter().any(|p| matches!(p.source, Source::Planned(_)))));
+    let geometric = pipe.placer("geometric", &[]).unwrap();
+    // (scale, intermediates only) → the characters left out.
+    for (scale, intermediates, out) in [(1.0, false, ""), (0.6, false, ""), (0.2, false, "𠱣𡘗𢎥𫸧"), (0.2, true, "𠱣")] {
+        let placer = Shrinking { inner: geometric.clone(), scale, intermediates };
+        let mut plan = pipe.plan(&opts).unwrap();
+        let mut glyphs = pipe.compose(&plan, &placer, None, &opts.compose, &Quiet).unwrap();
+        let n = compose::leave_out_illegible(&mut plan, &mut glyphs, font.num_glyphs);
+        let mut skipped: Vec<char> = plan.skipped.iter().filter(|s| s.reason.contains("too small to read")).map(|s| s.ch).collect();
+        skipped.sort_unstable();
+        let mut want: Vec<char> = out.chars().collect();
+        want.sort_unstable();
+        assert_eq!((n, &skipped), (want.len(), &want), "scale {scale}, intermediates only {intermediates}");
+        // The rest keep their glyphs, renumbered without gaps.
+        let encoded: Vec<u32> = glyphs.iter().filter_map(|g| g.gid).map(|g| g.to_u32()).collect();
+        assert_eq!(encoded.len(), built.chars().count() - want.len());
+        assert!(encoded.iter().all(|&g| g >= font.num_glyphs as u32 && g < font.num_glyphs as u32 + encoded.len() as u32), "{encoded:?}");
+    }
+    assert!(MIN_PART_SIZE > 0.2 && MIN_PART_SIZE < 0.6);
+}
+
+/// The default placer on the fixture draws no part that small (the fonts' own compositions
+/// never do: the threshold is below them), so completion leaves nothing out for it.
+#[test]
+fn the_default_draws_the_fixtures_parts_legibly() {
+    for g in complete_chars("SmileySans-compositions.ttf", "𠱣𡘗𢎥𫸧𢦓𢦲𤋆") {
+        assert!(g["codepoint"].as_str().is_some_and(|c| !c.is_empty()), "{g}");
+    }
+}
+
+/// The geometric placer's inner box for an outer part is not learned from characters around a
+/// single stroke: an enclosure of the fixture whose two copies give its outer part a box of its
+/// own (moving where a new inner part goes) moves nothing when its inner part is read as a
+/// stroke (一), as 戌 ⿵戊一 or 犬 ⿺大丶 are.
+#[test]
+fn enclosures_around_a_stroke_teach_no_inner_box() {
+    use fontcomplete::layout::Layout;
+    use fontcomplete::place::GeometricPlacer;
+    use fontcomplete::place::Part;
+    use fontcomplete::plan::{Composition, font_compositions};
+    let font = SourceFont::open(fixture("SmileySans-compositions.ttf"), 0).unwrap();
+    let em = font.em_box();
+    let comps = font_compositions(&font, IdsTable::builtin(), Default::default());
+    let kou = font.cmap()[&('口' as u32)];
+    let yi = font.cmap()[&('一' as u32)];
+    let kou_outline = font.outline(kou).unwrap();
+    let with = |extra: Vec<Composition>| GeometricPlacer::from_compositions(&font, &[comps.clone(), extra].concat(), em);
+    let place = |p: &GeometricPlacer, c: &Composition| {
+        let outer = font.outline(c.parts[0].1).unwrap();
+        let parts = vec![Part { outline: &outer, bbox: outer.bounding_box(), ch: Some(c.parts[0].0) }, Part { outline: &kou_outline, bbox: kou_outline.bounding_box(), ch: Some('口') }];
+        p.place(em, &[PlaceRequest { layout: c.layout, parts, target: None }]).unwrap().remove(0)
+    };
+    let base = with(Vec::new());
+    let mut tried = 0;
+    for c in comps.iter().filter(|c| matches!(c.layout, Layout::Enclosed(_)) && c.parts.len() == 2) {
+        let before = place(&base, c);
+        if place(&with(vec![c.clone(), c.clone()]), c) == before {
+            continue; // its outer part has a box of its own already, or its glyph does not cut
+        }
+        let stroke = Composition { parts: vec![c.parts[0], ('一', yi)], ..c.clone() };
+        assert_eq!(place(&with(vec![stroke.clone(), stroke]), c), before, "{} read as around a stroke taught where 口 goes", c.ch);
+        tried += 1;
+    }
+    assert!(tried >= 5, "only {tried} enclosures of the fixture move their outer part's box");
+}
