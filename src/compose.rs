@@ -192,7 +192,8 @@ pub struct ComposedGlyph {
     pub masters: Vec<MasterPoints>,
     /// The smallest size any of its parts is drawn at, as the square root of its ink box's area
     /// over the part's own outline's ([`part_size`]), and of any intermediate's parts where that
-    /// was composed (1 for a glyph of no plan item). Below [`MIN_PART_SIZE`] the part cannot be read ([`leave_out_illegible`]).
+    /// was composed (1 for a glyph of no plan item). Below [`MIN_PART_SIZE`] the part cannot be
+    /// read ([`leave_out_illegible`]).
     pub smallest_part: f64,
 }
 
