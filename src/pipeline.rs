@@ -375,7 +375,10 @@ impl<'a> Pipeline<'a> {
         // A part drawn as a speck reads as another character: worse than no glyph.
         let illegible = compose::leave_out_illegible(&mut done.plan, &mut done.glyphs, self.font.num_glyphs);
         if illegible > 0 {
-            log::warn!("{illegible} new characters left out: a part too small to read (--report lists them as skipped)");
+            let skipped = &done.plan.skipped[done.plan.skipped.len() - illegible..];
+            let some: String = skipped.iter().take(12).map(|s| s.ch).collect();
+            let more = if illegible > 12 { " …" } else { "" };
+            log::warn!("{illegible} new characters left out, a part too small to read: {some}{more} (--report lists them as skipped)");
         }
         if let Some(min) = opts.min_score {
             compose::leave_out_below(&mut done.plan, &mut done.glyphs, self.font.num_glyphs, min);
