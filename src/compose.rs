@@ -885,31 +885,27 @@ pub fn to_font_frame(glyphs: &mut [ComposedGlyph], slant: f64) {
 /// their part, drawn inline), the remaining new glyphs are renumbered, and each left-out character
 /// is added to the plan's skipped list with its score. Returns how many were left out.
 pub fn leave_out_below(plan: &mut Plan, glyphs: &mut [ComposedGlyph], num_glyphs: u16, min: f64) -> usize {
-    let mut left = 0;
-    for g in glyphs.iter() {
-        let (Some(k), Some(ch)) = (g.check, plan.items[g.item].target) else { continue };
-        if k.score < min {
-            plan.items[g.item].target = None;
-            plan.skipped.push(Skipped { ch, reason: format!("self-check score {:.3} below --min-score {min}", k.score) });
-            left += 1;
-        }
-    }
-    if left > 0 {
-        renumber(plan, glyphs, num_glyphs);
-    }
-    left
+    leave_out_where(plan, glyphs, num_glyphs, |g| g.check.filter(|k| k.score < min).map(|k| format!("self-check score {:.3} below --min-score {min}", k.score)))
 }
 
 /// Leaves out of the font every new character with a part drawn below [`MIN_PART_SIZE`] (an
-/// intermediate's counts for every character built on it): as [`leave_out_below`] does, each is
-/// added to the plan's skipped list, with the size. Returns how many were left out.
+/// intermediate's counts for every character built on it), as [`leave_out_below`] does, each
+/// skipped with the size. Returns how many were left out.
 pub fn leave_out_illegible(plan: &mut Plan, glyphs: &mut [ComposedGlyph], num_glyphs: u16) -> usize {
+    leave_out_where(plan, glyphs, num_glyphs, |g| {
+        (g.smallest_part < MIN_PART_SIZE).then(|| format!("a part drawn at {:.0} % of its size, too small to read (under {:.0} %)", 100.0 * g.smallest_part, 100.0 * MIN_PART_SIZE))
+    })
+}
+
+/// Leaves out every new character whose glyph `why` gives a reason for: its item becomes an
+/// unencoded intermediate, it is skipped with that reason, and the rest are renumbered.
+fn leave_out_where(plan: &mut Plan, glyphs: &mut [ComposedGlyph], num_glyphs: u16, why: impl Fn(&ComposedGlyph) -> Option<String>) -> usize {
     let mut left = 0;
     for g in glyphs.iter() {
         let Some(ch) = plan.items[g.item].target else { continue };
-        if g.smallest_part < MIN_PART_SIZE {
+        if let Some(reason) = why(g) {
             plan.items[g.item].target = None;
-            plan.skipped.push(Skipped { ch, reason: format!("a part drawn at {:.0} % of its size, too small to read (under {:.0} %)", 100.0 * g.smallest_part, 100.0 * MIN_PART_SIZE) });
+            plan.skipped.push(Skipped { ch, reason });
             left += 1;
         }
     }
