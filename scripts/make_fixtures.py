@@ -72,6 +72,11 @@ COMPOSITIONS_FIXTURE = ("SmileySans-compositions.ttf", SMILEY, -1, FIXTURES[2][3
 ENCLOSURES_FIXTURE = ("SmileySans-enclosures.ttf", SMILEY, -1, FIXTURES[2][3])
 ENCLOSURE_OUTERS = "鹿虍"
 ENCLOSURE_TARGETS = "䴟麀麃麐麖虖虜膚"
+# The stroke-enclosure fixture (tests/illegible.rs): Smiley Sans's 犬 (⿺大丶, an enclosure around
+# a single stroke, whose harvested 大 leaves the dot's room for the inner part), its parts, and
+# the parts of 𡘗 ⿺大虫, which the font lacks.
+STROKES_FIXTURE = ("SmileySans-strokes.ttf", SMILEY, -1, FIXTURES[2][3])
+STROKES_CHARS = "丶大犬虫"
 
 # Licence files written next to the fixtures: (file, Debian package, source font, face, notes).
 # The text is the OFL-1.1 stanza of the package's /usr/share/doc/PACKAGE/copyright, preceded by the
@@ -484,6 +489,11 @@ def main():
     make_subset(src, face, ASCII + enclosure_chars(table, src, face), out, renames)
     report(out, table, (src, face))
     ok &= verify(out, text="鹿麋虎")
+    name, src, face, renames = STROKES_FIXTURE
+    out = os.path.join(args.out, name)
+    make_subset(src, face, ASCII + STROKES_CHARS, out, renames)
+    report(out, table, (src, face))
+    ok &= verify(out, text="犬大虫")
     write_licences(args.out)
     return 0 if ok else 1
 

@@ -5,7 +5,8 @@
 //!
 //! The real fixture's compositions, placed by the font's geometric placer with one part shrunk
 //! about its centre (the placer TW-Kai's glyphs came from is not reproducible on a fixture's few
-//! hundred characters: its own parts there are placed legibly).
+//! hundred characters: its own parts there are placed legibly); and where the specks came from,
+//! enclosures around a single stroke, on the fixtures' 戌 ⿵戊一 and 犬 ⿺大丶.
 
 mod common;
 
@@ -117,4 +118,33 @@ fn enclosures_around_a_stroke_teach_no_inner_box() {
         tried += 1;
     }
     assert!(tried >= 5, "only {tried} enclosures of the fixture move their outer part's box");
+}
+
+/// A harvested outer form from a character around a single stroke serves requests around a
+/// stroke only: Smiley Sans's 犬 ⿺大丶 is harvested (its 大 is a form of the ⿺ slot), and before
+/// the rule 𡘗 ⿺大虫 took that 大 and put 虫 where 犬's dot is, at a fifth of its size.
+#[test]
+fn an_outer_form_around_a_stroke_is_not_given_a_component() {
+    use fontcomplete::layout::Layout;
+    use fontcomplete::place::{GeometricPlacer, HarvestPlacer, Part};
+    let font = SourceFont::open(fixture("SmileySans-strokes.ttf"), 0).unwrap();
+    let em = font.em_box();
+    let layout = Layout::from_code("NL03-LowerLeft").unwrap();
+    let h = HarvestPlacer::from_font(&font, IdsTable::builtin(), Default::default(), Box::new(GeometricPlacer::from_font(&font, IdsTable::builtin(), Default::default()).unwrap())).unwrap();
+    assert!(h.forms(layout, 0, '大').iter().any(|f| f.source == '犬'), "the fixture's 犬 is not harvested");
+    let cmap = font.cmap();
+    let outline = |c: char| font.outline(cmap[&(c as u32)]).unwrap();
+    let (da, dot, chong) = (outline('大'), outline('丶'), outline('虫'));
+    let place = |inner: &kurbo::BezPath, ch: char| {
+        let parts = vec![Part { outline: &da, bbox: da.bounding_box(), ch: Some('大') }, Part { outline: inner, bbox: inner.bounding_box(), ch: Some(ch) }];
+        h.place_forms(em, &[PlaceRequest { layout, parts, target: None }]).unwrap().remove(0)
+    };
+    // Around a stroke, 犬's form is the one to take.
+    assert!(place(&dot, '丶')[0].from == Some('犬'));
+    // Around a component, not.
+    let p = place(&chong, '虫');
+    assert_ne!(p[0].from, Some('犬'));
+    // And the whole completion draws 虫 readably.
+    let g = &complete_chars("SmileySans-strokes.ttf", "𡘗")[0];
+    assert!(g["parts"][0].get("harvested_from").is_none_or(|s| s != "犬"), "{g}");
 }
