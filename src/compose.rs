@@ -198,6 +198,12 @@ pub struct ComposedGlyph {
 }
 
 impl ComposedGlyph {
+    /// A part is drawn too small to read ([`MIN_PART_SIZE`]): completion leaves the character
+    /// out ([`leave_out_illegible`]), and `eval` does not build it either.
+    pub fn illegible(&self) -> bool {
+        self.smallest_part < MIN_PART_SIZE
+    }
+
     /// The output glyph id of an encoded item (glyph 0 for an intermediate, which is never written).
     pub fn gid(&self) -> GlyphId {
         self.gid.unwrap_or(GlyphId::NOTDEF)
@@ -893,7 +899,7 @@ pub fn leave_out_below(plan: &mut Plan, glyphs: &mut [ComposedGlyph], num_glyphs
 /// skipped with the size. Returns how many were left out.
 pub fn leave_out_illegible(plan: &mut Plan, glyphs: &mut [ComposedGlyph], num_glyphs: u16) -> usize {
     leave_out_where(plan, glyphs, num_glyphs, |g| {
-        (g.smallest_part < MIN_PART_SIZE).then(|| format!("a part drawn at {:.0} % of its size, too small to read (under {:.0} %)", 100.0 * g.smallest_part, 100.0 * MIN_PART_SIZE))
+        g.illegible().then(|| format!("a part drawn at {:.0} % of its size, too small to read (under {:.0} %)", 100.0 * g.smallest_part, 100.0 * MIN_PART_SIZE))
     })
 }
 

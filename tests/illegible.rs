@@ -1,6 +1,6 @@
 //! A part drawn as a speck: the glyph reads as its other parts, another character (TW-Kai's full
 //! completion drew 38 such glyphs, ⿵戊X with X a dot in 戊's corner, ⿺大虫 as 大, ⿴井水 as 井;
-//! most scored as good). Completion leaves such characters out, and every character built on
+//! 14 of them scored as good). Completion leaves such characters out, and every character built on
 //! an intermediate with a speck; a part drawn small but readable is kept.
 //!
 //! The real fixture's compositions, placed by the font's geometric placer with one part shrunk
@@ -47,13 +47,13 @@ impl Placer for Shrinking {
 fn a_part_too_small_to_read_leaves_its_character_out() {
     let font = SourceFont::open(fixture("SmileySans-compositions.ttf"), 0).unwrap();
     let pipe = Pipeline::new(&font, IdsTable::builtin(), Default::default());
-    // 𠱣 ⿰口⿱弓土 (an intermediate ⿱弓土 under it), 𡘗 ⿺大虫, 𢎥 ⿹弓二, 𫸧 ⿹弓口 — characters the
+    // 𠱣 ⿰口⿹弓土 (an intermediate ⿹弓土 beside 口), 𡘗 ⿺大虫, 𢎥 ⿹弓二, 𫸧 ⿹弓口 — characters the
     // font lacks whose speck-drawn twins TW-Kai's completion had.
     let opts = Options { plan: PlanOptions { chars: Some("𠱣𡘗𢎥𫸧".chars().collect()), ..Default::default() }, rebuild_test: false, ..Options::default() };
     let plan = pipe.plan(&opts).unwrap();
     let built: String = plan.items.iter().filter_map(|i| i.target).collect();
     assert_eq!(built.chars().count(), 4, "{built}");
-    // The nested one really is built on an intermediate (⿱弓土).
+    // The nested one really is built on an intermediate (⿹弓土).
     assert!(plan.items.iter().any(|i| i.target == Some('𠱣') && i.parts.iter().any(|p| matches!(p.source, Source::Planned(_)))));
     let geometric = pipe.placer("geometric", &[]).unwrap();
     // (scale, intermediates only) → the characters left out.

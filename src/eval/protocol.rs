@@ -200,7 +200,7 @@ pub fn evaluate(
         let mut specks = Vec::new();
         for (c, &i) in &item_of {
             // Completion leaves such a glyph out (`compose::leave_out_illegible`): not built here either.
-            if glyphs[i].smallest_part < crate::compose::MIN_PART_SIZE {
+            if glyphs[i].illegible() {
                 specks.push(*c);
                 continue;
             }
