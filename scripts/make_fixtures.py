@@ -77,6 +77,11 @@ ENCLOSURE_TARGETS = "䴟麀麃麐麖虖虜膚"
 # the parts of 𡘗 ⿺大虫, which the font lacks.
 STROKES_FIXTURE = ("SmileySans-strokes.ttf", SMILEY, -1, FIXTURES[2][3])
 STROKES_CHARS = "丶大犬虫"
+# The narrow-inner fixture (tests/harvest_own_outer.rs): Noto Sans CJK SC's 屗 屘 𡲥 ⿺尾X, whose
+# inner parts are drawn narrower than stand-alone (寸 子 生 beside 毛's stretched tail), 尾, those
+# inner parts, and 危 for 𡳀 ⿺尾危, which the font lacks.
+NARROW_INNER_FIXTURE = ("NotoSansSC-narrow-inner.otf", NOTO, NOTO_SC_FACE, [])
+NARROW_INNER_CHARS = "尾屗屘𡲥寸子生危"
 
 # Licence files written next to the fixtures: (file, Debian package, source font, face, notes).
 # The text is the OFL-1.1 stanza of the package's /usr/share/doc/PACKAGE/copyright, preceded by the
@@ -494,6 +499,11 @@ def main():
     make_subset(src, face, ASCII + STROKES_CHARS, out, renames)
     report(out, table, (src, face))
     ok &= verify(out, text="犬大虫")
+    name, src, face, renames = NARROW_INNER_FIXTURE
+    out = os.path.join(args.out, name)
+    make_subset(src, face, ASCII + NARROW_INNER_CHARS, out, renames)
+    report(out, table, (src, face))
+    ok &= verify(out, text="尾屗危")
     write_licences(args.out)
     return 0 if ok else 1
 

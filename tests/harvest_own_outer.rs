@@ -22,3 +22,23 @@ fn outer_parts_are_drawn_without_the_inner_part_the_new_one_replaces() {
         assert!(overlap <= fontcomplete::check::RETRY_OVERLAP, "{c}: {:.0} % of a part's ink under the other", 100.0 * overlap);
     }
 }
+
+/// Noto Sans CJK SC draws its three ⿺尾X characters (屗 屘 𡲥) with the inner part narrow and tall
+/// beside 毛's stretched tail, narrower than the stand-alone 寸 子 生: no inner group keeps its
+/// component's proportions (`harvest::INNER_ASPECT`). Refused whole, these sources left 尾 with no
+/// ⿺ form, and a new ⿺尾X was drawn with the whole 尾 and the inner part on its 毛 (Noto Serif CJK
+/// SC's full completion: 53 such glyphs, a fifth of a part's ink under the other). The cut is right
+/// (each inner group is its component, contour for contour), so the source gives 尾 its form and
+/// the inner group's box says where the new part goes.
+#[test]
+fn an_outer_part_takes_its_form_from_sources_whose_inner_part_is_drawn_narrower() {
+    let g = &complete_chars("NotoSansSC-narrow-inner.otf", "𡳀")[0];
+    assert_eq!(g["sequence"], "⿺尾危", "{g}");
+    let from = g["parts"][0]["harvested_from"].as_str().unwrap_or_else(|| panic!("尾 not harvested: {g}"));
+    assert!("屗屘𡲥".contains(from), "尾 from {from}");
+    let overlap = g["check"]["figures"]["overlap"].as_f64().unwrap();
+    assert!(overlap <= fontcomplete::check::RETRY_OVERLAP, "{:.0} % of a part's ink under the other", 100.0 * overlap);
+    // 危 goes where the sources hold their inner parts: right of 尾's 丿, over the tail.
+    let t = &g["transforms"][1];
+    assert!(t[4].as_f64().unwrap() > 300.0, "危 not moved right of 尾's stroke: {t}");
+}

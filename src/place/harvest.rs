@@ -73,7 +73,7 @@
 //! available, else geometric), then moved along the layout axis to meet the harvested neighbours.
 //! Only characters the font has are sources: generated characters never are.
 
-use std::collections::{BTreeMap, HashMap};
+use std::collections::{BTreeMap, HashMap, HashSet};
 use std::sync::Arc;
 
 use kurbo::{Affine, BezPath, PathEl, Rect, Shape};
@@ -364,7 +364,9 @@ struct SourceChar {
     /// Per slot: the group's shape IoU with its stand-alone component; `None` where a three-part
     /// source's group is not a form of its component (穴's 八 in 窗 ⿳宀八囱: the cut is right,
     /// every group has its component's contours, but 八 is drawn flatter than the stand-alone
-    /// 八): its box still says where the rows are (`judge_groups`), it is never placed.
+    /// 八): its box still says where the rows are (`judge_groups`), it is never placed; and where
+    /// an enclosure's inner group is its whole component drawn in other proportions
+    /// (`Slot::BoxOnly`): its box says where a new inner part goes.
     ious: Vec<Option<f64>>,
     /// A two-part source's form lent to a slot of a three-part layout that has no form of its
     /// component (`lend_forms`): only that slot is a form; its other slots are no rows or columns
@@ -727,6 +729,14 @@ impl HarvestPlacer {
                 }
             }
         }
+        // A source whose inner group is only a box (`Slot::BoxOnly`) gives its outer component
+        // a form only where no other source gives one: among whole sources, those drawn around
+        // inner parts of other proportions pull the consensus inner box away (development fonts,
+        // NL03 with them everywhere: Noto Serif CJK SC 0.568 / 0.730 → 0.565 / 0.736, ⿺風兑 0.23 →
+        // 0.78 px; docs/results.md, "Outer parts whose sources all have an inner part of other
+        // proportions").
+        let whole_outer: HashSet<(Layout, char)> = sources.iter().zip(&layouts).filter(|(s, l)| matches!(l, Layout::Enclosed(_)) && s.ious[1].is_some()).map(|(s, l)| (*l, s.parts[0])).collect();
+        let (mut sources, mut layouts): (Vec<SourceChar>, Vec<Layout>) = sources.into_iter().zip(layouts).filter(|(s, l)| !matches!(l, Layout::Enclosed(_)) || s.ious[1].is_some() || !whole_outer.contains(&(*l, s.parts[0]))).unzip();
         let mut index = index_of(&sources, &layouts);
         let feats = standalone.into_iter().map(|(c, (_, f, _, _))| (c, f)).collect();
         let effects = PartEffects::fit(&sources, &layouts, em);
@@ -1496,6 +1506,16 @@ fn judge_groups(c: &Composition, groups: Vec<BezPath>, refs: &References) -> Har
         if in_place_of.is_some() && slot == 1 && matches!(v, Slot::Passed(_)) && inked_contours(g) != whole.3 {
             v = Slot::Refused(Refusal::Contours);
         }
+        // An inner part drawn in other proportions than its stand-alone component, but whole
+        // (every check but the proportions passes, with its component's contours exactly): the
+        // cut is right and the outer form is the form it takes around an inner part of that
+        // shape (尾 in 屗 ⿺尾寸, narrow 寸 beside 毛's stretched tail; 走 in 赶). The source is
+        // kept, its inner group saying only where the inner part goes ([`SourceChar::ious`]).
+        // Refused whole, an outer component with only such sources had no form at all, and the
+        // fallback put the new inner part onto its strokes (Noto Serif CJK SC's ⿺尾X, 53 glyphs).
+        if enclosed && slot == 1 && matches!(v, Slot::Refused(Refusal::Proportions)) && in_place_of.is_none() && inked_contours(g) == whole.3 && matches!(judge_slot(c, slot, g, gb, whole, gb), Slot::Passed(_)) {
+            v = Slot::BoxOnly;
+        }
         boxes.push(gb);
         verdicts.push(v);
     }
@@ -1525,7 +1545,7 @@ fn judge_groups(c: &Composition, groups: Vec<BezPath>, refs: &References) -> Har
     for v in &verdicts {
         ious.push(match v {
             Slot::Passed(iou) => Some(*iou),
-            Slot::Refused(_) => None,
+            Slot::Refused(_) | Slot::BoxOnly => None,
         });
     }
     Harvest::Ok(SourceChar { ch: c.ch, parts: c.parts.iter().map(|p| p.0).collect(), own_outer: in_place_of.is_some(), boxes, outlines: groups.into_iter().map(Arc::new).collect(), ious, borrowed: false })
@@ -1625,6 +1645,8 @@ enum Refusal {
 enum Slot {
     Passed(f64),
     Refused(Refusal),
+    /// The group is its whole component but not a form of it: its box says where the slot is.
+    BoxOnly,
 }
 
 /// The checks of one group `g` (box `gb`) in slot `slot` of `c` against the reference `r`; an
