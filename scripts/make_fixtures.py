@@ -44,6 +44,7 @@ IDS_PATH = os.path.join(ROOT, "data", "ids.txt")
 LXGW = "/usr/share/fonts/truetype/lxgw-wenkai/LXGWWenKai-Regular.ttf"
 NOTO = "/usr/share/fonts/opentype/noto/NotoSansCJK-Regular.ttc"
 NOTO_SC_FACE = 2  # 0 JP, 1 KR, 2 SC, 3 TC, 4 HK
+NOTO_SERIF = "/usr/share/fonts/opentype/noto/NotoSerifCJK-Regular.ttc"  # the same faces
 SMILEY = "/usr/share/fonts/truetype/smiley-sans/SmileySans-Oblique.ttf"
 
 # (output name, source path, face index or -1, renames)
@@ -82,6 +83,11 @@ STROKES_CHARS = "丶大犬虫"
 # inner parts, and 危 for 𡳀 ⿺尾危, which the font lacks.
 NARROW_INNER_FIXTURE = ("NotoSansSC-narrow-inner.otf", NOTO, NOTO_SC_FACE, [])
 NARROW_INNER_CHARS = "尾屗屘𡲥寸子生危"
+# The inked-inner fixture (tests/harvest_own_outer.rs): Noto Serif CJK SC's 𩴾 ⿺鬼蔑, which draws
+# 鬼's 厶 inside 蔑's box, and 魈 ⿺鬼肖, which does not, their parts, and 奄 for 𩳢 ⿺鬼奄, which the
+# font lacks.
+INKED_INNER_FIXTURE = ("NotoSerifSC-inked-inner.otf", NOTO_SERIF, NOTO_SC_FACE, [])
+INKED_INNER_CHARS = "鬼蔑𩴾魈肖奄"
 
 # Licence files written next to the fixtures: (file, Debian package, source font, face, notes).
 # The text is the OFL-1.1 stanza of the package's /usr/share/doc/PACKAGE/copyright, preceded by the
@@ -93,6 +99,9 @@ LICENCES = [
      'Modified Version and is therefore named "Fixture WenKai".'),
     ("OFL-NotoSansCJK.txt", "fonts-noto-cjk", NOTO, NOTO_SC_FACE,
      "No Reserved Font Name is declared for Noto Sans CJK (Debian copyright file). Noto is a\n"
+     "trademark of Google Inc. (name ID 7)."),
+    ("OFL-NotoSerifCJK.txt", "fonts-noto-cjk", NOTO_SERIF, NOTO_SC_FACE,
+     "No Reserved Font Name is declared for Noto Serif CJK (Debian copyright file). Noto is a\n"
      "trademark of Google Inc. (name ID 7)."),
     ("OFL-SmileySans.txt", "fonts-smiley-sans", SMILEY, -1,
      "Upstream LICENSE (https://github.com/atelier-anchor/smiley-sans): \"Copyright (c) 2022--2024,\n"
@@ -504,6 +513,11 @@ def main():
     make_subset(src, face, ASCII + NARROW_INNER_CHARS, out, renames)
     report(out, table, (src, face))
     ok &= verify(out, text="尾屗危")
+    name, src, face, renames = INKED_INNER_FIXTURE
+    out = os.path.join(args.out, name)
+    make_subset(src, face, ASCII + INKED_INNER_CHARS, out, renames)
+    report(out, table, (src, face))
+    ok &= verify(out, text="鬼魈奄")
     write_licences(args.out)
     return 0 if ok else 1
 

@@ -42,3 +42,16 @@ fn an_outer_part_takes_its_form_from_sources_whose_inner_part_is_drawn_narrower(
     let t = &g["transforms"][1];
     assert!(t[4].as_f64().unwrap() > 300.0, "危 not moved right of 尾's stroke: {t}");
 }
+
+/// Noto Serif CJK SC's 𩴾 ⿺鬼蔑 draws 鬼's 厶 inside 蔑's box, under 蔑: as a form of 鬼 it puts
+/// that 厶 under every new inner part (37 ⿺鬼X glyphs of the full completion had their X on it).
+/// Where 鬼 has another form (魈 ⿺鬼肖 keeps its inner part's box clear), 𩴾 gives none
+/// (`harvest::MAX_INNER_BOX_INK`).
+#[test]
+fn an_outer_form_with_ink_in_its_inner_box_is_not_used_where_there_is_another() {
+    let g = &complete_chars("NotoSerifSC-inked-inner.otf", "𩳢")[0];
+    assert_eq!(g["sequence"], "⿺鬼奄", "{g}");
+    assert_eq!(g["parts"][0]["harvested_from"], "魈", "{g}");
+    let overlap = g["check"]["figures"]["overlap"].as_f64().unwrap();
+    assert!(overlap <= fontcomplete::check::RETRY_OVERLAP, "{:.0} % of a part's ink under the other", 100.0 * overlap);
+}

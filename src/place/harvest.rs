@@ -96,6 +96,16 @@ pub const MIN_FORM_IOU: f64 = 0.75;
 /// The same for enclosures, whose outer parts change most between characters (NL03 held-out IoU
 /// 0.555 at 0.5, 0.547 at 0.7).
 pub const MIN_FORM_IOU_ENCLOSED: f64 = 0.5;
+/// The largest share of an enclosure source's inner part's box that its outer group may ink and
+/// still be a form of its component where the component has another (`from_compositions`). The
+/// fonts' own enclosures ink little of it (Noto Serif CJK SC / TW-Kai: median 0.3 / 0.8 %, 98th
+/// percentile 7.1 / 7.3 %); above 15 % are 5 and 3 sources (𩴾 21 %, 麢 20 %, 黶, 䬓, 麖; 飋, 颸,
+/// 飂), and each of the 70 new glyphs of Noto Serif CJK SC's full completion drawn with one had
+/// 14 % or more of a part's ink under the other (median 24 %). Chosen on the
+/// development fonts among 0.08, 0.10, 0.12, 0.15 and none (NL03 chamfer px / share over 2 %):
+/// Noto Serif CJK SC 0.729 / 5.1, 0.724 / 4.5, 0.725 / 4.5, 0.725 / 4.5, 0.728 / 4.2; TW-Kai
+/// 1.036 / 18.0 (two characters fewer built), the same, 1.040 / 18.2, 1.040 / 18.2, 1.041 / 18.2.
+pub const MAX_INNER_BOX_INK: f64 = 0.15;
 /// The largest |ln| of the ratio between the aspect (width / height) of an enclosure's harvested
 /// inner part and its stand-alone component's. A cut that leaves the inner part a piece of its
 /// component, or adds a stroke of the outer part, changes its proportions, which the shape check
@@ -737,6 +747,17 @@ impl HarvestPlacer {
         // proportions").
         let whole_outer: HashSet<(Layout, char)> = sources.iter().zip(&layouts).filter(|(s, l)| matches!(l, Layout::Enclosed(_)) && s.ious[1].is_some()).map(|(s, l)| (*l, s.parts[0])).collect();
         let (mut sources, mut layouts): (Vec<SourceChar>, Vec<Layout>) = sources.into_iter().zip(layouts).filter(|(s, l)| !matches!(l, Layout::Enclosed(_)) || s.ious[1].is_some() || !whole_outer.contains(&(*l, s.parts[0]))).unzip();
+        // An outer form with ink of its own inside its inner part's box puts that ink under every
+        // new inner part (Noto Serif CJK SC's 𩴾 ⿺鬼蔑 draws 鬼's 厶 under 蔑, and 37 new ⿺鬼X had
+        // their X on it): it is not a form where its component has another in that layout
+        // ([`MAX_INNER_BOX_INK`]).
+        let inked: Vec<bool> = sources.iter().zip(&layouts).map(|(s, l)| matches!(l, Layout::Enclosed(_)) && s.ious[0].is_some() && inner_box_ink(s) > MAX_INNER_BOX_INK).collect();
+        let clean: HashSet<(Layout, char)> = sources.iter().zip(&layouts).zip(&inked).filter(|((s, l), k)| matches!(l, Layout::Enclosed(_)) && s.ious[0].is_some() && !**k).map(|((s, l), _)| (*l, s.parts[0])).collect();
+        for ((s, l), k) in sources.iter_mut().zip(&layouts).zip(inked) {
+            if k && clean.contains(&(*l, s.parts[0])) {
+                s.ious[0] = None;
+            }
+        }
         let mut index = index_of(&sources, &layouts);
         let feats = standalone.into_iter().map(|(c, (_, f, _, _))| (c, f)).collect();
         let effects = PartEffects::fit(&sources, &layouts, em);
@@ -847,7 +868,7 @@ impl HarvestPlacer {
         }
         if let (Layout::Enclosed(_), Some(inner)) = (r.layout, out.get(1).copied().flatten()) {
             let s = &self.forms.sources[inner as usize];
-            if r.parts[0].ch == Some(s.parts[0]) && !excluded.contains(&(0, inner)) {
+            if r.parts[0].ch == Some(s.parts[0]) && s.ious[0].is_some() && !excluded.contains(&(0, inner)) {
                 out[0] = Some(inner);
             }
         }
@@ -1163,6 +1184,12 @@ fn index_of(sources: &[SourceChar], layouts: &[Layout]) -> HashMap<(Layout, usiz
         }
     }
     index
+}
+
+/// The share of an enclosure source's inner part's box that its outer group inks.
+fn inner_box_ink(s: &SourceChar) -> f64 {
+    let a = raster::rasterize(&s.outlines[0], rect_to_pixels(s.boxes[1], RASTER), RASTER);
+    a.iter().map(|&v| v as f64).sum::<f64>() / (RASTER * RASTER) as f64
 }
 
 /// The ink box of a part as placed (its replacement outline's, else its own).
