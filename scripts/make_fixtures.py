@@ -83,11 +83,12 @@ STROKES_CHARS = "丶大犬虫"
 # inner parts, and 危 for 𡳀 ⿺尾危, which the font lacks.
 NARROW_INNER_FIXTURE = ("NotoSansSC-narrow-inner.otf", NOTO, NOTO_SC_FACE, [])
 NARROW_INNER_CHARS = "尾屗屘𡲥寸子生危"
-# The inked-inner fixture (tests/harvest_own_outer.rs): Noto Serif CJK SC's 𩴾 ⿺鬼蔑, which draws
-# 鬼's 厶 inside 蔑's box, and 魈 ⿺鬼肖, which does not, their parts, and 奄 for 𩳢 ⿺鬼奄, which the
-# font lacks.
-INKED_INNER_FIXTURE = ("NotoSerifSC-inked-inner.otf", NOTO_SERIF, NOTO_SC_FACE, [])
-INKED_INNER_CHARS = "鬼蔑𩴾魈肖奄"
+# The Noto Serif enclosure fixture (tests/harvest_own_outer.rs): Noto Serif CJK SC's 𩴾 ⿺鬼蔑,
+# which draws 鬼's 厶 inside 蔑's box, and 魈 ⿺鬼肖, which does not, their parts, and 奄 for
+# 𩳢 ⿺鬼奄; 鶗 ⿺是鳥, whose cut leaves 是's 日 with 鳥, its parts, and 口 for 𠸭 ⿺是口 (both
+# targets are characters the font lacks).
+SERIF_ENCLOSURES_FIXTURE = ("NotoSerifSC-enclosures.otf", NOTO_SERIF, NOTO_SC_FACE, [])
+SERIF_ENCLOSURES_CHARS = "鬼蔑𩴾魈肖奄是鳥鶗口"
 
 # Licence files written next to the fixtures: (file, Debian package, source font, face, notes).
 # The text is the OFL-1.1 stanza of the package's /usr/share/doc/PACKAGE/copyright, preceded by the
@@ -513,11 +514,11 @@ def main():
     make_subset(src, face, ASCII + NARROW_INNER_CHARS, out, renames)
     report(out, table, (src, face))
     ok &= verify(out, text="尾屗危")
-    name, src, face, renames = INKED_INNER_FIXTURE
+    name, src, face, renames = SERIF_ENCLOSURES_FIXTURE
     out = os.path.join(args.out, name)
-    make_subset(src, face, ASCII + INKED_INNER_CHARS, out, renames)
+    make_subset(src, face, ASCII + SERIF_ENCLOSURES_CHARS, out, renames)
     report(out, table, (src, face))
-    ok &= verify(out, text="鬼魈奄")
+    ok &= verify(out, text="鬼魈鶗")
     write_licences(args.out)
     return 0 if ok else 1
 

@@ -49,9 +49,21 @@ fn an_outer_part_takes_its_form_from_sources_whose_inner_part_is_drawn_narrower(
 /// (`harvest::MAX_INNER_BOX_INK`).
 #[test]
 fn an_outer_form_with_ink_in_its_inner_box_is_not_used_where_there_is_another() {
-    let g = &complete_chars("NotoSerifSC-inked-inner.otf", "𩳢")[0];
+    let g = &complete_chars("NotoSerifSC-enclosures.otf", "𩳢")[0];
     assert_eq!(g["sequence"], "⿺鬼奄", "{g}");
     assert_eq!(g["parts"][0]["harvested_from"], "魈", "{g}");
     let overlap = g["check"]["figures"]["overlap"].as_f64().unwrap();
     assert!(overlap <= fontcomplete::check::RETRY_OVERLAP, "{:.0} % of a part's ink under the other", 100.0 * overlap);
+}
+
+/// 鶗 ⿺是鳥's cut leaves 是's 日 in the inner group; moving the inner group's farthest strokes back
+/// to the outer part (`harvest::detached_to_outer`) moved 鳥's 灬 instead, and 是 without 日 passed
+/// the loose checks of an enclosure's outer part: every new ⿺是X was drawn without 日 (TW-Kai's
+/// completion: 15). A repair that changes the outer part's proportions is refused
+/// (`REPAIRED_OUTER_ASPECT`), so 是 is not taken from 鶗.
+#[test]
+fn strokes_moved_back_to_an_outer_part_must_keep_its_proportions() {
+    let g = &complete_chars("NotoSerifSC-enclosures.otf", "𠸭")[0];
+    assert_eq!(g["sequence"], "⿺是口", "{g}");
+    assert_ne!(g["parts"][0].get("harvested_from").and_then(|v| v.as_str()), Some("鶗"), "是 taken from 鶗: {g}");
 }

@@ -96,6 +96,15 @@ pub const MIN_FORM_IOU: f64 = 0.75;
 /// The same for enclosures, whose outer parts change most between characters (NL03 held-out IoU
 /// 0.555 at 0.5, 0.547 at 0.7).
 pub const MIN_FORM_IOU_ENCLOSED: f64 = 0.5;
+/// The largest |ln| of the ratio between the aspect of a ⿺ outer group whose detached strokes
+/// `detached_to_outer` moved back and its stand-alone component's (as [`INNER_ASPECT`]). Over
+/// the development fonts' repaired sources (111 and 243) the median is 0.003 / 0.04 and the
+/// largest after 鶗 ⿺是鳥 (0.53 / 0.56, 是 without its 日) are ⿺辶X with a tall inner part (遝
+/// 0.37, 遮 0.38): 0.5 refuses 鶗 alone on both. Its 15 new ⿺是X in TW-Kai's completion, drawn
+/// without 日 before, are skipped (the rebuild test then distrusts 是 there); held-out, TW-Kai's
+/// 韙 and 匙 (1.39 and 1.84 px) are skipped the same way (NL03 1.040 → 1.036 px, over 2 % 18.2 →
+/// 17.7 %), Noto Serif CJK SC identical.
+const REPAIRED_OUTER_ASPECT: f64 = 0.5;
 /// The largest share of an enclosure source's inner part's box that its outer group may ink and
 /// still be a form of its component where the component has another (`from_compositions`). The
 /// fonts' own enclosures ink little of it (Noto Serif CJK SC / TW-Kai: median 0.3 / 0.8 %, 98th
@@ -1387,7 +1396,13 @@ fn harvest_one(font: &SourceFont, c: &Composition, refs: &References) -> Harvest
     if matches!(first, Harvest::Ok(_)) {
         return first;
     }
-    match detached_to_outer(c, &groups, refs).map(|g| judge_groups(c, g, refs)) {
+    // The strokes moved back must make the outer group the whole component, in its proportions:
+    // moved by their distance alone, the wrong ones can be (TW-Kai's 鶗 ⿺是鳥: 鳥's 灬 went to 是,
+    // whose 日 stayed with 鳥, and both groups passed the loose enclosure checks; every new ⿺是X
+    // was drawn without 日; [`REPAIRED_OUTER_ASPECT`]).
+    let whole = refs.whole.get(&c.parts[0].0).map(|w| w.1.bbox);
+    let proportioned = |g: &Vec<BezPath>| whole.is_some_and(|b| (ln_aspect(g[0].bounding_box()) - ln_aspect(b)).abs() <= REPAIRED_OUTER_ASPECT);
+    match detached_to_outer(c, &groups, refs).filter(proportioned).map(|g| judge_groups(c, g, refs)) {
         Some(h @ Harvest::Ok(_)) => h,
         _ => first,
     }
