@@ -102,7 +102,7 @@ pub const MIN_FORM_IOU_ENCLOSED: f64 = 0.5;
 /// largest after 鶗 ⿺是鳥 (0.53 / 0.56, 是 without its 日) are ⿺辶X with a tall inner part (遝
 /// 0.37, 遮 0.38): 0.5 refuses 鶗 alone on both. Its 15 new ⿺是X in TW-Kai's completion, drawn
 /// without 日 before, are skipped (the rebuild test then distrusts 是 there); held-out, TW-Kai's
-/// 韙 and 匙 (1.39 and 1.84 px) are skipped the same way (NL03 1.040 → 1.036 px, over 2 % 18.2 →
+/// 韙 and 匙 (1.44 and 1.84 px) are skipped the same way (NL03 1.040 → 1.036 px, over 2 % 18.2 →
 /// 17.7 %), Noto Serif CJK SC identical.
 const REPAIRED_OUTER_ASPECT: f64 = 0.5;
 /// The largest share of an enclosure source's inner part's box that its outer group may ink and
@@ -748,25 +748,7 @@ impl HarvestPlacer {
                 }
             }
         }
-        // A source whose inner group is only a box (`Slot::BoxOnly`) gives its outer component
-        // a form only where no other source gives one: among whole sources, those drawn around
-        // inner parts of other proportions pull the consensus inner box away (development fonts,
-        // NL03 with them everywhere: Noto Serif CJK SC 0.568 / 0.730 → 0.565 / 0.736, ⿺風兑 0.23 →
-        // 0.78 px; docs/results.md, "Outer parts whose sources all have an inner part of other
-        // proportions").
-        let whole_outer: HashSet<(Layout, char)> = sources.iter().zip(&layouts).filter(|(s, l)| matches!(l, Layout::Enclosed(_)) && s.ious[1].is_some()).map(|(s, l)| (*l, s.parts[0])).collect();
-        let (mut sources, mut layouts): (Vec<SourceChar>, Vec<Layout>) = sources.into_iter().zip(layouts).filter(|(s, l)| !matches!(l, Layout::Enclosed(_)) || s.ious[1].is_some() || !whole_outer.contains(&(*l, s.parts[0]))).unzip();
-        // An outer form with ink of its own inside its inner part's box puts that ink under every
-        // new inner part (Noto Serif CJK SC's 𩴾 ⿺鬼蔑 draws 鬼's 厶 under 蔑, and 37 new ⿺鬼X had
-        // their X on it): it is not a form where its component has another in that layout
-        // ([`MAX_INNER_BOX_INK`]).
-        let inked: Vec<bool> = sources.iter().zip(&layouts).map(|(s, l)| matches!(l, Layout::Enclosed(_)) && s.ious[0].is_some() && inner_box_ink(s) > MAX_INNER_BOX_INK).collect();
-        let clean: HashSet<(Layout, char)> = sources.iter().zip(&layouts).zip(&inked).filter(|((s, l), k)| matches!(l, Layout::Enclosed(_)) && s.ious[0].is_some() && !**k).map(|((s, l), _)| (*l, s.parts[0])).collect();
-        for ((s, l), k) in sources.iter_mut().zip(&layouts).zip(inked) {
-            if k && clean.contains(&(*l, s.parts[0])) {
-                s.ious[0] = None;
-            }
-        }
+        let (mut sources, mut layouts) = enclosure_forms(sources, layouts);
         let mut index = index_of(&sources, &layouts);
         let feats = standalone.into_iter().map(|(c, (_, f, _, _))| (c, f)).collect();
         let effects = PartEffects::fit(&sources, &layouts, em);
@@ -1193,6 +1175,33 @@ fn index_of(sources: &[SourceChar], layouts: &[Layout]) -> HashMap<(Layout, usiz
         }
     }
     index
+}
+
+/// Which enclosure sources give forms of their outer component, given all of them (two rules
+/// that compare a source with its outer component's other sources in the same layout).
+///
+/// A source whose inner group is only a box (`Slot::BoxOnly`) gives its outer component a form
+/// only where no other source gives one: among whole sources, those drawn around inner parts of
+/// other proportions pull the consensus inner box away (development fonts, NL03 with them
+/// everywhere: Noto Serif CJK SC 0.568 / 0.730 → 0.565 / 0.736, ⿺風兑 0.23 → 0.78 px;
+/// docs/results.md, "Outer parts whose sources all draw the inner part in other proportions").
+///
+/// An outer form with ink of its own inside its inner part's box puts that ink under every new
+/// inner part (Noto Serif CJK SC's 𩴾 ⿺鬼蔑 draws 鬼's 厶 under 蔑, and 37 new ⿺鬼X had their X
+/// on it): it is not a form where its component has another in that layout
+/// ([`MAX_INNER_BOX_INK`]; its inner part stays a form).
+fn enclosure_forms(sources: Vec<SourceChar>, layouts: Vec<Layout>) -> (Vec<SourceChar>, Vec<Layout>) {
+    let enclosed = |l: &Layout| matches!(l, Layout::Enclosed(_));
+    let whole_outer: HashSet<(Layout, char)> = sources.iter().zip(&layouts).filter(|(s, l)| enclosed(l) && s.ious[1].is_some()).map(|(s, l)| (*l, s.parts[0])).collect();
+    let (mut sources, layouts): (Vec<SourceChar>, Vec<Layout>) = sources.into_iter().zip(layouts).filter(|(s, l)| !enclosed(l) || s.ious[1].is_some() || !whole_outer.contains(&(*l, s.parts[0]))).unzip();
+    let inked: Vec<bool> = sources.iter().zip(&layouts).map(|(s, l)| enclosed(l) && s.ious[0].is_some() && inner_box_ink(s) > MAX_INNER_BOX_INK).collect();
+    let clean: HashSet<(Layout, char)> = sources.iter().zip(&layouts).zip(&inked).filter(|((s, l), k)| enclosed(l) && s.ious[0].is_some() && !**k).map(|((s, l), _)| (*l, s.parts[0])).collect();
+    for ((s, l), k) in sources.iter_mut().zip(&layouts).zip(inked) {
+        if k && clean.contains(&(*l, s.parts[0])) {
+            s.ious[0] = None;
+        }
+    }
+    (sources, layouts)
 }
 
 /// The share of an enclosure source's inner part's box that its outer group inks.
