@@ -494,31 +494,19 @@ def main():
             print("  MISSING from subset: " + "".join(sorted(lost)))
             ok = False
         ok &= verify(out)
-    name, src, face, renames = COMPOSITIONS_FIXTURE
-    out = os.path.join(args.out, name)
-    make_subset(src, face, ASCII + composition_chars(table, src, face), out, renames)
-    report(out, table, (src, face))
-    ok &= verify(out)
-    name, src, face, renames = ENCLOSURES_FIXTURE
-    out = os.path.join(args.out, name)
-    make_subset(src, face, ASCII + enclosure_chars(table, src, face), out, renames)
-    report(out, table, (src, face))
-    ok &= verify(out, text="鹿麋虎")
-    name, src, face, renames = STROKES_FIXTURE
-    out = os.path.join(args.out, name)
-    make_subset(src, face, ASCII + STROKES_CHARS, out, renames)
-    report(out, table, (src, face))
-    ok &= verify(out, text="犬大虫")
-    name, src, face, renames = NARROW_INNER_FIXTURE
-    out = os.path.join(args.out, name)
-    make_subset(src, face, ASCII + NARROW_INNER_CHARS, out, renames)
-    report(out, table, (src, face))
-    ok &= verify(out, text="尾屗危")
-    name, src, face, renames = SERIF_ENCLOSURES_FIXTURE
-    out = os.path.join(args.out, name)
-    make_subset(src, face, ASCII + SERIF_ENCLOSURES_CHARS, out, renames)
-    report(out, table, (src, face))
-    ok &= verify(out, text="鬼魈鶗")
+    # The single-purpose fixtures: (fixture, its characters, the text the shaping check draws).
+    single = [
+        (COMPOSITIONS_FIXTURE, lambda src, face: composition_chars(table, src, face), None),
+        (ENCLOSURES_FIXTURE, lambda src, face: enclosure_chars(table, src, face), "鹿麋虎"),
+        (STROKES_FIXTURE, lambda src, face: STROKES_CHARS, "犬大虫"),
+        (NARROW_INNER_FIXTURE, lambda src, face: NARROW_INNER_CHARS, "尾屗危"),
+        (SERIF_ENCLOSURES_FIXTURE, lambda src, face: SERIF_ENCLOSURES_CHARS, "鬼魈鶗"),
+    ]
+    for (name, src, face, renames), chars, text in single:
+        out = os.path.join(args.out, name)
+        make_subset(src, face, ASCII + chars(src, face), out, renames)
+        report(out, table, (src, face))
+        ok &= verify(out) if text is None else verify(out, text=text)
     write_licences(args.out)
     return 0 if ok else 1
 
