@@ -18,8 +18,7 @@ fn outer_parts_are_drawn_without_the_inner_part_the_new_one_replaces() {
         let from = g["parts"][0]["harvested_from"].as_str().unwrap_or_else(|| panic!("{c}: outer part not harvested: {g}"));
         assert!("麂麇麈麋麝鏖虎虏虑虔虚虞".contains(from), "{c}: outer part from {from}");
         // … and the new part does not lie on the strokes it replaces.
-        let overlap = g["check"]["figures"]["overlap"].as_f64().unwrap();
-        assert!(overlap <= fontcomplete::check::RETRY_OVERLAP, "{c}: {:.0} % of a part's ink under the other", 100.0 * overlap);
+        assert_parts_apart(&c.to_string(), &g);
     }
 }
 
@@ -36,8 +35,7 @@ fn an_outer_part_takes_its_form_from_sources_whose_inner_part_is_drawn_narrower(
     assert_eq!(g["sequence"], "⿺尾危", "{g}");
     let from = g["parts"][0]["harvested_from"].as_str().unwrap_or_else(|| panic!("尾 not harvested: {g}"));
     assert!("屗屘𡲥".contains(from), "尾 from {from}");
-    let overlap = g["check"]["figures"]["overlap"].as_f64().unwrap();
-    assert!(overlap <= fontcomplete::check::RETRY_OVERLAP, "{:.0} % of a part's ink under the other", 100.0 * overlap);
+    assert_parts_apart("𡳀", g);
     // 危 goes where the sources hold their inner parts: right of 尾's 丿, over the tail.
     let t = &g["transforms"][1];
     assert!(t[4].as_f64().unwrap() > 300.0, "危 not moved right of 尾's stroke: {t}");
@@ -52,8 +50,7 @@ fn an_outer_form_with_ink_in_its_inner_box_is_not_used_where_there_is_another() 
     let g = &complete_chars("NotoSerifSC-enclosures.otf", "𩳢")[0];
     assert_eq!(g["sequence"], "⿺鬼奄", "{g}");
     assert_eq!(g["parts"][0]["harvested_from"], "魈", "{g}");
-    let overlap = g["check"]["figures"]["overlap"].as_f64().unwrap();
-    assert!(overlap <= fontcomplete::check::RETRY_OVERLAP, "{:.0} % of a part's ink under the other", 100.0 * overlap);
+    assert_parts_apart("𩳢", g);
 }
 
 /// 鶗 ⿺是鳥's cut leaves 是's 日 in the inner group; moving the inner group's farthest strokes back

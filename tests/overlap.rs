@@ -13,7 +13,6 @@ fn lower_left_left_parts_are_placed_side_by_side() {
     let chars = "兞瓱屘瓩兡";
     for (c, g) in chars.chars().zip(complete_chars("SmileySans-compositions.ttf", chars)) {
         assert!(g["sequence"].as_str().unwrap().starts_with('⿺'), "{g}");
-        let overlap = g["check"]["figures"]["overlap"].as_f64().unwrap();
-        assert!(overlap <= fontcomplete::check::RETRY_OVERLAP, "{c}: {:.0} % of a part's ink under the other", 100.0 * overlap);
+        assert_parts_apart(&c.to_string(), &g);
     }
 }

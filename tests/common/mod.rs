@@ -31,6 +31,13 @@ pub fn complete_chars(font: &str, chars: &str) -> Vec<serde_json::Value> {
     chars.chars().map(|c| generated.iter().find(|g| g["char"] == c.to_string()).unwrap_or_else(|| panic!("{c} not built")).clone()).collect()
 }
 
+/// Asserts that no part of a `complete_chars` glyph lies on another: at most
+/// `check::RETRY_OVERLAP` of a part's ink under another part (the report's self-check figure).
+pub fn assert_parts_apart(what: &str, g: &serde_json::Value) {
+    let overlap = g["check"]["figures"]["overlap"].as_f64().unwrap();
+    assert!(overlap <= fontcomplete::check::RETRY_OVERLAP, "{what}: {:.0} % of a part's ink under the other", 100.0 * overlap);
+}
+
 /// Runs ots-sanitize; the validators are part of the test environment (.ci/run installs them), so
 /// a missing tool is a failure, not a skip.
 pub fn ots_ok(path: &Path) -> Result<(), String> {
