@@ -195,13 +195,30 @@ pub struct ComposedGlyph {
     /// was composed (1 for a glyph of no plan item). Below [`MIN_PART_SIZE`] the part cannot be
     /// read ([`leave_out_illegible`]).
     pub smallest_part: f64,
+    /// The largest share of one part's ink that another part covers (the self-check's overlap),
+    /// in this glyph or in any intermediate it is built on where that was composed: a part whose
+    /// own parts lie on each other is drawn so in every character built on it. 0 without a
+    /// self-check. Over [`MAX_OVERLAP`] the parts cannot be read ([`leave_out_illegible`]).
+    pub most_overlap: f64,
 }
 
 impl ComposedGlyph {
-    /// A part is drawn too small to read ([`MIN_PART_SIZE`]): completion leaves the character
-    /// out ([`leave_out_illegible`]), and `eval` does not build it either.
+    /// A part is drawn too small to read ([`MIN_PART_SIZE`]) or parts lie on each other
+    /// ([`MAX_OVERLAP`]): completion leaves the character out ([`leave_out_illegible`]), and
+    /// `eval` does not build it either.
     pub fn illegible(&self) -> bool {
-        self.smallest_part < MIN_PART_SIZE
+        self.illegible_why().is_some()
+    }
+
+    /// Why the glyph cannot be read ([`ComposedGlyph::illegible`]), as `--report` gives it.
+    pub fn illegible_why(&self) -> Option<String> {
+        if self.smallest_part < MIN_PART_SIZE {
+            Some(format!("a part drawn at {:.0} % of its size, too small to read (under {:.0} %)", 100.0 * self.smallest_part, 100.0 * MIN_PART_SIZE))
+        } else if self.most_overlap > MAX_OVERLAP {
+            Some(format!("parts lie on each other: {:.0} % of a part's ink under another (over {:.0} %)", 100.0 * self.most_overlap, 100.0 * MAX_OVERLAP))
+        } else {
+            None
+        }
     }
 
     /// The output glyph id of an encoded item (glyph 0 for an intermediate, which is never written).
@@ -231,6 +248,7 @@ impl ComposedGlyph {
             forms: Vec::new(),
             masters: Vec::new(),
             smallest_part: 1.0,
+            most_overlap: 0.0,
         }
     }
 }
@@ -615,7 +633,18 @@ pub fn compose_with(font: &SourceFont, plan: &Plan, placer: &dyn Placer, referen
                             }
                         })
                         .fold(1.0, f64::min);
-                    ComposedGlyph { item: i, gid: gids[i], outline, components, transforms: ts.iter().map(|t| t.transform).collect(), harvested_from: ts.iter().map(|t| t.from).collect(), exact, check, forms: ts.iter().map(|t| t.outline.clone()).collect(), masters: Vec::new(), smallest_part }
+                    // The parts' overlap, and any intermediate's where that was composed; parts
+                    // that name strokes (犬 ⿽大丶) touch and cross by design and do not count.
+                    let own_overlap = if plan.items[i].names_strokes() { 0.0 } else { check.map_or(0.0, |c| c.overlap) };
+                    let most_overlap = plan.items[i]
+                        .parts
+                        .iter()
+                        .filter_map(|p| match p.source {
+                            Source::Planned(j) => out[j].as_ref().map(|g| g.most_overlap),
+                            Source::Existing(_) => None,
+                        })
+                        .fold(own_overlap, f64::max);
+                    ComposedGlyph { item: i, gid: gids[i], outline, components, transforms: ts.iter().map(|t| t.transform).collect(), harvested_from: ts.iter().map(|t| t.from).collect(), exact, check, forms: ts.iter().map(|t| t.outline.clone()).collect(), masters: Vec::new(), smallest_part, most_overlap }
                 })
                 .collect();
             drop(requests);
@@ -639,6 +668,17 @@ pub fn compose_with(font: &SourceFont, plan: &Plan, placer: &dyn Placer, referen
 /// enclosures and stacks (⿹弓口, ⿺大虫, ⿴井水: the inner part a dot). See docs/results.md,
 /// "Parts too small to read".
 pub const MIN_PART_SIZE: f64 = 0.3;
+
+/// Over this share of one part's ink under another ([`ComposedGlyph::most_overlap`], measured by
+/// the self-check after the overlap retry) the parts lie on each other and neither reads: the
+/// glyph is a blot where the character should be. In the development fonts' full completions
+/// (TW-Kai, Noto Serif CJK SC; 26,365 and 64,671 new glyphs) 60 and 132 glyphs were over 0.2,
+/// nearly all of them visibly defective — enclosures with no harvested form of their outer part,
+/// the inner part drawn over its strokes (TW-Kai's ⿵戊X and ⿶𤕰日, Noto Serif CJK SC's ⿸鹿X
+/// from 䴠 and ⿺鬼X from 𩴾's cousins) — while between 0.1 and 0.2 most were parts that merely
+/// touch or cross as the designer's do (⿹戈X, ⿳ stacks). Of their held-out characters, 5 of
+/// 4,281 and 1 of 3,887 are over 0.2. See docs/results.md, "Parts lying on each other".
+pub const MAX_OVERLAP: f64 = 0.2;
 
 /// The size a part is drawn at in a glyph (`drawn`: its ink box there) against its own outline's
 /// ink box `own`: the square root of the ratio of their areas (1 when the outline has no area).
@@ -894,13 +934,12 @@ pub fn leave_out_below(plan: &mut Plan, glyphs: &mut [ComposedGlyph], num_glyphs
     leave_out_where(plan, glyphs, num_glyphs, |g| g.check.filter(|k| k.score < min).map(|k| format!("self-check score {:.3} below --min-score {min}", k.score)))
 }
 
-/// Leaves out of the font every new character with a part drawn below [`MIN_PART_SIZE`] (an
-/// intermediate's counts for every character built on it), as [`leave_out_below`] does, each
-/// skipped with the size. Returns how many were left out.
+/// Leaves out of the font every new character that cannot be read ([`ComposedGlyph::illegible`]:
+/// a part drawn below [`MIN_PART_SIZE`], or parts lying on each other over [`MAX_OVERLAP`]; an
+/// intermediate's count for every character built on it), as [`leave_out_below`] does, each
+/// skipped with why. Returns how many were left out.
 pub fn leave_out_illegible(plan: &mut Plan, glyphs: &mut [ComposedGlyph], num_glyphs: u16) -> usize {
-    leave_out_where(plan, glyphs, num_glyphs, |g| {
-        g.illegible().then(|| format!("a part drawn at {:.0} % of its size, too small to read (under {:.0} %)", 100.0 * g.smallest_part, 100.0 * MIN_PART_SIZE))
-    })
+    leave_out_where(plan, glyphs, num_glyphs, ComposedGlyph::illegible_why)
 }
 
 /// Leaves out every new character whose glyph `why` gives a reason for: its item becomes an

@@ -372,13 +372,14 @@ impl<'a> Pipeline<'a> {
         // Composed upright; the font's slant back for everything after (writer, report, proofs).
         compose::to_font_frame(&mut done.glyphs, self.font.slant());
         done.stages.lap("place+compose");
-        // A part drawn as a speck reads as another character: worse than no glyph.
+        // A part drawn as a speck, or parts lying on each other, read as another character or
+        // as none: worse than no glyph.
         let illegible = compose::leave_out_illegible(&mut done.plan, &mut done.glyphs, self.font.num_glyphs);
         if illegible > 0 {
             let skipped = &done.plan.skipped[done.plan.skipped.len() - illegible..];
             let some: String = skipped.iter().take(12).map(|s| s.ch).collect();
             let more = if illegible > 12 { " …" } else { "" };
-            log::warn!("{illegible} new characters left out, a part too small to read: {some}{more} (--report lists them as skipped)");
+            log::warn!("{illegible} new characters left out, a part too small to read or parts on each other: {some}{more} (--report lists them as skipped)");
         }
         if let Some(min) = opts.min_score {
             compose::leave_out_below(&mut done.plan, &mut done.glyphs, self.font.num_glyphs, min);

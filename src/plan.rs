@@ -289,6 +289,15 @@ pub fn names_strokes(parts: &[char]) -> bool {
     stroke_parts(&parts.iter().copied().map(Some).collect::<Vec<_>>()).iter().any(Option::is_some)
 }
 
+impl PlanItem {
+    /// Whether the item's parts name strokes rather than components ([`stroke_parts`]; a nested
+    /// part is a component): 犬's ⿽大丶, 礻's ⿸⿹丅丿丨. Such strokes touch or cross where the
+    /// designer draws them.
+    pub fn names_strokes(&self) -> bool {
+        stroke_parts(&self.parts.iter().map(|p| p.ch).collect::<Vec<_>>()).iter().any(Option::is_some)
+    }
+}
+
 /// Every composition the font has (first usable candidate sequence per character), in code point order.
 pub fn font_compositions(font: &SourceFont, table: &IdsTable, region: Region) -> Vec<Composition> {
     compositions_in(&inked_chars(font), table, region)

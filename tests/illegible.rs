@@ -7,11 +7,14 @@
 //! about its centre (the placer TW-Kai's glyphs came from is not reproducible on a fixture's few
 //! hundred characters: its own parts there are placed legibly); and where the specks came from,
 //! enclosures around a single stroke, on the fixtures' 戌 ⿵戊一 and 犬 ⿺大丶.
+//!
+//! Parts lying on each other read as no character at all (a blot), and are left out the same way:
+//! the fixture's default drawing of ⿵戊X, and its compositions with one part moved onto the other.
 
 mod common;
 
 use common::*;
-use fontcomplete::compose::{self, MIN_PART_SIZE};
+use fontcomplete::compose::{self, MAX_OVERLAP, MIN_PART_SIZE};
 use fontcomplete::font::SourceFont;
 use fontcomplete::ids::IdsTable;
 use fontcomplete::pipeline::{Options, Pipeline, Quiet};
@@ -75,13 +78,117 @@ fn a_part_too_small_to_read_leaves_its_character_out() {
     assert!(MIN_PART_SIZE > 0.2 && MIN_PART_SIZE < 0.6);
 }
 
+/// Completes `chars` in the fixture `font` with the default placer (with `extra` arguments) and
+/// returns the report: exit 0 when every character was built, 3 when some were skipped.
+fn complete_report(font: &str, chars: &str, extra: &[&str]) -> serde_json::Value {
+    let dir = tempfile::tempdir().unwrap();
+    let (report, out) = (dir.path().join("r.json"), dir.path().join("out.ttf"));
+    let input = fixture(font);
+    let mut args = vec![input.to_str().unwrap(), "-o", out.to_str().unwrap(), "--chars", chars, "--report", report.to_str().unwrap(), "--log", "error"];
+    args.extend_from_slice(extra);
+    let o = run(&args);
+    assert!(matches!(o.status.code(), Some(0 | 3)), "{}", String::from_utf8_lossy(&o.stderr));
+    ots_ok(&out).unwrap();
+    serde_json::from_slice(&std::fs::read(&report).unwrap()).unwrap()
+}
+
+/// Why `c` was skipped in a `complete_report`, if it was.
+fn skipped_why(r: &serde_json::Value, c: char) -> Option<String> {
+    r["skipped"].as_array().unwrap().iter().find(|s| s["char"] == c.to_string()).map(|s| s["reason"].as_str().unwrap().to_string())
+}
+
 /// The default placer on the fixture draws no part that small (the fonts' own compositions
-/// never do: the threshold is below them), so completion leaves nothing out for it.
+/// never do: the threshold is below them), so completion leaves nothing out for it. (Its ⿵戊X
+/// and ⿹弓X lie on each other instead: `parts_lying_on_each_other_leave_their_character_out`.)
 #[test]
 fn the_default_draws_the_fixtures_parts_legibly() {
-    for g in complete_chars("SmileySans-compositions.ttf", "𠱣𡘗𢎥𫸧𢦓𢦲𤋆") {
-        assert!(g["codepoint"].as_str().is_some_and(|c| !c.is_empty()), "{g}");
+    let chars = "𠱣𡘗𢎥𫸧𢦓𢦲𤋆";
+    let r = complete_report("SmileySans-compositions.ttf", chars, &[]);
+    for c in chars.chars() {
+        let why = skipped_why(&r, c);
+        assert!(!why.as_deref().is_some_and(|w| w.contains("too small to read")), "{c}: {why:?}");
     }
+    assert!(skipped_why(&r, '𡘗').is_none(), "⿺大虫 is built");
+}
+
+/// Parts lying on each other: neither reads, and the glyph is a blot where the character should
+/// be. The fixture has no form of 戊 around a part (its ⿵ characters are 戍 戌 戎 and the like,
+/// around a stroke), so the default draws 𢦓 ⿵戊刀 with 刀 on 戊's strokes, and 嘁 ⿰口戚 with an
+/// intermediate 戚 ⿵戊尗 drawn so: both are left out, each with why; 𡘗 ⿺大虫 and 坴 ⿱⿱土八土
+/// are drawn with their parts apart and kept. The rule needs the self-check's figures: with
+/// `--no-check` the glyphs are written as drawn.
+#[test]
+fn parts_lying_on_each_other_leave_their_character_out() {
+    let chars = "𢦓嘁𡘗坴";
+    let r = complete_report("SmileySans-compositions.ttf", chars, &[]);
+    for c in "𢦓嘁".chars() {
+        let why = skipped_why(&r, c).unwrap_or_else(|| panic!("{c} was written"));
+        assert!(why.contains("parts lie on each other") && why.contains(&format!("over {:.0} %", 100.0 * MAX_OVERLAP)), "{c}: {why}");
+    }
+    for c in "𡘗坴".chars() {
+        assert_eq!(skipped_why(&r, c), None, "{c}");
+    }
+    let unchecked = complete_report("SmileySans-compositions.ttf", chars, &["--no-check"]);
+    assert!(unchecked["skipped"].as_array().unwrap().is_empty(), "{}", unchecked["skipped"]);
+}
+
+/// The geometric placer with the last part of every two-part request (of intermediates only, with
+/// `intermediates`) moved onto the first: its box's centre on the first part's box's centre.
+struct Overlaying {
+    inner: std::sync::Arc<dyn Placer>,
+    intermediates: bool,
+}
+
+impl Placer for Overlaying {
+    fn name(&self) -> &str {
+        "overlaying"
+    }
+    fn place(&self, em: Rect, requests: &[PlaceRequest<'_>]) -> fontcomplete::error::Result<Vec<Vec<Affine>>> {
+        let mut out = self.inner.place(em, requests)?;
+        for (ts, r) in out.iter_mut().zip(requests) {
+            if ts.len() == 2 && (!self.intermediates || r.target.is_none()) {
+                let to = ts[0].transform_rect_bbox(r.parts[0].bbox).center();
+                let from = ts[1].transform_rect_bbox(r.parts[1].bbox).center();
+                ts[1] = Affine::translate(to - from) * ts[1];
+            }
+        }
+        Ok(out)
+    }
+}
+
+/// Exactly the glyphs whose parts lie on each other are left out, and every character built on
+/// an intermediate drawn so; parts that name strokes (𭅠 ⿱十几: strokes touch and cross where
+/// the designer puts them) do not count. The fixture's compositions are placed by its geometric
+/// placer, with the second part moved onto the first.
+#[test]
+fn every_character_built_on_parts_lying_on_each_other_is_left_out() {
+    let font = SourceFont::open(fixture("SmileySans-compositions.ttf"), 0).unwrap();
+    let pipe = Pipeline::new(&font, IdsTable::builtin(), Default::default());
+    // 嵇 ⿰禾⿱尤山 and 坴 ⿱⿱土八土 are built on an intermediate; 冁 ⿰单展 is not.
+    let opts = Options { plan: PlanOptions { chars: Some("嵇坴冁𭅠".chars().collect()), ..Default::default() }, rebuild_test: false, ..Options::default() };
+    let plan = pipe.plan(&opts).unwrap();
+    let nested = |c: char| plan.items.iter().any(|i| i.target == Some(c) && i.parts.iter().any(|p| matches!(p.source, Source::Planned(_))));
+    assert!(nested('嵇') && nested('坴') && !nested('冁'));
+    let geometric = pipe.placer("geometric", &[]).unwrap();
+    let reference = pipe.reference("auto", &[]).unwrap().expect("the default has a self-check");
+    let left_out = |placer: &dyn Placer, checked: bool| {
+        let mut plan = pipe.plan(&opts).unwrap();
+        let mut glyphs = pipe.compose(&plan, placer, checked.then_some(reference.as_ref()), &opts.compose, &Quiet).unwrap();
+        compose::leave_out_illegible(&mut plan, &mut glyphs, font.num_glyphs);
+        let mut out: Vec<char> = plan.skipped.iter().filter(|s| s.reason.contains("on each other")).map(|s| s.ch).collect();
+        out.sort_unstable();
+        out.into_iter().collect::<String>()
+    };
+    let sorted = |s: &str| {
+        let mut v: Vec<char> = s.chars().collect();
+        v.sort_unstable();
+        v.into_iter().collect::<String>()
+    };
+    assert_eq!(left_out(geometric.as_ref(), true), "");
+    assert_eq!(left_out(&Overlaying { inner: geometric.clone(), intermediates: false }, true), sorted("嵇坴冁"));
+    assert_eq!(left_out(&Overlaying { inner: geometric.clone(), intermediates: true }, true), sorted("嵇坴"));
+    // Without the self-check nothing measures the overlap.
+    assert_eq!(left_out(&Overlaying { inner: geometric.clone(), intermediates: false }, false), "");
 }
 
 /// The geometric placer's inner box for an outer part is not learned from characters around a
@@ -144,7 +251,13 @@ fn an_outer_form_around_a_stroke_is_not_given_a_component() {
     // Around a component, not.
     let p = place(&chong, '虫');
     assert_ne!(p[0].from, Some('犬'));
-    // And the whole completion draws 虫 readably.
-    let g = &complete_chars("SmileySans-strokes.ttf", "𡘗")[0];
+    // And the whole completion does not take it: drawn (without the self-check), 大 is not 犬's
+    // form. This fixture has no other ⿺ character to learn from, and the default's fallback lays
+    // 虫 on 大's strokes, so the default leaves 𡘗 out.
+    let r = complete_report("SmileySans-strokes.ttf", "𡘗", &["--no-check"]);
+    let g = &r["generated"][0];
+    assert_eq!(g["char"], "𡘗");
     assert!(g["parts"][0].get("harvested_from").is_none_or(|s| s != "犬"), "{g}");
+    let r = complete_report("SmileySans-strokes.ttf", "𡘗", &[]);
+    assert!(skipped_why(&r, '𡘗').is_some_and(|w| w.contains("on each other")), "{}", r["skipped"]);
 }

@@ -422,11 +422,15 @@ fn split_output_writes_a_valid_companion_font() {
             assert!(e.outline(g).unwrap().elements().is_empty(), "{name}: U+{cp:04X} has ink");
             assert_eq!(fe.hmtx().unwrap().advance(g), fs.hmtx().unwrap().advance(src_cmap[&0x20]), "{name}: U+{cp:04X}");
         }
-        // The plan completion makes (the pipeline's: with the rebuild test).
+        // The plan completion makes (the pipeline's: with the rebuild test), but for the characters
+        // composition leaves out as unreadable (`compose::leave_out_illegible`), which are in neither.
         let pipe = pipeline::Pipeline::new(&src, IdsTable::builtin(), Default::default());
+        let done = pipe.complete(&Options::default(), &pipeline::Quiet).unwrap();
+        let unreadable: Vec<u32> = done.plan.skipped.iter().filter(|s| s.reason.contains("too small to read") || s.reason.contains("on each other")).map(|s| s.ch as u32).collect();
         let all = pipe.plan(&Options { plan_only: true, ..Options::default() }).unwrap();
-        for it in all.items.iter().filter_map(|i| i.target) {
-            assert!(main_cmap.contains_key(&(it as u32)) || ext_cmap.contains_key(&(it as u32)), "{name}: {it} in neither output");
+        for it in all.items.iter().filter_map(|i| i.target).map(|c| c as u32) {
+            let written = main_cmap.contains_key(&it) || ext_cmap.contains_key(&it);
+            assert_eq!(written, !unreadable.contains(&it), "{name}: U+{it:04X} written: {written}");
         }
         // Same metrics as the main output for the same character.
         let (fm, fe) = (m.font_ref(), e.font_ref());

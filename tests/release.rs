@@ -238,10 +238,20 @@ fn standard_coverage_matches_an_independent_count() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     let have = inked_cmap(&input);
-    let out = dir.path().join("out.ttf");
-    let o = run(&[input.to_str().unwrap(), "--standard", "tgh-1", "-o", out.to_str().unwrap()]);
+    let (out, report) = (dir.path().join("out.ttf"), dir.path().join("r.json"));
+    let o = run(&[input.to_str().unwrap(), "--standard", "tgh-1", "-o", out.to_str().unwrap(), "--report", report.to_str().unwrap()]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let added: std::collections::BTreeSet<u32> = inked_cmap(&out).difference(&have).copied().collect();
+    // Planned, composed, and left out as unreadable (a speck, parts on each other).
+    let r: serde_json::Value = serde_json::from_slice(&std::fs::read(&report).unwrap()).unwrap();
+    let unreadable: std::collections::BTreeSet<u32> = r["skipped"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|s| s["reason"].as_str().is_some_and(|w| w.contains("too small to read") || w.contains("on each other")))
+        .map(|s| s["char"].as_str().unwrap().chars().next().unwrap() as u32)
+        .collect();
+    assert!(added.is_disjoint(&unreadable));
     let list_text = std::fs::read_to_string(&list).unwrap();
     for (k, id) in ["tgh-1", "gb2312"].iter().enumerate() {
         let text = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("data/standards").join(format!("{id}.txt"))).unwrap();
@@ -259,10 +269,12 @@ fn standard_coverage_matches_an_independent_count() {
         assert_eq!(lines.iter().filter(|l| l.split('\t').nth(3) == Some("built")).count() as u64, built, "{id}");
         assert!(lines.iter().all(|l| l.split('\t').count() == 5), "{id}");
         if *id == "tgh-1" {
-            // What completion restricted to the standard adds of it is what the plan counted
-            // (and the other characters it adds are parts those need, e.g. 则 for 侧).
+            // What completion restricted to the standard adds of it is what the plan counted, but
+            // for what composition leaves out as unreadable (and the other characters it adds are
+            // parts those need, e.g. 则 for 侧).
             assert!(built > 100, "{id}: {built}");
-            assert_eq!(added.intersection(&chars).count() as u64, built, "{id}");
+            assert_eq!(added.intersection(&chars).count() as u64 + unreadable.intersection(&chars).count() as u64, built, "{id}");
+            assert!(unreadable.intersection(&chars).count() < 20, "{id}");
             assert!(added.difference(&chars).count() < added.len() / 4, "{id}: {} of {} added are not in it", added.difference(&chars).count(), added.len());
         }
     }

@@ -197,12 +197,13 @@ pub fn evaluate(
         }
         let mut m = HashMap::new();
         let mut ch = HashMap::new();
-        let mut specks = Vec::new();
+        let mut left_out = Vec::new();
         for (c, &i) in &item_of {
-            // Completion leaves such a glyph out (`compose::leave_out_illegible`): not built here either.
+            // Completion leaves such a glyph out (`compose::leave_out_illegible`). Measured here all
+            // the same, and listed: dropped, it would make the placer that draws the most
+            // unreadable glyphs look best, and the rows of two placers would hold other characters.
             if glyphs[i].illegible() {
-                specks.push(*c);
-                continue;
+                left_out.push(*c);
             }
             m.insert(*c, glyphs[i].outline.to_path());
             if let Some(k) = glyphs[i].check {
@@ -211,8 +212,8 @@ pub fn evaluate(
         }
         generated.push(m);
         checks.push(ch);
-        specks.sort_unstable();
-        illegible.insert(p.name.clone(), specks);
+        left_out.sort_unstable();
+        illegible.insert(p.name.clone(), left_out);
     }
 
     let measure = |generated: &[HashMap<char, BezPath>], truth: &[Vec<f32>]| -> Vec<CharResult> {

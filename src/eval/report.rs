@@ -145,8 +145,9 @@ pub struct EvalReport {
     pub tail_px: [f64; 2],
     /// Placer name → its characters over 2 % of the em, worst first.
     pub tail: BTreeMap<String, Vec<TailChar>>,
-    /// Placer name → the held-out characters it drew with a part too small to read
-    /// (`compose::MIN_PART_SIZE`): completion leaves them out, so they have no figures here.
+    /// Placer name → the held-out characters it drew illegibly (`ComposedGlyph::illegible`: a
+    /// part too small to read, `compose::MIN_PART_SIZE`, or parts lying on each other,
+    /// `compose::MAX_OVERLAP`): completion leaves them out; they are measured here all the same.
     pub illegible: BTreeMap<String, Vec<char>>,
     pub chars: Vec<CharResult>,
     /// A variable font's figures at each `--location` ("wght=900"), same fields.

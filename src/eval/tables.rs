@@ -133,7 +133,7 @@ impl EvalReport {
         );
         let _ = writeln!(s, "tail: share of characters with chamfer over 2 % / 4 % of the em ({:.2} / {:.2} px)", self.tail_px[0], self.tail_px[1]);
         for (name, chars) in self.illegible.iter().filter(|(_, c)| !c.is_empty()) {
-            let _ = writeln!(s, "{name}: {} drawn with a part too small to read, left out as completion does (unbuilt): {}", chars.len(), chars.iter().collect::<String>());
+            let _ = writeln!(s, "{name}: {} drawn with a part too small to read or parts on each other (completion leaves them out; measured here): {}", chars.len(), chars.iter().collect::<String>());
         }
         let _ = writeln!(s, "{:<16} {:>5} {:>5} {:>5}  {:<10} {:>7} {:>7} {:>7} {:>8} {:>6} {:>6}", "layout", "n", "diff", "unblt", "placer", "MAE", "RMSE", "IoU", "chamfer", ">2%", ">4%");
         for r in &self.rows {
