@@ -10,7 +10,8 @@
 //! ([`stroke_width`]) and `k` = [`ComposeOptions::stroke_compensation`] (0.75 by default, chosen on
 //! the development fonts: docs/results.md, "Stroke compensation") — but never more than 30 % of
 //! the part's moved counters along that axis ([`counters`]), so a part squeezed hard keeps its
-//! counters open rather than its full weight. Harvested positional forms are
+//! counters open rather than its full weight; 30 % in all, for a part nested in parts that were
+//! emboldened where they were built ([`StrokeStats::filled`]). Harvested positional forms are
 //! drawn at their weight already and are left alone. An emboldened part is no longer an affine
 //! copy of its glyph, so its character is written as a simple glyph, not a composite; `0`
 //! keeps pure affine copies (and composites).
@@ -200,6 +201,10 @@ pub struct ComposedGlyph {
     /// own parts lie on each other is drawn so in every character built on it. 0 without a
     /// self-check. Over [`MAX_OVERLAP`] the parts cannot be read ([`leave_out_illegible`]).
     pub most_overlap: f64,
+    /// The share of its parts' counters (as the font draws them) that stroke compensation has
+    /// filled, along x and y, the most of any part at any level of composition: where a glyph
+    /// built on this one may go on ([`place_part`]).
+    pub counters_filled: [f64; 2],
 }
 
 impl ComposedGlyph {
@@ -249,6 +254,7 @@ impl ComposedGlyph {
             masters: Vec::new(),
             smallest_part: 1.0,
             most_overlap: 0.0,
+            counters_filled: [0.0; 2],
         }
     }
 }
@@ -321,22 +327,44 @@ pub fn compose(font: &SourceFont, plan: &Plan, placer: &dyn Placer, em: Rect, pr
 /// CJK SC and TW-Kai: the same shares over 2 % and 4 % of the em, IoU and chamfer within 0.001).
 const MAX_COUNTER_FILL: f64 = 0.3;
 
-/// The part moved by `t`, with its stroke weight compensated (module docs): (outline, emboldened).
-pub(crate) fn place_part(own: &BezPath, t: Affine, stats: StrokeStats, k: f64) -> (BezPath, bool) {
+/// How a part's weight was compensated ([`place_part`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub(crate) struct Weight {
+    /// The part was emboldened (no longer an affine copy of its outline).
+    pub emboldened: bool,
+    /// The share of its counters as first drawn (a glyph of the font, or a harvested form) that
+    /// emboldening has filled, along x and y, through every level of composition
+    /// ([`StrokeStats::filled`]).
+    pub filled: [f64; 2],
+}
+
+/// The part moved by `t`, with its stroke weight compensated (module docs).
+pub(crate) fn place_part(own: &BezPath, t: Affine, stats: StrokeStats, k: f64) -> (BezPath, Weight) {
     let moved = transform_path(own, t);
+    let unchanged = Weight { emboldened: false, filled: stats.filled };
     if k == 0.0 {
-        return (moved, false);
+        return (moved, unchanged);
     }
     let c = t.as_coeffs();
     let (sx, sy) = (c[0].hypot(c[1]), c[2].hypot(c[3]));
-    // The weight given back, but at most 30 % of each (moved) counter: a part squeezed hard
-    // (貝貝 at the top of 嬰) keeps its counters open rather than its full weight.
-    let give = |s: f64, counter: f64| (k * (1.0 - s) * stats.width).min(MAX_COUNTER_FILL * s * counter);
-    let (dx, dy) = (give(sx, stats.counter_x), give(sy, stats.counter_y));
+    // The weight given back, but at most 30 % of each (moved) counter as first drawn: a part
+    // squeezed hard (貝貝 at the top of 嬰) keeps its counters open rather than its full weight.
+    // A composed part was emboldened already where it was built, and its counters are what
+    // that left (`filled` of the first ones): only the rest of the 30 % may go, or a dense part
+    // nested a few levels down (鬯 in 𤓄 ⿰火⿱木⿱冖⿰鬯又) closes a little more at every level,
+    // into a blot.
+    let give = |s: f64, counter: f64, filled: f64| {
+        let room = (MAX_COUNTER_FILL - filled).max(0.0) / (1.0 - filled).max(1e-6) * s * counter;
+        let d = (k * (1.0 - s) * stats.width).min(room);
+        (d, (filled + d * (1.0 - filled) / (s * counter)).clamp(0.0, MAX_COUNTER_FILL))
+    };
+    let [fx, fy] = stats.filled;
+    let ((dx, fx), (dy, fy)) = (give(sx, stats.counter_x, fx), give(sy, stats.counter_y, fy));
     if !(dx.is_finite() && dy.is_finite()) || dx.abs().max(dy.abs()) < MIN_EMBOLDEN {
-        return (moved, false);
+        return (moved, unchanged);
     }
-    (embolden(&moved, dx, dy), true)
+    let filled = [fx, fy].map(|f| if f.is_finite() { f } else { 0.0 });
+    (embolden(&moved, dx, dy), Weight { emboldened: true, filled })
 }
 
 /// Places and composes every item of the plan; with a `reference` placer, every glyph is also
@@ -396,7 +424,7 @@ pub fn compose_with(font: &SourceFont, plan: &Plan, placer: &dyn Placer, referen
             .filter_map(|j| {
                 out[j].as_ref().map(|g| {
                     let path = g.outline.to_path();
-                    let (b, w) = (path.bounding_box(), stats(&path));
+                    let (b, w) = (path.bounding_box(), StrokeStats { filled: g.counters_filled, ..stats(&path) });
                     (j, (path, b, w))
                 })
             })
@@ -459,9 +487,10 @@ pub fn compose_with(font: &SourceFont, plan: &Plan, placer: &dyn Placer, referen
                     Some(all)
                 }
             };
-            // The parts of item `i` drawn with placements `ts`: (outlines, whether one was emboldened).
-            let draw = |i: usize, req: &PlaceRequest<'_>, ts: &[Placed]| -> (Vec<BezPath>, bool) {
-                let mut emboldened = false;
+            // The parts of item `i` drawn with placements `ts`: (outlines, their weight: whether one
+            // was emboldened, the most any part's counters are filled).
+            let draw = |i: usize, req: &PlaceRequest<'_>, ts: &[Placed]| -> (Vec<BezPath>, Weight) {
+                let mut weight = Weight::default();
                 let mut drawn: Vec<BezPath> = Vec::with_capacity(ts.len());
                 for ((p, t), src) in req.parts.iter().zip(ts).zip(&plan.items[i].parts) {
                     match &t.outline {
@@ -472,13 +501,14 @@ pub fn compose_with(font: &SourceFont, plan: &Plan, placer: &dyn Placer, referen
                                 Source::Existing(g) => existing[&g].2,
                                 Source::Planned(j) => planned_parts[&j].2,
                             };
-                            let (moved, bold) = place_part(p.outline, t.transform, stats, opts.stroke_compensation);
-                            emboldened |= bold;
+                            let (moved, w) = place_part(p.outline, t.transform, stats, opts.stroke_compensation);
+                            weight.emboldened |= w.emboldened;
+                            weight.filled = [0, 1].map(|a| weight.filled[a].max(w.filled[a]));
                             drawn.push(moved);
                         }
                     }
                 }
-                (drawn, emboldened)
+                (drawn, weight)
             };
             let rebuilt = |i: usize, req: &PlaceRequest<'_>| -> f64 {
                 plan.rebuilds.as_ref().map_or(0.0, |d| {
@@ -487,20 +517,20 @@ pub fn compose_with(font: &SourceFont, plan: &Plan, placer: &dyn Placer, referen
                 })
             };
             let figures = plan.rebuilds.as_ref().map_or_else(check::FontFigures::default, |d| d.figures);
-            // Drawn and checked: (outlines, emboldened, placements, check).
-            type Drawing = (Vec<BezPath>, bool, Vec<Placed>, Option<Check>);
+            // Drawn and checked: (outlines, weight, placements, check).
+            type Drawing = (Vec<BezPath>, Weight, Vec<Placed>, Option<Check>);
             let mut drawings: Vec<Drawing> = chunk
                 .par_iter()
                 .zip(requests.par_iter().zip(transforms.into_par_iter()))
                 .enumerate()
                 .map(|(k, (&i, (req, ts)))| {
-                    let (drawn, emboldened) = draw(i, req, &ts);
+                    let (drawn, weight) = draw(i, req, &ts);
                     let check = references.as_ref().map(|refs| {
                         let (second, by_fallback) = &refs[k];
                         let other: Vec<(&BezPath, Affine)> = req.parts.iter().zip(second).map(|(p, r)| (p.outline, *r)).collect();
                         check::check(em, req.layout, &check_parts(&drawn, &other, &ts), rebuilt(i, req), figures, *by_fallback)
                     });
-                    (drawn, emboldened, ts, check)
+                    (drawn, weight, ts, check)
                 })
                 .collect();
             // Each glyph `k` composed again with `alt` (another placement of the same parts); the
@@ -579,14 +609,14 @@ pub fn compose_with(font: &SourceFont, plan: &Plan, placer: &dyn Placer, referen
             let composed: Vec<ComposedGlyph> = chunk
                 .par_iter()
                 .zip(drawings.into_par_iter())
-                .map(|(&i, (drawn, emboldened, ts, check))| {
+                .map(|(&i, (drawn, weight, ts, check))| {
                     // Kept compactly until the font is written ([`Outline`]).
                     let outline = Outline::concat(&drawn);
                     // The glyphs each part is drawn from (intermediates expanded), and the exact
                     // composition: those glyphs, or the harvested form that replaced the part.
                     let mut components = Vec::with_capacity(ts.len());
                     let mut exact: Vec<(Drawn, Affine)> = Vec::with_capacity(ts.len());
-                    let mut is_exact = !emboldened;
+                    let mut is_exact = !weight.emboldened;
                     for (p, t) in plan.items[i].parts.iter().zip(ts.iter()) {
                         let start = exact.len();
                         match p.source {
@@ -644,7 +674,7 @@ pub fn compose_with(font: &SourceFont, plan: &Plan, placer: &dyn Placer, referen
                             Source::Existing(_) => None,
                         })
                         .fold(own_overlap, f64::max);
-                    ComposedGlyph { item: i, gid: gids[i], outline, components, transforms: ts.iter().map(|t| t.transform).collect(), harvested_from: ts.iter().map(|t| t.from).collect(), exact, check, forms: ts.iter().map(|t| t.outline.clone()).collect(), masters: Vec::new(), smallest_part, most_overlap }
+                    ComposedGlyph { item: i, gid: gids[i], outline, components, transforms: ts.iter().map(|t| t.transform).collect(), harvested_from: ts.iter().map(|t| t.from).collect(), exact, check, forms: ts.iter().map(|t| t.outline.clone()).collect(), masters: Vec::new(), smallest_part, most_overlap, counters_filled: weight.filled }
                 })
                 .collect();
             drop(requests);
@@ -729,12 +759,17 @@ pub(crate) struct StrokeStats {
     /// ([`counters`]); infinite where there is none.
     pub counter_x: f64,
     pub counter_y: f64,
+    /// The share of the outline's counters as first drawn that emboldening has filled already,
+    /// along x and y: 0 for a glyph of the font; for a composed part, the most of any of its
+    /// parts ([`ComposedGlyph::counters_filled`]).
+    pub filled: [f64; 2],
 }
 
 impl StrokeStats {
+    /// The statistics of a glyph of the font (nothing filled).
     pub fn of(path: &BezPath, em: Rect) -> StrokeStats {
         let (counter_x, counter_y) = counters(path, em);
-        StrokeStats { width: stroke_width(path), counter_x, counter_y }
+        StrokeStats { width: stroke_width(path), counter_x, counter_y, filled: [0.0; 2] }
     }
 }
 
@@ -1095,6 +1130,31 @@ mod tests {
         assert!((fx - 60.0).abs() < 1e-6 && (fy - 40.0).abs() < 1e-6, "{fx} {fy}");
     }
 
+    /// A dense part built into a part and shrunk again (鬯 in 𤓄 ⿰火⿱木⿱冖⿰鬯又, three levels
+    /// down) gets no more than 30 % of its counters filled in all: each level only the rest.
+    /// Measured on a real glyph: 瓤 of the Smiley Sans fixture (a dense bold outline), squeezed
+    /// to 0.6 in both axes twice, its median counters after against its own scaled by 0.36.
+    #[test]
+    fn nested_compensation_fills_no_more_of_the_counters_in_all() {
+        let font = crate::font::SourceFont::open(std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("fonts-fixtures/SmileySans-compositions.ttf"), 0).unwrap();
+        let em = font.em_box();
+        let own = font.outline(font.cmap()[&('瓤' as u32)]).unwrap();
+        let squeeze = Affine::scale(0.6);
+        let once = place_part(&own, squeeze, StrokeStats::of(&own, em), 0.75);
+        assert!(once.1.emboldened && once.1.filled.iter().all(|&f| f > 0.0 && f <= MAX_COUNTER_FILL + 1e-9), "{:?}", once.1);
+        // The part as a composed intermediate: its statistics carry what was filled.
+        let stats = StrokeStats { filled: once.1.filled, ..StrokeStats::of(&once.0, em) };
+        let twice = place_part(&once.0, squeeze, stats, 0.75);
+        let (c0, c2) = (counters(&own, em), counters(&twice.0, em));
+        for (axis, (before, after)) in [("x", (c0.0, c2.0)), ("y", (c0.1, c2.1))] {
+            let fill = 1.0 - after / (0.36 * before);
+            assert!(fill < MAX_COUNTER_FILL + 0.05, "{axis}: {:.0} % of the counters filled ({before:.1} → {after:.1} units)", 100.0 * fill);
+        }
+        // Filled to the limit already, a part is not made heavier again.
+        let full = StrokeStats { filled: [MAX_COUNTER_FILL; 2], ..StrokeStats::of(&own, em) };
+        assert!(!place_part(&own, squeeze, full, 0.75).1.emboldened);
+    }
+
     #[test]
     fn compensation_is_limited_by_the_counters_and_off_at_zero() {
         let bars = {
@@ -1104,13 +1164,13 @@ mod tests {
         };
         let stats = StrokeStats::of(&bars, Rect::new(0.0, 0.0, 1000.0, 1000.0));
         let squeeze = Affine::scale_non_uniform(0.5, 1.0);
-        let (plain, bold) = place_part(&bars, squeeze, stats, 0.0);
-        assert!(!bold);
+        let (plain, w) = place_part(&bars, squeeze, stats, 0.0);
+        assert!(!w.emboldened);
         assert_eq!(plain, transform_path(&bars, squeeze));
         // k · (1 − s) · w = 0.75 · 0.5 · w ≈ 21 total in x (w ≈ 56: the bar ends count in the
         // perimeter), under 30 % of the moved counter (100 · 0.3 = 30).
-        let (out, bold) = place_part(&bars, squeeze, stats, 0.75);
-        assert!(bold);
+        let (out, w) = place_part(&bars, squeeze, stats, 0.75);
+        assert!(w.emboldened);
         let b = out.bounding_box();
         assert!((b.width() - (160.0 + 0.375 * stats.width)).abs() < 1e-6, "{b:?}");
         assert!((b.height() - 800.0).abs() < 1e-6, "no change along y (scale 1): {b:?}");

@@ -183,6 +183,9 @@ fn draw_at(font: &SourceFont, coords: &[F2Dot14], plan: &Plan, glyphs: &[Compose
     let unshear = shear.inverse();
     let n = plan.items.len();
     let mut upright: Vec<Option<BezPath>> = vec![None; n];
+    // How much of each item's parts' counters stroke compensation filled there, as in
+    // `compose` (`StrokeStats::filled`): where a glyph built on it may go on.
+    let mut filled: Vec<[f64; 2]> = vec![[0.0; 2]; n];
     // The existing parts at this master, each drawn once.
     let needed = || plan.items.iter().zip(need).filter(|(_, n)| **n).map(|(i, _)| i);
     let form_sources = glyphs.iter().zip(need).filter(|(_, n)| **n).flat_map(|(g, _)| g.forms.iter().flatten()).filter_map(|f| forms.0.get(&(Arc::as_ptr(f) as usize)).map(|(g, _)| *g));
@@ -205,12 +208,13 @@ fn draw_at(font: &SourceFont, coords: &[F2Dot14], plan: &Plan, glyphs: &[Compose
     let max_depth = plan.items.iter().map(|i| i.depth).max().unwrap_or(0);
     for depth in 1..=max_depth {
         let wave: Vec<usize> = (0..n).filter(|&i| plan.items[i].depth == depth && need[i]).collect();
-        let done: Vec<(usize, Result<BezPath>)> = wave
+        let done: Vec<(usize, Result<(BezPath, [f64; 2])>)> = wave
             .par_iter()
             .map(|&i| {
                 let g = &glyphs[i];
                 let r = (|| {
                     let mut all = BezPath::new();
+                    let mut most = [0.0f64; 2];
                     for (k, src) in plan.items[i].parts.iter().enumerate() {
                         // The default's transforms are in the font's frame: back to upright.
                         let t = unshear * g.transforms[k] * shear;
@@ -228,20 +232,24 @@ fn draw_at(font: &SourceFont, coords: &[F2Dot14], plan: &Plan, glyphs: &[Compose
                                 Source::Existing(gid) => (&drawn[&gid], existing_stats[&gid]),
                                 Source::Planned(j) => {
                                     let o = upright[j].as_ref().ok_or_else(|| Error::Internal(format!("plan order broken at item {i}")))?;
-                                    (o, stats(o))
+                                    (o, StrokeStats { filled: filled[j], ..stats(o) })
                                 }
                             };
-                            compose::place_part(own, t, st, opts.stroke_compensation).0
+                            let (placed, w) = compose::place_part(own, t, st, opts.stroke_compensation);
+                            most = [0, 1].map(|a| most[a].max(w.filled[a]));
+                            placed
                         };
                         all.extend(placed.elements().iter().copied());
                     }
-                    Ok(all)
+                    Ok((all, most))
                 })();
                 (i, r)
             })
             .collect();
         for (i, r) in done {
-            upright[i] = Some(r?);
+            let (path, most) = r?;
+            upright[i] = Some(path);
+            filled[i] = most;
         }
     }
     Ok(upright
