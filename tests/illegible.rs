@@ -261,3 +261,27 @@ fn an_outer_form_around_a_stroke_is_not_given_a_component() {
     let r = complete_report("SmileySans-strokes.ttf", "𡘗", &[]);
     assert!(skipped_why(&r, '𡘗').is_some_and(|w| w.contains("on each other")), "{}", r["skipped"]);
 }
+
+/// `eval` measures the held-out characters completion would leave out (dropped, they would make
+/// the placer that draws the most unreadable glyphs look best), lists them, and marks them in the
+/// proofs. The fixture's default draws three of its held-out ⿺ characters with parts on each
+/// other (勉 ⿺免力, 题 ⿺是页, 魁 ⿺鬼斗: its few ⿺ sources give those outer parts no room).
+#[test]
+fn eval_measures_and_marks_what_completion_leaves_out() {
+    let dir = tempfile::tempdir().unwrap();
+    let input = fixture("SmileySans-compositions.ttf");
+    let o = run(&["eval", input.to_str().unwrap(), "--placer", "auto", "--layouts", "NL03-LowerLeft", "--json", "--proof", dir.path().to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let r: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let left: Vec<char> = r["illegible"]["auto"].as_array().unwrap().iter().map(|c| c.as_str().unwrap().chars().next().unwrap()).collect();
+    assert!(left.contains(&'勉') && left.contains(&'魁'), "{left:?}");
+    let chars = r["chars"].as_array().unwrap();
+    for c in &left {
+        let row = chars.iter().find(|x| x["ch"] == c.to_string()).unwrap_or_else(|| panic!("{c} not in the report"));
+        assert!(row["metrics"][0]["chamfer"].as_f64().is_some(), "{c} is measured: {row}");
+    }
+    let n = chars.len() as u64;
+    assert_eq!(r["rows"].as_array().unwrap().iter().find(|x| x["layout"] == "all").unwrap()["placers"]["auto"]["n"], n);
+    let html = std::fs::read_to_string(dir.path().join("index.html")).unwrap();
+    assert!(html.contains("<b>left out</b> by completion (auto)"));
+}

@@ -150,7 +150,12 @@ pub(crate) fn write_proofs(dir: &Path, d: &ProofData<'_>, columns: usize) -> Res
             for ch in chars {
                 let c = r.chars.iter().find(|c| c.ch == *ch).unwrap();
                 let figs: Vec<String> = c.metrics.iter().map(|m| m.map(|m| format!("{:.2}/{:.1}px", m.iou, m.chamfer)).unwrap_or_else(|| "–".into())).collect();
-                let mark = if c.different { format!("<br>plan {}", html_escape(c.planned.as_deref().unwrap_or(""))) } else { String::new() };
+                let mut mark = if c.different { format!("<br>plan {}", html_escape(c.planned.as_deref().unwrap_or(""))) } else { String::new() };
+                // Measured here, but completion leaves it out (a speck, parts on each other).
+                let left: Vec<&str> = r.placers.iter().filter(|n| r.illegible.get(*n).is_some_and(|v| v.contains(ch))).map(String::as_str).collect();
+                if !left.is_empty() {
+                    mark.push_str(&format!("<br><b>left out</b> by completion ({})", html_escape(&left.join(", "))));
+                }
                 html.push_str(&format!(
                     "<td style=\"width:{step}px;max-width:{step}px\" title=\"U+{:04X} {}\">{} {}<br>{}{}</td>",
                     *ch as u32,
