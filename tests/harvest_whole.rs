@@ -209,3 +209,62 @@ fn upper_right_enclosure_keeps_its_inner_stroke() {
         assert!(g.bbox.y1 < f.bbox.y1 - 0.3 * (f.bbox.y1 - f.bbox.y0), "{ch}: the inner part reaches up to 气's strokes");
     }
 }
+
+/// Reverses the counters (contours inside another contour of the other direction) of every simple
+/// glyph of a TrueType font but those of `keep`'s characters: the fonts' own defect, WenQuanYi Zen
+/// Hei's 憴, whose 黽 is drawn so and renders as a blot. Prints how many glyphs it changed.
+const BREAK_COUNTERS: &str = r#"import sys
+from fontTools.ttLib import TTFont
+src, dst, keep = sys.argv[1], sys.argv[2], sys.argv[3]
+f = TTFont(src); glyf = f['glyf']; cmap = f.getBestCmap()
+keep_names = {cmap[ord(c)] for c in keep}
+def area(pts):
+    return sum(pts[i][0] * pts[(i + 1) % len(pts)][1] - pts[(i + 1) % len(pts)][0] * pts[i][1] for i in range(len(pts))) / 2
+broken = 0
+for name in f.getGlyphOrder():
+    g = glyf[name]
+    if name in keep_names or g.isComposite() or g.numberOfContours < 2:
+        continue
+    coords, ends, flags = list(g.coordinates), list(g.endPtsOfContours), list(g.flags)
+    starts = [0] + [e + 1 for e in ends[:-1]]
+    cs = [(s, e) for s, e in zip(starts, ends)]
+    boxes = [(min(p[0] for p in coords[s:e + 1]), min(p[1] for p in coords[s:e + 1]), max(p[0] for p in coords[s:e + 1]), max(p[1] for p in coords[s:e + 1])) for s, e in cs]
+    areas = [area(coords[s:e + 1]) for s, e in cs]
+    changed = False
+    for i, (s, e) in enumerate(cs):
+        inside = any(j != i and boxes[j][0] <= boxes[i][0] and boxes[j][1] <= boxes[i][1] and boxes[j][2] >= boxes[i][2] and boxes[j][3] >= boxes[i][3] and areas[j] * areas[i] < 0 for j in range(len(cs)))
+        if inside:
+            coords[s:e + 1] = coords[s:e + 1][::-1]
+            flags[s:e + 1] = flags[s:e + 1][::-1]
+            changed = True
+    if changed:
+        from fontTools.ttLib.tables._g_l_y_f import GlyphCoordinates
+        g.coordinates = GlyphCoordinates(coords); g.flags = bytearray(flags)
+        broken += 1
+f.save(dst)
+print(broken)
+"#;
+
+/// A source glyph that draws a part's counters the outline's way (they add no ink: the font
+/// renders the part as a blot) gives that part no form. The Smiley Sans fixture with every glyph's
+/// counters reversed but 革's and 月's: 䩗 ⿰革月 took 革 from 鞋 and 月 from 朋, both blots, every
+/// other check passing; it is now drawn from the stand-alone components, whose counters read.
+#[test]
+fn a_form_whose_counters_are_drawn_as_ink_is_not_used() {
+    let dir = tempfile::tempdir().unwrap();
+    let broken = dir.path().join("broken.ttf");
+    let n: usize = String::from_utf8(common::python(BREAK_COUNTERS, &[common::fixture("SmileySans-compositions.ttf").as_os_str(), broken.as_os_str(), std::ffi::OsStr::new("革月")])).unwrap().trim().parse().unwrap();
+    assert!(n > 500, "{n} glyphs broken");
+    let (out, report) = (dir.path().join("out.ttf"), dir.path().join("r.json"));
+    let o = common::run(&[broken.to_str().unwrap(), "-o", out.to_str().unwrap(), "--chars", "䩗", "--report", report.to_str().unwrap(), "--log", "error"]);
+    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+    let r: serde_json::Value = serde_json::from_slice(&std::fs::read(&report).unwrap()).unwrap();
+    let g = &r["generated"][0];
+    assert_eq!(g["char"], "䩗");
+    for p in g["parts"].as_array().unwrap() {
+        assert!(p.get("harvested_from").is_none(), "{} drawn from a source whose counters are ink: {g}", p["text"]);
+    }
+    // In the untouched fixture the same character is built from harvested forms.
+    let g = &common::complete_chars("SmileySans-compositions.ttf", "䩗")[0];
+    assert!(g["parts"][1].get("harvested_from").is_some(), "{g}");
+}

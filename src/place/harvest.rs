@@ -1735,7 +1735,63 @@ fn judge_slot(c: &Composition, slot: usize, g: &BezPath, gb: Rect, r: &Standalon
     if iou < min_iou {
         return Slot::Refused(Refusal::Shape);
     }
+    // Counters drawn as ink ([`MAX_HIDDEN_CONTOURS`]): contours that are not the component's.
+    let hidden = hidden_contours(g);
+    if hidden > MAX_HIDDEN_CONTOURS && hidden > hidden_contours(&r.0) + MAX_HIDDEN_CONTOURS {
+        return Slot::Refused(Refusal::Contours);
+    }
     Slot::Passed(iou)
+}
+
+/// A harvested group may have at most this many more hidden contours ([`hidden_contours`]) than
+/// its stand-alone component. A source glyph can draw a part with its counters' contours turned
+/// the outline's way, so that they add no ink and draw no counter: the font itself renders the
+/// part as a blot. WenQuanYi Zen Hei's 憴 draws 黽 so (7 of its 8 contours hidden), and passes
+/// every other check: the ink ratio (the signed area counts the counters as ink: 2.3 against
+/// 2.5), the contour count, the shape at 24 px (a block lies within a pixel of 黽's strokes);
+/// held out, 澠 ⿰氵黽 took that 黽 and was drawn as 氵 and a block.
+const MAX_HIDDEN_CONTOURS: usize = 1;
+
+/// The contours of an outline that change no pixel: wherever they are (at up to 9 points of a
+/// grid over their box inside them), the other contours' winding is already ink, and stays ink
+/// with theirs added (nonzero fill). A counter drawn the outline's way is one; a stroke that only
+/// partly overlaps another is not.
+fn hidden_contours(p: &BezPath) -> usize {
+    let cs = super::geometric::contours(p);
+    if cs.len() < 2 {
+        return 0;
+    }
+    let boxes: Vec<Rect> = cs.iter().map(|c| c.bounding_box()).collect();
+    let within = |a: Rect, b: Rect| a.x0 >= b.x0 && a.x1 <= b.x1 && a.y0 >= b.y0 && a.y1 <= b.y1;
+    let mut n = 0;
+    for (i, c) in cs.iter().enumerate() {
+        // Only a contour inside another's box can be hidden by it (a cheap first test).
+        if !boxes.iter().enumerate().any(|(j, b)| j != i && within(boxes[i], *b)) {
+            continue;
+        }
+        let b = boxes[i];
+        let mut seen = 0;
+        let mut hidden = true;
+        'grid: for gy in 1..4 {
+            for gx in 1..4 {
+                let pt = kurbo::Point::new(b.x0 + b.width() * gx as f64 / 4.0, b.y0 + b.height() * gy as f64 / 4.0);
+                let own = c.winding(pt);
+                if own == 0 {
+                    continue;
+                }
+                seen += 1;
+                let others: i32 = cs.iter().enumerate().filter(|&(j, _)| j != i).map(|(_, d)| d.winding(pt)).sum();
+                if others == 0 || others + own == 0 {
+                    hidden = false;
+                    break 'grid;
+                }
+            }
+        }
+        if hidden && seen > 0 {
+            n += 1;
+        }
+    }
+    n
 }
 
 impl Placer for HarvestPlacer {
