@@ -22,24 +22,36 @@ use fontcomplete::place::{PlaceRequest, Placer};
 use fontcomplete::plan::{PlanOptions, Source};
 use kurbo::{Affine, Rect, Shape};
 
+/// How [`Moving`] moves the last part of a two-part request.
+#[derive(Clone, Copy)]
+enum Move {
+    /// Drawn at this share of its size, about the centre of where the placer put it.
+    Shrink(f64),
+    /// Onto the first part: its box's centre on the first part's box's centre.
+    Onto,
+}
+
 /// The geometric placer with the last part of every two-part request (of intermediates only, with
-/// `intermediates`) drawn at `scale` of its size, about the centre of where the placer put it.
-struct Shrinking {
+/// `intermediates`) moved by `how`.
+struct Moving {
     inner: std::sync::Arc<dyn Placer>,
-    scale: f64,
+    how: Move,
     intermediates: bool,
 }
 
-impl Placer for Shrinking {
+impl Placer for Moving {
     fn name(&self) -> &str {
-        "shrinking"
+        "moving"
     }
     fn place(&self, em: Rect, requests: &[PlaceRequest<'_>]) -> fontcomplete::error::Result<Vec<Vec<Affine>>> {
         let mut out = self.inner.place(em, requests)?;
         for (ts, r) in out.iter_mut().zip(requests) {
             if ts.len() == 2 && (!self.intermediates || r.target.is_none()) {
                 let c = ts[1].transform_rect_bbox(r.parts[1].bbox).center().to_vec2();
-                ts[1] = Affine::translate(c) * Affine::scale(self.scale) * Affine::translate(-c) * ts[1];
+                ts[1] = match self.how {
+                    Move::Shrink(scale) => Affine::translate(c) * Affine::scale(scale) * Affine::translate(-c) * ts[1],
+                    Move::Onto => Affine::translate(ts[0].transform_rect_bbox(r.parts[0].bbox).center().to_vec2() - c) * ts[1],
+                };
             }
         }
         Ok(out)
@@ -61,7 +73,7 @@ fn a_part_too_small_to_read_leaves_its_character_out() {
     let geometric = pipe.placer("geometric", &[]).unwrap();
     // (scale, intermediates only) → the characters left out.
     for (scale, intermediates, out) in [(1.0, false, ""), (0.6, false, ""), (0.2, false, "𠱣𡘗𢎥𫸧"), (0.2, true, "𠱣")] {
-        let placer = Shrinking { inner: geometric.clone(), scale, intermediates };
+        let placer = Moving { inner: geometric.clone(), how: Move::Shrink(scale), intermediates };
         let mut plan = pipe.plan(&opts).unwrap();
         let mut glyphs = pipe.compose(&plan, &placer, None, &opts.compose, &Quiet).unwrap();
         let n = compose::leave_out_illegible(&mut plan, &mut glyphs, font.num_glyphs);
@@ -132,30 +144,6 @@ fn parts_lying_on_each_other_leave_their_character_out() {
     assert!(unchecked["skipped"].as_array().unwrap().is_empty(), "{}", unchecked["skipped"]);
 }
 
-/// The geometric placer with the last part of every two-part request (of intermediates only, with
-/// `intermediates`) moved onto the first: its box's centre on the first part's box's centre.
-struct Overlaying {
-    inner: std::sync::Arc<dyn Placer>,
-    intermediates: bool,
-}
-
-impl Placer for Overlaying {
-    fn name(&self) -> &str {
-        "overlaying"
-    }
-    fn place(&self, em: Rect, requests: &[PlaceRequest<'_>]) -> fontcomplete::error::Result<Vec<Vec<Affine>>> {
-        let mut out = self.inner.place(em, requests)?;
-        for (ts, r) in out.iter_mut().zip(requests) {
-            if ts.len() == 2 && (!self.intermediates || r.target.is_none()) {
-                let to = ts[0].transform_rect_bbox(r.parts[0].bbox).center();
-                let from = ts[1].transform_rect_bbox(r.parts[1].bbox).center();
-                ts[1] = Affine::translate(to - from) * ts[1];
-            }
-        }
-        Ok(out)
-    }
-}
-
 /// Exactly the glyphs whose parts lie on each other are left out, and every character built on
 /// an intermediate drawn so; parts that name strokes (𭅠 ⿱十几: strokes touch and cross where
 /// the designer puts them) do not count. The fixture's compositions are placed by its geometric
@@ -185,10 +173,10 @@ fn every_character_built_on_parts_lying_on_each_other_is_left_out() {
         v.into_iter().collect::<String>()
     };
     assert_eq!(left_out(geometric.as_ref(), true), "");
-    assert_eq!(left_out(&Overlaying { inner: geometric.clone(), intermediates: false }, true), sorted("嵇坴冁"));
-    assert_eq!(left_out(&Overlaying { inner: geometric.clone(), intermediates: true }, true), sorted("嵇坴"));
+    assert_eq!(left_out(&Moving { inner: geometric.clone(), how: Move::Onto, intermediates: false }, true), sorted("嵇坴冁"));
+    assert_eq!(left_out(&Moving { inner: geometric.clone(), how: Move::Onto, intermediates: true }, true), sorted("嵇坴"));
     // Without the self-check nothing measures the overlap.
-    assert_eq!(left_out(&Overlaying { inner: geometric.clone(), intermediates: false }, false), "");
+    assert_eq!(left_out(&Moving { inner: geometric.clone(), how: Move::Onto, intermediates: false }, false), "");
 }
 
 /// The geometric placer's inner box for an outer part is not learned from characters around a
