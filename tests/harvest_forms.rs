@@ -122,7 +122,7 @@ fn dump_groups() {
     }
 }
 
-/// `HARVEST_FONT=path HARVEST_LAYOUT=NL02 HARVEST_SLOT=0 HARVEST_CHAR=浦 cargo test --test harvest_forms list_forms -- --ignored --nocapture`
+/// `HARVEST_FONT=path [HARVEST_INDEX=2] HARVEST_LAYOUT=NL02 HARVEST_SLOT=0 HARVEST_CHAR=浦 cargo test --test harvest_forms list_forms -- --ignored --nocapture`
 #[test]
 #[ignore]
 fn list_forms() {
@@ -130,10 +130,13 @@ fn list_forms() {
     let layout = Layout::from_code(&std::env::var("HARVEST_LAYOUT").unwrap()).unwrap();
     let slot: usize = std::env::var("HARVEST_SLOT").unwrap().parse().unwrap();
     let c = std::env::var("HARVEST_CHAR").unwrap().chars().next().unwrap();
-    let (_, h, _) = harvest(std::path::Path::new(&path), 0);
+    let index: u32 = std::env::var("HARVEST_INDEX").map_or(0, |i| i.parse().unwrap());
+    let (font, h, _) = harvest(std::path::Path::new(&path), index);
     for f in h.forms(layout, slot, c) {
-        println!("{} iou {:.2} box {:?}", f.source, f.iou, f.bbox);
-        for g in h.forms(layout, 1 - slot.min(1), c) { let _ = g; }
+        // Each form drawn at 128 px in the em, to look at.
+        let file = format!("/tmp/form-{c}-{}.png", f.source);
+        fontcomplete::raster::save_png(std::path::Path::new(&file), &fontcomplete::raster::rasterize_em(f.outline, font.em_box(), 128), 128, 128).unwrap();
+        println!("{} iou {:.2} box {:?} → {file}", f.source, f.iou, f.bbox);
     }
 }
 

@@ -7,6 +7,12 @@
 mod common;
 
 use common::*;
+use fontcomplete::font::SourceFont;
+use fontcomplete::ids::{IdsTable, Region};
+use fontcomplete::layout::{Enclosure, Layout};
+use fontcomplete::place::{GeometricPlacer, HarvestPlacer};
+use fontcomplete::plan::{compositions_in, inked_chars};
+use kurbo::Shape;
 
 #[test]
 fn outer_parts_are_drawn_without_the_inner_part_the_new_one_replaces() {
@@ -53,14 +59,44 @@ fn an_outer_form_with_ink_in_its_inner_box_is_not_used_where_there_is_another() 
     assert_parts_apart("𩳢", g);
 }
 
-/// 鶗 ⿺是鳥's cut leaves 是's 日 in the inner group; moving the inner group's farthest strokes back
-/// to the outer part (`harvest::detached_to_outer`) moved 鳥's 灬 instead, and 是 without 日 passed
-/// the loose checks of an enclosure's outer part: every new ⿺是X was drawn without 日 (TW-Kai's
-/// completion: 15). A repair that changes the outer part's proportions is refused
-/// (`REPAIRED_OUTER_ASPECT`), so 是 is not taken from 鶗.
+/// 鶗 ⿺是鳥's cut leaves 是's 日 (a stroke holding two counters) in the inner group. Moving only
+/// hole-free strokes back to the outer part (`harvest::detached_to_outer`) moved 鳥's 灬 instead,
+/// and 是 without 日 passed the loose checks of an enclosure's outer part: every new ⿺是X was drawn
+/// without 日 (TW-Kai's completion: 15; AR PL UKai's: 33, where no other source refused it). A
+/// stroke with counters now moves back with them where 是's own ⿺ cut has such a stroke at that
+/// height (`harvest::counter_stroke_of`), so 鶗 gives 是 whole: as many filled contours and counters
+/// as the stand-alone 是, and the new 𠸭 ⿺是口 takes that form. With the rule off, 鶗 gives no form.
 #[test]
-fn strokes_moved_back_to_an_outer_part_must_keep_its_proportions() {
+fn a_stroke_with_counters_goes_back_to_its_outer_part() {
+    let path = fixture("NotoSerifSC-enclosures.otf");
+    let font = SourceFont::open(&path, 0).unwrap();
+    let comps = compositions_in(&inked_chars(&font), IdsTable::builtin(), Region::default());
+    let em = font.em_box();
+    let h = HarvestPlacer::from_compositions(&font, &comps, em, Box::new(GeometricPlacer::from_compositions(&font, &comps, em)));
+    let layout = Layout::Enclosed(Enclosure::LowerLeft);
+    let cmap = font.cmap();
+    let glyph = |c: char| font.outline(cmap[&(c as u32)]).unwrap();
+    let shi = glyph('是');
+    // (filled, counters): contours wound as the largest one, and the others.
+    let counts = |p: &kurbo::BezPath| {
+        let cs: Vec<_> = fontcomplete::place::geometric::contours(p).into_iter().filter(|c| c.area().abs() > 0.0).collect();
+        let largest = cs.iter().max_by(|a, b| a.bounding_box().area().total_cmp(&b.bounding_box().area())).unwrap().area().signum();
+        let filled = cs.iter().filter(|c| c.area().signum() == largest).count();
+        (filled, cs.len() - filled)
+    };
+    assert!(counts(&shi).1 >= 2, "是 holds 日's counters: {:?}", counts(&shi));
+    let forms = h.forms(layout, 0, '是');
+    let from = forms.iter().find(|f| f.source == '鶗').unwrap_or_else(|| panic!("no form of 是 from 鶗: {:?}", forms.iter().map(|f| f.source).collect::<String>()));
+    assert_eq!(counts(from.outline), counts(&shi), "是 from 鶗 is not whole");
+    // 鳥 keeps its 灬 (its form, where harvested, is whole too).
+    let niao = glyph('鳥');
+    for f in h.forms(layout, 1, '鳥') {
+        assert_eq!(counts(f.outline), counts(&niao), "鳥 from {} is not whole", f.source);
+    }
     let g = &complete_chars("NotoSerifSC-enclosures.otf", "𠸭")[0];
     assert_eq!(g["sequence"], "⿺是口", "{g}");
-    assert_ne!(g["parts"][0].get("harvested_from").and_then(|v| v.as_str()), Some("鶗"), "是 taken from 鶗: {g}");
+    assert_eq!(g["parts"][0]["harvested_from"], "鶗", "{g}");
+    // Not asserted here: where 口 goes. With 鶗 the fixture's only ⿺是X source, 口 takes 鳥's tall
+    // box and touches 是's sweep (8 % of its ink; 16 % with 是 placed whole before); the self-check
+    // flags it. Full fonts have dozens of ⿺是X sources.
 }

@@ -212,6 +212,14 @@ pub const RECUTS: usize = 4;
 pub const OWN_STROKE_IOU: f64 = 0.5;
 /// … and whose centre is at most this share of the outer part's size from the expected place.
 pub const OWN_STROKE_NEAR: f64 = 0.12;
+/// A stroke that holds holes moves back to a ⿺ outer part ([`counter_stroke_of`]) when its height
+/// is within these ratios of the component's own stroke's …
+pub const COUNTER_STROKE_HEIGHT: (f64, f64) = (0.7, 1.0 / 0.7);
+/// … and its centre within this share of the part's height of that stroke's. On the development
+/// fonts (Noto Serif CJK SC, TW-Kai, and AR PL KaitiM Big5 for this rule) the strokes so moved
+/// are 是's 日 and 風's 虫 of 24 sources, all drawn so; the one refused, 䬖's 白 (TW-Kai), is 0.61
+/// of the height of 風's 虫 and 0.37 of the height from it.
+pub const COUNTER_STROKE_NEAR: f64 = 0.25;
 /// An enclosure's outer part is also compared with its own outer group ([`References`]) when its
 /// own inner group holds at least this share of its ink.
 pub const OWN_INNER_SHARE: f64 = 0.2;
@@ -676,7 +684,7 @@ impl HarvestPlacer {
         // cut puts inside (its detached strokes), and its outer group when the inner one is a real
         // part, not a dot or a short stroke (辶 疒 气, a tenth of the ink) that the cut may hand to
         // the new part and the inner part's checks would not see.
-        type OwnCut = (Option<(Rect, Vec<Rect>)>, Option<(Standalone, Rect)>);
+        type OwnCut = (Option<(Rect, Vec<(Rect, usize)>)>, Option<(Standalone, Rect)>);
         let cuts: Vec<((Layout, char), OwnCut)> = outers
             .par_iter()
             .filter_map(|&(layout, c, g)| {
@@ -684,7 +692,7 @@ impl HarvestPlacer {
                 let mut groups = split_contour_groups(&p, layout)?;
                 let inner = groups.pop()?;
                 let outer = groups.pop()?;
-                let boxes: Vec<Rect> = filled_contours(&inner).iter().map(|c| c.bounding_box()).collect();
+                let boxes = filled_with_holes(&inner);
                 let strokes = (!boxes.is_empty()).then(|| (p.bounding_box(), boxes));
                 let real = inked_contours(&inner) > 0 && inked_contours(&outer) > 0 && inner.area().abs() >= OWN_INNER_SHARE * p.area().abs();
                 let own = real.then(|| (standalone_of(outer), inner.bounding_box()));
@@ -1364,7 +1372,7 @@ struct References {
     /// (layout, outer component) → its glyph's box and the boxes of the filled contours its own
     /// cut puts in the inner group (气's middle stroke under ⿹, 辶's dot under ⿺): strokes of
     /// the component that a character's cut hands to the new part ([`own_strokes_to_outer`]).
-    own_strokes: HashMap<(Layout, char), (Rect, Vec<Rect>)>,
+    own_strokes: HashMap<(Layout, char), (Rect, Vec<(Rect, usize)>)>,
 }
 
 fn harvest_one(font: &SourceFont, c: &Composition, refs: &References) -> Harvest {
@@ -1417,12 +1425,20 @@ fn harvest_one(font: &SourceFont, c: &Composition, refs: &References) -> Harvest
     }
 }
 
-/// The filled contours of a group (those wound like its largest).
-fn filled_contours(g: &BezPath) -> Vec<BezPath> {
+/// The box of each filled contour of a group (wound like its largest) and the number of holes
+/// (contours wound the other way) inside that box.
+fn filled_with_holes(g: &BezPath) -> Vec<(Rect, usize)> {
     let cs: Vec<BezPath> = contours(g).into_iter().filter(|c| c.area().abs() > 0.0).collect();
     let Some(main) = cs.iter().max_by(|a, b| a.bounding_box().area().total_cmp(&b.bounding_box().area())) else { return Vec::new() };
     let sign = main.area().signum();
-    cs.into_iter().filter(|c| c.area().signum() == sign).collect()
+    let holes: Vec<Rect> = cs.iter().filter(|c| c.area().signum() != sign).map(|c| c.bounding_box()).collect();
+    cs.iter()
+        .filter(|c| c.area().signum() == sign)
+        .map(|c| {
+            let b = c.bounding_box();
+            (b, holes.iter().filter(|h| b.x0 <= h.x0 && b.y0 <= h.y0 && b.x1 >= h.x1 && b.y1 >= h.y1).count())
+        })
+        .collect()
 }
 
 /// Box IoU.
@@ -1445,7 +1461,7 @@ fn own_strokes_to_outer(c: &Composition, groups: &[BezPath], refs: &References) 
     let sign = cs[main].area().signum();
     let mut taken: Vec<usize> = Vec::new();
     let em = groups[0].bounding_box().width().max(groups[0].bounding_box().height()).max(1.0);
-    for s in strokes {
+    for (s, _) in strokes {
         let want = to.transform_rect_bbox(*s);
         // The contour of the most similar size (box IoU with the centres together) near where the
         // stroke is expected: a designer moves a stroke a little from character to character.
@@ -1494,8 +1510,15 @@ fn moved_to_outer(outer: &BezPath, cs: &[BezPath], moved: &[usize]) -> Vec<BezPa
 /// An enclosure's outer part with a stroke of its own inside the enclosed space (瓦's dot in
 /// 瓩 ⿺瓦千) is cut by `split_contour_groups` with that stroke in the inner group: the outer group
 /// has fewer contours than its stand-alone component and the inner one more. The groups again
-/// with the missing number of the inner group's filled contours (those farthest from its largest,
-/// hole-free ones only) moved to the outer part; `None` when the counts do not say so.
+/// with the missing number of the inner group's contours moved to the outer part: its filled
+/// contours farthest from its largest, each with the holes it holds, until the count is made up
+/// exactly; `None` when the counts do not say so or cannot be made up.
+///
+/// A filled contour that holds holes is a candidate only where the component's own glyph, cut the
+/// same way, has such a stroke ([`counter_stroke_of`]): 是's 日 in 題 ⿺是頁 and 風's 虫 in 颶
+/// ⿺風具 are, 皇's 白 in TW-Kai's 䬖 ⿺風皇 (two holes, as 風's 虫) is not. Without holding
+/// strokes as candidates, 是 in every ⿺是X source of AR PL UKai was made up from strokes of X
+/// and drawn without 日 (docs/results.md, "Strokes with counters moved back to an outer part").
 fn detached_to_outer(c: &Composition, groups: &[BezPath], refs: &References) -> Option<Vec<BezPath>> {
     let (outer_sn, inner_sn) = (refs.whole.get(&c.parts[0].0)?.3, refs.whole.get(&c.parts[1].0)?.3);
     let (outer_n, inner_n) = (inked_contours(&groups[0]), inked_contours(&groups[1]));
@@ -1507,23 +1530,57 @@ fn detached_to_outer(c: &Composition, groups: &[BezPath], refs: &References) -> 
     // The largest contour is filled: it gives the winding of the filled ones.
     let main = (0..cs.len()).max_by(|&a, &b| cs[a].bounding_box().area().total_cmp(&cs[b].bounding_box().area()))?;
     let sign = cs[main].area().signum();
-    let filled: Vec<usize> = (0..cs.len()).filter(|&i| cs[i].area().signum() == sign).collect();
-    let holes: Vec<usize> = (0..cs.len()).filter(|&i| cs[i].area().signum() != sign).collect();
     let mc = cs[main].bounding_box().center();
-    let contains_hole = |i: usize| {
+    let holes_in = |i: usize| -> Vec<usize> {
         let b = cs[i].bounding_box();
-        holes.iter().any(|&h| {
-            let hb = cs[h].bounding_box();
-            b.x0 <= hb.x0 && b.y0 <= hb.y0 && b.x1 >= hb.x1 && b.y1 >= hb.y1
-        })
+        (0..cs.len())
+            .filter(|&h| cs[h].area().signum() != sign)
+            .filter(|&h| {
+                let hb = cs[h].bounding_box();
+                b.x0 <= hb.x0 && b.y0 <= hb.y0 && b.x1 >= hb.x1 && b.y1 >= hb.y1
+            })
+            .collect()
     };
-    let mut far: Vec<usize> = filled.iter().copied().filter(|&i| i != main && !contains_hole(i)).collect();
-    far.sort_by(|&a, &b| (cs[b].bounding_box().center() - mc).hypot().total_cmp(&(cs[a].bounding_box().center() - mc).hypot()));
-    if far.len() < m {
+    let own = refs.own_strokes.get(&(c.layout, c.parts[0].0));
+    let mut far: Vec<(usize, Vec<usize>)> = (0..cs.len())
+        .filter(|&i| i != main && cs[i].area().signum() == sign)
+        .map(|i| (i, holes_in(i)))
+        .filter(|(i, hs)| hs.is_empty() || own.is_some_and(|(own_box, strokes)| counter_stroke_of(&groups[0], &cs[*i], hs.len(), *own_box, strokes)))
+        .collect();
+    far.sort_by(|a, b| (cs[b.0].bounding_box().center() - mc).hypot().total_cmp(&(cs[a.0].bounding_box().center() - mc).hypot()));
+    let (mut moved, mut left) = (Vec::new(), m);
+    for (i, hs) in far {
+        if left == 0 {
+            break;
+        }
+        if 1 + hs.len() <= left {
+            left -= 1 + hs.len();
+            moved.push(i);
+            moved.extend(hs);
+        }
+    }
+    if left > 0 {
         return None;
     }
-    let moved = &far[..m];
-    Some(moved_to_outer(&groups[0], &cs, moved))
+    Some(moved_to_outer(&groups[0], &cs, &moved))
+}
+
+/// Whether `stroke`, a filled contour of a ⿺ source's inner group holding `holes` holes, is drawn
+/// like one of the outer component's own detached strokes (`strokes`, in its glyph of box
+/// `own_box`; [`References::own_strokes`]): one with as many holes, of a height within
+/// [`COUNTER_STROKE_HEIGHT`] of it and at its height in the component ([`COUNTER_STROKE_NEAR`]),
+/// the component's box mapped onto the outer group's with the stroke. Only the vertical is
+/// compared: a ⿺ outer part is drawn narrower, towards the left, and its strokes with it (是's 日
+/// in 題 sits left of where 是's own 日 does once 是's box is stretched over 題's).
+fn counter_stroke_of(outer: &BezPath, stroke: &BezPath, holes: usize, own_box: Rect, strokes: &[(Rect, usize)]) -> bool {
+    let b = stroke.bounding_box();
+    let ub = outer.bounding_box().union(b);
+    let to = box_to_box(own_box, ub);
+    strokes.iter().any(|&(s, h)| {
+        let want = to.transform_rect_bbox(s);
+        let r = b.height() / want.height().max(1.0);
+        h == holes && (COUNTER_STROKE_HEIGHT.0..=COUNTER_STROKE_HEIGHT.1).contains(&r) && (b.center().y - want.center().y).abs() <= COUNTER_STROKE_NEAR * ub.height()
+    })
 }
 
 /// The checks of [`harvest_one`] on one cut of the character.
@@ -1929,7 +1986,7 @@ mod tests {
         ch.extend(inner.clone());
         let groups = split_contour_groups(&ch, layout).unwrap();
         assert_eq!(inked_contours(&groups[1]), 2, "and so does the character's");
-        let own_strokes = [((layout, '广'), (guang.bounding_box(), vec![dot.bounding_box()]))].into_iter().collect();
+        let own_strokes = [((layout, '广'), (guang.bounding_box(), vec![(dot.bounding_box(), 0)]))].into_iter().collect();
         let refs = References { whole: [('广', standalone_of(guang.clone())), ('口', standalone_of(inner.clone()))].into_iter().collect(), own_outer: HashMap::new(), own_strokes };
         let c = crate::plan::Composition { ch: '庐', gid: skrifa::GlyphId::new(1), layout, parts: vec![('广', skrifa::GlyphId::new(2)), ('口', skrifa::GlyphId::new(3))] };
         let fixed = own_strokes_to_outer(&c, &groups, &refs).unwrap();
