@@ -86,9 +86,10 @@ NARROW_INNER_CHARS = "尾屗屘𡲥寸子生危"
 # The Noto Serif enclosure fixture (tests/harvest_own_outer.rs): Noto Serif CJK SC's 𩴾 ⿺鬼蔑,
 # which draws 鬼's 厶 inside 蔑's box, and 魈 ⿺鬼肖, which does not, their parts, and 奄 for
 # 𩳢 ⿺鬼奄; 鶗 ⿺是鳥, whose cut leaves 是's 日 with 鳥, its parts, and 口 for 𠸭 ⿺是口 (both
-# targets are characters the font lacks).
+# targets are characters the font lacks); 尩 ⿺尣王, whose cut leaves 尣's dot with 王 and passes,
+# its parts, and 日 for 𡯒 ⿺尣日.
 SERIF_ENCLOSURES_FIXTURE = ("NotoSerifSC-enclosures.otf", NOTO_SERIF, NOTO_SC_FACE, [])
-SERIF_ENCLOSURES_CHARS = "鬼蔑𩴾魈肖奄是鳥鶗口"
+SERIF_ENCLOSURES_CHARS = "鬼蔑𩴾魈肖奄是鳥鶗口尣尩王日"
 
 # Licence files written next to the fixtures: (file, Debian package, source font, face, notes).
 # The text is the OFL-1.1 stanza of the package's /usr/share/doc/PACKAGE/copyright, preceded by the

@@ -64,26 +64,31 @@ fn an_outer_form_with_ink_in_its_inner_box_is_not_used_where_there_is_another() 
 /// and 是 without 日 passed the loose checks of an enclosure's outer part: every new ⿺是X was drawn
 /// without 日 (TW-Kai's completion: 15; AR PL UKai's: 33, where no other source refused it). A
 /// stroke with counters now moves back with them where 是's own ⿺ cut has such a stroke at that
-/// height (`harvest::counter_stroke_of`), so 鶗 gives 是 whole: as many filled contours and counters
+/// height (`harvest::like_own_stroke`), so 鶗 gives 是 whole: as many filled contours and counters
 /// as the stand-alone 是, and the new 𠸭 ⿺是口 takes that form. With the rule off, 鶗 gives no form.
-#[test]
-fn a_stroke_with_counters_goes_back_to_its_outer_part() {
-    let path = fixture("NotoSerifSC-enclosures.otf");
-    let font = SourceFont::open(&path, 0).unwrap();
+/// The Noto Serif enclosure fixture and its harvest.
+fn serif_harvest() -> (SourceFont, HarvestPlacer) {
+    let font = SourceFont::open(fixture("NotoSerifSC-enclosures.otf"), 0).unwrap();
     let comps = compositions_in(&inked_chars(&font), IdsTable::builtin(), Region::default());
     let em = font.em_box();
     let h = HarvestPlacer::from_compositions(&font, &comps, em, Box::new(GeometricPlacer::from_compositions(&font, &comps, em)));
+    (font, h)
+}
+
+/// (filled, counters) of an outline: its contours wound as the largest one, and the others.
+fn counts(p: &kurbo::BezPath) -> (usize, usize) {
+    let cs: Vec<_> = fontcomplete::place::geometric::contours(p).into_iter().filter(|c| c.area().abs() > 0.0).collect();
+    let largest = cs.iter().max_by(|a, b| a.bounding_box().area().total_cmp(&b.bounding_box().area())).unwrap().area().signum();
+    let filled = cs.iter().filter(|c| c.area().signum() == largest).count();
+    (filled, cs.len() - filled)
+}
+
+#[test]
+fn a_stroke_with_counters_goes_back_to_its_outer_part() {
+    let (font, h) = serif_harvest();
     let layout = Layout::Enclosed(Enclosure::LowerLeft);
-    let cmap = font.cmap();
-    let glyph = |c: char| font.outline(cmap[&(c as u32)]).unwrap();
+    let glyph = |c: char| font.outline(font.cmap()[&(c as u32)]).unwrap();
     let shi = glyph('是');
-    // (filled, counters): contours wound as the largest one, and the others.
-    let counts = |p: &kurbo::BezPath| {
-        let cs: Vec<_> = fontcomplete::place::geometric::contours(p).into_iter().filter(|c| c.area().abs() > 0.0).collect();
-        let largest = cs.iter().max_by(|a, b| a.bounding_box().area().total_cmp(&b.bounding_box().area())).unwrap().area().signum();
-        let filled = cs.iter().filter(|c| c.area().signum() == largest).count();
-        (filled, cs.len() - filled)
-    };
     assert!(counts(&shi).1 >= 2, "是 holds 日's counters: {:?}", counts(&shi));
     let forms = h.forms(layout, 0, '是');
     let from = forms.iter().find(|f| f.source == '鶗').unwrap_or_else(|| panic!("no form of 是 from 鶗: {:?}", forms.iter().map(|f| f.source).collect::<String>()));
@@ -99,4 +104,28 @@ fn a_stroke_with_counters_goes_back_to_its_outer_part() {
     // Not asserted here: where 口 goes. With 鶗 the fixture's only ⿺是X source, 口 takes 鳥's tall
     // box and touches 是's sweep (8 % of its ink; 16 % with 是 placed whole before); the self-check
     // flags it. Full fonts have dozens of ⿺是X sources.
+}
+
+/// Noto Serif CJK SC's 尩 ⿺尣王: the cut leaves 尣's dot (above 王, right of 尣's 丿) with 王, and
+/// both groups pass as they are — 尣 without its dot (three contours of four) passes the loose
+/// checks of an outer part, 王 with a dot (two of one) those of an inner part. Taken so, every new
+/// ⿺尣X was drawn without the dot and any character taking 王 from 尩 with a foreign stroke. The
+/// counts say a stroke of the outer part is in the inner group, so the repair is taken though the
+/// cut passes (`harvest::harvest_one`): 尩 gives 尣 and 王 whole, and 𡯒 ⿺尣日 takes that 尣.
+#[test]
+fn a_stroke_of_the_outer_part_goes_back_though_the_cut_passes() {
+    let (font, h) = serif_harvest();
+    let layout = Layout::Enclosed(Enclosure::LowerLeft);
+    let glyph = |c: char| font.outline(font.cmap()[&(c as u32)]).unwrap();
+    let outer = h.forms(layout, 0, '尣');
+    let from = outer.iter().find(|f| f.source == '尩').unwrap_or_else(|| panic!("no form of 尣 from 尩"));
+    assert_eq!(counts(from.outline), counts(&glyph('尣')), "尣 from 尩 is not whole");
+    for f in h.forms(layout, 1, '王') {
+        assert_eq!(counts(f.outline), counts(&glyph('王')), "王 from {} has a stroke of another part", f.source);
+    }
+    let g = &complete_chars("NotoSerifSC-enclosures.otf", "𡯒")[0];
+    assert_eq!(g["sequence"], "⿺尣日", "{g}");
+    assert_eq!(g["parts"][0]["harvested_from"], "尩", "{g}");
+    // Where 日 goes is not asserted: with 尩 the fixture's only ⿺尣 source, 日 takes 王's box
+    // and touches the dot (7 % of its ink; flagged).
 }

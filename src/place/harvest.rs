@@ -212,14 +212,14 @@ pub const RECUTS: usize = 4;
 pub const OWN_STROKE_IOU: f64 = 0.5;
 /// … and whose centre is at most this share of the outer part's size from the expected place.
 pub const OWN_STROKE_NEAR: f64 = 0.12;
-/// A stroke that holds holes moves back to a ⿺ outer part ([`counter_stroke_of`]) when its height
-/// is within these ratios of the component's own stroke's …
-pub const COUNTER_STROKE_HEIGHT: (f64, f64) = (0.7, 1.0 / 0.7);
-/// … and its centre within this share of the part's height of that stroke's. On the development
-/// fonts (Noto Serif CJK SC, TW-Kai, and AR PL KaitiM Big5 for this rule) the strokes so moved
-/// are 是's 日 and 風's 虫 of 24 sources, all drawn so; the one refused, 䬖's 白 (TW-Kai), is 0.61
-/// of the height of 風's 虫 and 0.37 of the height from it.
-pub const COUNTER_STROKE_NEAR: f64 = 0.25;
+/// A stroke moves back to a ⿺ outer part whose component has strokes of its own in its inner
+/// group ([`like_own_stroke`]) when its height is within these ratios of such a stroke's …
+pub const MOVED_STROKE_HEIGHT: (f64, f64) = (0.7, 1.0 / 0.7);
+/// … and its centre within this share of the part's height of that stroke's. Set on the
+/// development fonts (Noto Serif CJK SC, TW-Kai, and AR PL KaitiM Big5 for these rules) on the
+/// strokes that hold counters: 是's 日 and 風's 虫 of 24 sources, all drawn so; the one refused,
+/// 䬖's 白 (TW-Kai), is 0.61 of the height of 風's 虫 and 0.37 of the height from it.
+pub const MOVED_STROKE_NEAR: f64 = 0.25;
 /// An enclosure's outer part is also compared with its own outer group ([`References`]) when its
 /// own inner group holds at least this share of its ink.
 pub const OWN_INNER_SHARE: f64 = 0.2;
@@ -1409,19 +1409,23 @@ fn harvest_one(font: &SourceFont, c: &Composition, refs: &References) -> Harvest
         }
         return judge_groups(c, groups, refs);
     }
-    let first = judge_groups(c, groups.clone(), refs);
-    if matches!(first, Harvest::Ok(_)) {
-        return first;
-    }
     // The strokes moved back must make the outer group the whole component, in its proportions:
     // moved by their distance alone, the wrong ones can be (TW-Kai's 鶗 ⿺是鳥: 鳥's 灬 went to 是,
     // whose 日 stayed with 鳥, and both groups passed the loose enclosure checks; every new ⿺是X
     // was drawn without 日; [`REPAIRED_OUTER_ASPECT`]).
+    //
+    // The repair is taken whenever the counts say a stroke of the outer part lies in the inner
+    // group and the repaired groups pass, not only when the cut as it is fails: that cut can pass
+    // too, the outer part's loose checks not seeing the stroke it lacks nor the inner part's the
+    // stroke it has over (鬼's 厶 in AR PL KaitiM's 魅 ⿺鬼未, 尣's dot in Noto Serif CJK SC's
+    // 尩 ⿺尣王), and every new ⿺鬼X / ⿺尣X was drawn without that stroke, every character
+    // taking the inner form with a foreign one (docs/results.md, "Strokes of the outer part left
+    // in a passing inner group").
     let whole = refs.whole.get(&c.parts[0].0).map(|w| w.1.bbox);
     let proportioned = |g: &Vec<BezPath>| whole.is_some_and(|b| (ln_aspect(g[0].bounding_box()) - ln_aspect(b)).abs() <= REPAIRED_OUTER_ASPECT);
     match detached_to_outer(c, &groups, refs).filter(proportioned).map(|g| judge_groups(c, g, refs)) {
         Some(h @ Harvest::Ok(_)) => h,
-        _ => first,
+        _ => judge_groups(c, groups, refs),
     }
 }
 
@@ -1514,11 +1518,14 @@ fn moved_to_outer(outer: &BezPath, cs: &[BezPath], moved: &[usize]) -> Vec<BezPa
 /// contours farthest from its largest, each with the holes it holds, until the count is made up
 /// exactly; `None` when the counts do not say so or cannot be made up.
 ///
-/// A filled contour that holds holes is a candidate only where the component's own glyph, cut the
-/// same way, has such a stroke ([`counter_stroke_of`]): 是's 日 in 題 ⿺是頁 and 風's 虫 in 颶
-/// ⿺風具 are, 皇's 白 in TW-Kai's 䬖 ⿺風皇 (two holes, as 風's 虫) is not. Without holding
-/// strokes as candidates, 是 in every ⿺是X source of AR PL UKai was made up from strokes of X
-/// and drawn without 日 (docs/results.md, "Strokes with counters moved back to an outer part").
+/// Where the component's own glyph, cut the same way, has strokes in its inner group
+/// ([`References::own_strokes`]), only a contour drawn like one of them moves, holes and all
+/// ([`like_own_stroke`]): 是's 日 in 題 ⿺是頁 and 風's 虫 in 颶 ⿺風具 do, 皇's 白 in TW-Kai's
+/// 䬖 ⿺風皇 (two holes, as 風's 虫) does not, nor 犮's strokes in AR PL KaitiM's 魃 ⿺鬼犮 (moved
+/// by their distance, they made 鬼 a 犮 with 鬼's legs, and its 田 went to the inner part).
+/// Elsewhere only hole-free contours move. Without strokes with holes as candidates, 是 in every
+/// ⿺是X source of AR PL UKai was made up from strokes of X and drawn without 日 (docs/results.md,
+/// "Strokes with counters moved back to an outer part").
 fn detached_to_outer(c: &Composition, groups: &[BezPath], refs: &References) -> Option<Vec<BezPath>> {
     let (outer_sn, inner_sn) = (refs.whole.get(&c.parts[0].0)?.3, refs.whole.get(&c.parts[1].0)?.3);
     let (outer_n, inner_n) = (inked_contours(&groups[0]), inked_contours(&groups[1]));
@@ -1545,7 +1552,10 @@ fn detached_to_outer(c: &Composition, groups: &[BezPath], refs: &References) -> 
     let mut far: Vec<(usize, Vec<usize>)> = (0..cs.len())
         .filter(|&i| i != main && cs[i].area().signum() == sign)
         .map(|i| (i, holes_in(i)))
-        .filter(|(i, hs)| hs.is_empty() || own.is_some_and(|(own_box, strokes)| counter_stroke_of(&groups[0], &cs[*i], hs.len(), *own_box, strokes)))
+        .filter(|(i, hs)| match own {
+            Some((own_box, strokes)) => like_own_stroke(&groups[0], &cs[*i], hs.len(), *own_box, strokes),
+            None => hs.is_empty(),
+        })
         .collect();
     far.sort_by(|a, b| (cs[b.0].bounding_box().center() - mc).hypot().total_cmp(&(cs[a.0].bounding_box().center() - mc).hypot()));
     let (mut moved, mut left) = (Vec::new(), m);
@@ -1568,18 +1578,18 @@ fn detached_to_outer(c: &Composition, groups: &[BezPath], refs: &References) -> 
 /// Whether `stroke`, a filled contour of a ⿺ source's inner group holding `holes` holes, is drawn
 /// like one of the outer component's own detached strokes (`strokes`, in its glyph of box
 /// `own_box`; [`References::own_strokes`]): one with as many holes, of a height within
-/// [`COUNTER_STROKE_HEIGHT`] of it and at its height in the component ([`COUNTER_STROKE_NEAR`]),
+/// [`MOVED_STROKE_HEIGHT`] of it and at its height in the component ([`MOVED_STROKE_NEAR`]),
 /// the component's box mapped onto the outer group's with the stroke. Only the vertical is
 /// compared: a ⿺ outer part is drawn narrower, towards the left, and its strokes with it (是's 日
 /// in 題 sits left of where 是's own 日 does once 是's box is stretched over 題's).
-fn counter_stroke_of(outer: &BezPath, stroke: &BezPath, holes: usize, own_box: Rect, strokes: &[(Rect, usize)]) -> bool {
+fn like_own_stroke(outer: &BezPath, stroke: &BezPath, holes: usize, own_box: Rect, strokes: &[(Rect, usize)]) -> bool {
     let b = stroke.bounding_box();
     let ub = outer.bounding_box().union(b);
     let to = box_to_box(own_box, ub);
     strokes.iter().any(|&(s, h)| {
         let want = to.transform_rect_bbox(s);
         let r = b.height() / want.height().max(1.0);
-        h == holes && (COUNTER_STROKE_HEIGHT.0..=COUNTER_STROKE_HEIGHT.1).contains(&r) && (b.center().y - want.center().y).abs() <= COUNTER_STROKE_NEAR * ub.height()
+        h == holes && (MOVED_STROKE_HEIGHT.0..=MOVED_STROKE_HEIGHT.1).contains(&r) && (b.center().y - want.center().y).abs() <= MOVED_STROKE_NEAR * ub.height()
     })
 }
 
@@ -2020,6 +2030,20 @@ mod tests {
         assert_eq!(fixed[1].bounding_box(), inner.bounding_box());
         // Counts that already agree: nothing to move.
         assert!(detached_to_outer(&c, &fixed, &standalone).is_none());
+        // Where the component's own cut puts its dot inside (`References::own_strokes`), only a
+        // stroke like it moves: the dot does, a tall stroke of the inner part's does not.
+        let own_strokes: HashMap<_, _> = [((layout, '辶'), (outer.bounding_box(), vec![(dot.bounding_box(), 0)]))].into_iter().collect();
+        let refs = References { own_strokes, ..standalone };
+        let fixed = detached_to_outer(&c, &groups, &refs).unwrap();
+        assert_eq!(fixed[1].bounding_box(), inner.bounding_box());
+        let mut foreign = body.clone();
+        foreign.extend(inner.clone());
+        foreign.extend(rect(250.0, 250.0, 330.0, 950.0, true));
+        let groups = split_contour_groups(&foreign, layout).unwrap();
+        assert_eq!((inked_contours(&groups[0]), inked_contours(&groups[1])), (1, 2));
+        assert!(detached_to_outer(&c, &groups, &refs).is_none(), "a stroke unlike the component's own moved");
+        let no_own = References { own_strokes: HashMap::new(), ..refs };
+        assert!(detached_to_outer(&c, &groups, &no_own).is_some(), "by distance alone it moves");
     }
 
     /// A closed polygon through `pts`.
