@@ -1429,20 +1429,32 @@ fn harvest_one(font: &SourceFont, c: &Composition, refs: &References) -> Harvest
     }
 }
 
-/// The box of each filled contour of a group (wound like its largest) and the number of holes
-/// (contours wound the other way) inside that box.
-fn filled_with_holes(g: &BezPath) -> Vec<(Rect, usize)> {
+/// A group's contours with ink, the index of its largest (by box) and that one's winding: the
+/// largest contour is filled, so the filled ones are those wound like it and the others are holes.
+/// `None` for a group without ink.
+fn inked_with_winding(g: &BezPath) -> Option<(Vec<BezPath>, usize, f64)> {
     let cs: Vec<BezPath> = contours(g).into_iter().filter(|c| c.area().abs() > 0.0).collect();
-    let Some(main) = cs.iter().max_by(|a, b| a.bounding_box().area().total_cmp(&b.bounding_box().area())) else { return Vec::new() };
-    let sign = main.area().signum();
-    let holes: Vec<Rect> = cs.iter().filter(|c| c.area().signum() != sign).map(|c| c.bounding_box()).collect();
-    cs.iter()
-        .filter(|c| c.area().signum() == sign)
-        .map(|c| {
-            let b = c.bounding_box();
-            (b, holes.iter().filter(|h| b.x0 <= h.x0 && b.y0 <= h.y0 && b.x1 >= h.x1 && b.y1 >= h.y1).count())
-        })
-        .collect()
+    let main = (0..cs.len()).max_by(|&a, &b| cs[a].bounding_box().area().total_cmp(&cs[b].bounding_box().area()))?;
+    let sign = cs[main].area().signum();
+    Some((cs, main, sign))
+}
+
+/// The holes of contour `f` of `cs` ([`inked_with_winding`], filled ones wound as `sign`): the
+/// contours wound the other way inside its box.
+fn holes_within(cs: &[BezPath], sign: f64, f: usize) -> Vec<usize> {
+    let fb = cs[f].bounding_box();
+    (0..cs.len()).filter(|&h| cs[h].area().signum() != sign && box_within(cs[h].bounding_box(), fb)).collect()
+}
+
+/// Whether box `a` lies within box `b`.
+fn box_within(a: Rect, b: Rect) -> bool {
+    a.x0 >= b.x0 && a.x1 <= b.x1 && a.y0 >= b.y0 && a.y1 <= b.y1
+}
+
+/// The box of each filled contour of a group ([`inked_with_winding`]) and the number of its holes.
+fn filled_with_holes(g: &BezPath) -> Vec<(Rect, usize)> {
+    let Some((cs, _, sign)) = inked_with_winding(g) else { return Vec::new() };
+    (0..cs.len()).filter(|&i| cs[i].area().signum() == sign).map(|i| (cs[i].bounding_box(), holes_within(&cs, sign, i).len())).collect()
 }
 
 /// Box IoU.
@@ -1460,9 +1472,7 @@ fn box_iou(a: Rect, b: Rect) -> f64 {
 fn own_strokes_to_outer(c: &Composition, groups: &[BezPath], refs: &References) -> Option<Vec<BezPath>> {
     let (own_box, strokes) = refs.own_strokes.get(&(c.layout, c.parts[0].0))?;
     let to = box_to_box(*own_box, groups[0].bounding_box());
-    let cs: Vec<BezPath> = contours(&groups[1]).into_iter().filter(|c| c.area().abs() > 0.0).collect();
-    let main = (0..cs.len()).max_by(|&a, &b| cs[a].bounding_box().area().total_cmp(&cs[b].bounding_box().area()))?;
-    let sign = cs[main].area().signum();
+    let (cs, _, sign) = inked_with_winding(&groups[1])?;
     let mut taken: Vec<usize> = Vec::new();
     let em = groups[0].bounding_box().width().max(groups[0].bounding_box().height()).max(1.0);
     for (s, _) in strokes {
@@ -1483,11 +1493,9 @@ fn own_strokes_to_outer(c: &Composition, groups: &[BezPath], refs: &References) 
         taken.push(best.0);
     }
     // Holes go with the taken contour that contains them.
-    let inside = |h: usize, f: usize| {
-        let (hb, fb) = (cs[h].bounding_box(), cs[f].bounding_box());
-        fb.x0 <= hb.x0 && fb.y0 <= hb.y0 && fb.x1 >= hb.x1 && fb.y1 >= hb.y1
-    };
-    let moved: Vec<usize> = (0..cs.len()).filter(|&i| taken.contains(&i) || (cs[i].area().signum() != sign && taken.iter().any(|&f| inside(i, f)))).collect();
+    let mut moved: Vec<usize> = taken.iter().flat_map(|&f| holes_within(&cs, sign, f)).chain(taken.iter().copied()).collect();
+    moved.sort_unstable();
+    moved.dedup();
     if moved.len() == cs.len() {
         return None;
     }
@@ -1533,25 +1541,12 @@ fn detached_to_outer(c: &Composition, groups: &[BezPath], refs: &References) -> 
     if m == 0 || inner_n < inner_sn + m {
         return None;
     }
-    let cs: Vec<BezPath> = contours(&groups[1]).into_iter().filter(|c| c.area().abs() > 0.0).collect();
-    // The largest contour is filled: it gives the winding of the filled ones.
-    let main = (0..cs.len()).max_by(|&a, &b| cs[a].bounding_box().area().total_cmp(&cs[b].bounding_box().area()))?;
-    let sign = cs[main].area().signum();
+    let (cs, main, sign) = inked_with_winding(&groups[1])?;
     let mc = cs[main].bounding_box().center();
-    let holes_in = |i: usize| -> Vec<usize> {
-        let b = cs[i].bounding_box();
-        (0..cs.len())
-            .filter(|&h| cs[h].area().signum() != sign)
-            .filter(|&h| {
-                let hb = cs[h].bounding_box();
-                b.x0 <= hb.x0 && b.y0 <= hb.y0 && b.x1 >= hb.x1 && b.y1 >= hb.y1
-            })
-            .collect()
-    };
     let own = refs.own_strokes.get(&(c.layout, c.parts[0].0));
     let mut far: Vec<(usize, Vec<usize>)> = (0..cs.len())
         .filter(|&i| i != main && cs[i].area().signum() == sign)
-        .map(|i| (i, holes_in(i)))
+        .map(|i| (i, holes_within(&cs, sign, i)))
         .filter(|(i, hs)| match own {
             Some((own_box, strokes)) => like_own_stroke(&groups[0], &cs[*i], hs.len(), *own_box, strokes),
             None => hs.is_empty(),
@@ -1829,11 +1824,10 @@ fn hidden_contours(p: &BezPath) -> usize {
         return 0;
     }
     let boxes: Vec<Rect> = cs.iter().map(|c| c.bounding_box()).collect();
-    let within = |a: Rect, b: Rect| a.x0 >= b.x0 && a.x1 <= b.x1 && a.y0 >= b.y0 && a.y1 <= b.y1;
     let mut n = 0;
     for (i, c) in cs.iter().enumerate() {
         // Only a contour inside another's box can be hidden by it (a cheap first test).
-        if !boxes.iter().enumerate().any(|(j, b)| j != i && within(boxes[i], *b)) {
+        if !boxes.iter().enumerate().any(|(j, b)| j != i && box_within(boxes[i], *b)) {
             continue;
         }
         let b = boxes[i];
