@@ -17,7 +17,7 @@ use fontcomplete::{
     pipeline::{Observer, Options, PLACERS, Pipeline, Stages},
     plan::{Plan, PlanOptions},
     proof, report, standards,
-    write::{self, WriteOptions, WriteSummary},
+    write::{self, WriteOptions},
 };
 
 /// Exit codes, documented in README.md.
@@ -344,7 +344,8 @@ fn load(a: &InputArgs) -> Result<Loaded, Error> {
     Ok(Loaded { font, table_owned, plan })
 }
 
-fn print_summary(plan: &Plan, font: &SourceFont) {
+/// `companion_after`: a companion font takes what does not fit (said so, not warned about).
+fn print_summary(plan: &Plan, font: &SourceFont, companion_after: bool) {
     let s = plan.summary();
     log::info!(
         "{}: {} glyphs, {} characters with outlines; room for {} more glyphs",
@@ -358,7 +359,9 @@ fn print_summary(plan: &Plan, font: &SourceFont) {
     log::info!("  per layout: {}", layouts.join(", "));
     let blocks: Vec<String> = s.per_block.iter().map(|(k, v)| format!("{k} {v}")).collect();
     log::info!("  per block: {}", blocks.join(", "));
-    if s.left_out > 0 {
+    if s.left_out > 0 && companion_after {
+        log::info!("{} buildable characters do not fit (the glyph budget or --max-new): the companion font takes them", s.left_out);
+    } else if s.left_out > 0 {
         log::warn!("{} buildable characters left out: the glyph budget (or --max-new) is exhausted", s.left_out);
     }
 }
@@ -494,32 +497,47 @@ fn run_complete(a: CompleteArgs) -> Result<u8, Error> {
     if a.compact && l.font.flavor == fontcomplete::font::Flavor::Cff {
         log::warn!("--compact: CFF has no composites; only stroke compensation is turned off");
     }
+    // Refused before any work (it used to be found after the main output was written).
+    if a.split_output.is_some() && !a.dry_run && l.font.design_space().is_some() {
+        return Err(Error::unsupported(&l.font.path, "--split-output is not supported for variable fonts yet (write the completed variable font with -o)"));
+    }
     // One pipeline for both passes: the compositions, the fitted placers and the CAR feature
     // cache are built once.
     let pipe = Pipeline::new(&l.font, l.table(), l.plan.region);
     stages.lap("load");
     // The main output gets what fits in the font; the companion (--split-output) gets the rest,
-    // or everything when there is no main output.
-    let mut status = 0;
-    let mut left_out = None;
+    // or everything when there is no main output. Both are built in memory first and written
+    // together at the end, so that a failure of either leaves no file behind.
+    // Each pass's files go to temporary files as soon as the pass is done; all are renamed into
+    // place at the end, so that a failure of either pass leaves no output.
+    let mut staged = write::Staged::new(&l.font.path);
+    let mut passes = Vec::new();
     if a.output.is_some() || a.dry_run {
-        let (st, plan) = run_pass(&a, &l, &pipe, stages, a.output.clone(), false, l.plan.chars.clone())?;
-        status = st;
-        left_out = Some(plan.left_out);
-        stages = Stages::start();
+        passes.push(run_pass(&a, &l, &pipe, &mut staged, a.output.clone(), false, l.plan.chars.clone())?);
     }
     if let Some(ext) = &a.split_output {
-        let chars = match left_out {
+        let chars = match passes.first().map(|p| &p.plan.left_out) {
             Some(v) if v.is_empty() => {
                 log::info!("{}: everything fits in the main output; no companion font written", ext.display());
-                return Ok(status);
+                None
             }
-            Some(v) => Some(v),
-            None => l.plan.chars.clone(),
+            Some(v) => Some(Some(v.clone())),
+            None => Some(l.plan.chars.clone()),
         };
-        let (st, _) = run_pass(&a, &l, &pipe, stages, Some(ext.clone()), true, chars)?;
-        status = status.max(st);
+        if let Some(chars) = chars {
+            passes.push(run_pass(&a, &l, &pipe, &mut staged, Some(ext.clone()), true, chars)?);
+        }
     }
+    // Exit 3 only for characters the user asked for that no output holds (what the main output
+    // leaves out, a companion after it takes).
+    let status = match passes.last() {
+        Some(last) if l.plan.chars.is_some() => {
+            let skipped = passes.iter().any(|p| !p.plan.skipped.is_empty());
+            if skipped || !last.plan.left_out.is_empty() { EXIT_UNBUILT } else { 0 }
+        }
+        _ => 0,
+    };
+    write_passes(&a, &l, passes, staged, stages)?;
     Ok(status)
 }
 
@@ -528,14 +546,15 @@ struct CliObserver<'a> {
     font: &'a SourceFont,
     /// Requested characters the plan cannot build are warned about (--chars).
     requested: bool,
-    /// ... and those that do not fit (not for a companion after a main output: it takes them).
+    /// ... and those that do not fit: not in a main output that a companion font follows (it
+    /// takes them).
     warn_left_out: bool,
     bar: OnceLock<Option<indicatif::ProgressBar>>,
 }
 
 impl Observer for CliObserver<'_> {
     fn planned(&self, plan: &Plan) {
-        print_summary(plan, self.font);
+        print_summary(plan, self.font, !self.warn_left_out);
         if self.requested {
             for s in &plan.skipped {
                 log::warn!("cannot build {} (U+{:04X}): {}", s.ch, s.ch as u32, s.reason);
@@ -554,44 +573,34 @@ impl Observer for CliObserver<'_> {
     }
 }
 
-/// One completion pass: the pipeline, then the file, the proof sheets and the report.
-#[allow(clippy::too_many_arguments)]
-fn run_pass(
-    a: &CompleteArgs,
-    l: &Loaded,
-    pipe: &Pipeline<'_>,
-    mut stages: Stages,
+/// One completion pass, after its font and proof pages are staged: what the report and the log
+/// need of it. The composed outlines are dropped once these are made: two passes' outlines at
+/// once would raise a large completion's peak memory by half.
+struct Pass {
     output: Option<PathBuf>,
     companion: bool,
-    chars: Option<Vec<char>>,
-) -> Result<(u8, Plan), Error> {
+    plan: Plan,
+    placer: String,
+    stages: Stages,
+    /// What the writer did (none when nothing was written).
+    written: Option<fontcomplete::write::WriteSummary>,
+    /// The report's entries (empty without --report).
+    generated: Vec<report::Generated>,
+    /// Proof pages: their directory and files (none without --proof).
+    proof: Option<(PathBuf, Vec<(String, Vec<u8>)>)>,
+}
+
+/// One completion pass: the pipeline, then the font staged (written to a temporary file), the
+/// proof pages and the report entries made.
+fn run_pass(a: &CompleteArgs, l: &Loaded, pipe: &Pipeline<'_>, staged: &mut write::Staged, output: Option<PathBuf>, companion: bool, chars: Option<Vec<char>>) -> Result<Pass, Error> {
     let font = &l.font;
     let opts = pass_options(a, &l.plan, companion, chars)?;
-    let observer = CliObserver { font, requested: opts.plan.chars.is_some(), warn_left_out: !companion || a.output.is_none(), bar: OnceLock::new() };
+    // Characters that do not fit are warned about where no companion takes them.
+    let observer = CliObserver { font, requested: opts.plan.chars.is_some(), warn_left_out: companion || a.split_output.is_none(), bar: OnceLock::new() };
     let done = pipe.complete(&opts, &observer)?;
     if let Some(Some(b)) = observer.bar.get() {
         b.finish_and_clear();
     }
-    stages.extend(&done.stages);
-    // Exit 3 only for characters the user asked for (the companion's list is derived).
-    let status = if l.plan.chars.is_some() { requested_status(&opts.plan, &done.plan) } else { 0 };
-    // The report describes the main output (the companion's when it is the only one).
-    let report_path = a.report.clone().filter(|_| !companion || a.output.is_none());
-    let save_report = |written: Option<&WriteSummary>, stages: &Stages| -> Result<(), Error> {
-        let Some(path) = &report_path else { return Ok(()) };
-        let r = report::build(
-            &font.path.display().to_string(),
-            font.index,
-            output.as_ref().filter(|_| written.is_some()).map(|p| p.display().to_string()).as_deref(),
-            &done.placer,
-            &done.plan,
-            &done.glyphs,
-            written,
-            stages.map(),
-        );
-        let json = serde_json::to_vec_pretty(&r).map_err(|e| Error::write(path, e))?;
-        write::write_atomically(&font.path, path, &json)
-    };
     if done.plan.items.is_empty() {
         let written = if companion || output.is_none() { "no output written" } else { "the output is the font with no new glyph" };
         if done.plan.budget == 0 {
@@ -600,38 +609,96 @@ fn run_pass(
             log::info!("nothing to build; {written}");
         }
     }
-    let (Some(out), Some((bytes, summary))) = (output.clone(), done.font.as_ref()) else {
-        save_report(None, &stages)?;
-        return Ok((status, done.plan));
+    let mut stages = done.stages;
+    let (mut written, mut proof) = (None, None);
+    if let (Some(out), Some((bytes, summary))) = (&output, done.font) {
+        for w in &summary.warnings {
+            log::warn!("{w}");
+        }
+        let checked: Vec<f64> = done.glyphs.iter().filter(|g| g.gid.is_some()).filter_map(|g| g.check.map(|k| k.score)).collect();
+        if !checked.is_empty() {
+            let flagged = checked.iter().filter(|&&s| s < fontcomplete::check::FLAG_BELOW).count();
+            let which = if companion { "new glyphs of the companion font" } else { "new glyphs" };
+            log::info!("self-check: {flagged} of {} {which} flagged for review (score below {}; --report lists them, --proof shows them first)", checked.len(), fontcomplete::check::FLAG_BELOW);
+        }
+        staged.add(out, &bytes)?;
+        if let Some(dir) = &a.proof {
+            // The companion's pages beside the main output's, when there is one.
+            let dir = if companion && a.output.is_some() { dir.join("companion") } else { dir.clone() };
+            let drawn = SourceFont::from_bytes(out.clone(), bytes, 0)?;
+            // Held (a few small pages) and staged last, so that no directory is made before
+            // every output is built.
+            let pages = proof::render_proof(&dir, &drawn, &done.plan, &done.glyphs, pipe.compositions(), &done.placer)?;
+            stages.lap("proof");
+            proof = Some((dir, pages));
+        }
+        written = Some(summary);
+    }
+    let generated = match &a.report {
+        Some(_) => report::generated(output.as_ref().filter(|_| written.is_some()).map(|o| o.display().to_string()).as_deref(), &done.plan, &done.glyphs),
+        None => Vec::new(),
     };
-    for w in &summary.warnings {
-        log::warn!("{w}");
+    Ok(Pass { output, companion, plan: done.plan, placer: done.placer, stages, written, generated, proof })
+}
+
+/// Stages the proof pages and the one report describing every pass, renames every staged file
+/// into place and logs what was written.
+fn write_passes(a: &CompleteArgs, l: &Loaded, mut passes: Vec<Pass>, mut staged: write::Staged, mut stages: Stages) -> Result<(), Error> {
+    let font = &l.font;
+    // `stages` (load, then the first pass's stages and the write) is the first output's log
+    // line, as before the companion existed; the report's timings sum both passes.
+    if let Some(p) = passes.first() {
+        stages.extend(&p.stages);
     }
-    let checked: Vec<f64> = done.glyphs.iter().filter(|g| g.gid.is_some()).filter_map(|g| g.check.map(|k| k.score)).collect();
-    if !checked.is_empty() {
-        let flagged = checked.iter().filter(|&&s| s < fontcomplete::check::FLAG_BELOW).count();
-        log::info!("self-check: {flagged} of {} new glyphs flagged for review (score below {}; --report lists them, --proof shows them first)", checked.len(), fontcomplete::check::FLAG_BELOW);
+    if let Some(path) = &a.report {
+        let mut timings = stages.map();
+        for p in passes.iter().skip(1) {
+            for (k, v) in p.stages.map() {
+                *timings.entry(k).or_default() += v;
+            }
+        }
+        let outputs: Vec<Option<String>> = passes.iter().map(|p| p.output.as_ref().filter(|_| p.written.is_some()).map(|o| o.display().to_string())).collect();
+        let generated: Vec<Vec<report::Generated>> = passes.iter_mut().map(|p| std::mem::take(&mut p.generated)).collect();
+        let report_passes = passes
+            .iter()
+            .zip(&outputs)
+            .zip(generated)
+            .map(|((p, o), g)| report::Pass { output: o.as_deref(), plan: &p.plan, generated: g, write: p.written.as_ref() })
+            .collect();
+        let placer = passes.first().map_or(a.placer.as_str(), |p| p.placer.as_str());
+        let r = report::build(&font.path.display().to_string(), font.index, placer, report_passes, timings);
+        staged.add(path, &serde_json::to_vec_pretty(&r).map_err(|e| Error::write(path, e))?)?;
     }
-    write::write_atomically(&font.path, &out, bytes)?;
+    let mut proofs = Vec::new();
+    for p in &mut passes {
+        if let Some((dir, pages)) = p.proof.take() {
+            std::fs::create_dir_all(&dir).map_err(|source| Error::Io { path: dir.clone(), source })?;
+            for (name, page) in pages {
+                staged.add(&dir.join(name), &page)?;
+            }
+            proofs.push(dir.join("index.html"));
+        }
+    }
+    staged.commit()?;
     stages.lap("write");
-    if let Some(dir) = a.proof.as_ref().filter(|_| !companion || a.output.is_none()) {
-        let written = SourceFont::from_bytes(out.clone(), bytes.clone(), 0)?;
-        proof::write_proof(dir, &written, &done.plan, &done.glyphs, pipe.compositions(), &done.placer)?;
-        stages.lap("proof");
-        log::info!("proof: {}", dir.join("index.html").display());
+    for index in proofs {
+        log::info!("proof: {}", index.display());
     }
-    save_report(Some(summary), &stages)?;
-    log::info!(
-        "wrote {}{}: {} → {} glyphs ({} composites), placer {}, in {}",
-        if companion { "companion font " } else { "" },
-        out.display(),
-        summary.glyphs_before,
-        summary.glyphs_after,
-        summary.composites,
-        done.placer,
-        stages.line()
-    );
-    Ok((status, done.plan))
+    for (k, p) in passes.iter().enumerate() {
+        let (Some(out), Some(summary)) = (&p.output, &p.written) else { continue };
+        log::info!(
+            "wrote {}{}: {} → {} glyphs ({} composites), placer {}, in {}",
+            if p.companion { "companion font " } else { "" },
+            out.display(),
+            summary.glyphs_before,
+            summary.glyphs_after,
+            summary.composites,
+            p.placer,
+            // The first output's line has the load and the write too (scripts/bench.sh reads it).
+            if k == 0 { stages.line() } else { p.stages.line() }
+        );
+    }
+    Ok(())
 }
 
 fn progress_bar(n: u64) -> Option<indicatif::ProgressBar> {

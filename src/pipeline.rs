@@ -84,9 +84,13 @@ impl Stages {
         self.laps.extend(other.laps.iter().cloned());
         self.last = Some(Instant::now());
     }
-    /// Milliseconds per stage (the report's `timings_ms`).
+    /// Milliseconds per stage (the report's `timings_ms`; a stage run twice counts both).
     pub fn map(&self) -> BTreeMap<String, u64> {
-        self.laps.iter().map(|(k, d)| (k.to_string(), d.as_millis() as u64)).collect()
+        let mut m = BTreeMap::new();
+        for (k, d) in &self.laps {
+            *m.entry(k.to_string()).or_default() += d.as_millis() as u64;
+        }
+        m
     }
     /// "3.1s (plan 0.20s, placer 0.50s, …)".
     pub fn line(&self) -> String {
@@ -413,6 +417,7 @@ impl<'a> Pipeline<'a> {
                 left += n;
             }
             done.font = Some(write::build_font(self.font, &done.plan, &done.glyphs, w)?);
+            write::to_companion_ids(self.font, w, &mut done.glyphs);
             done.stages.lap("build");
         }
         Ok(done)

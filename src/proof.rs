@@ -39,10 +39,25 @@ fn cell(font: &SourceFont, gid: GlyphId, em: Rect) -> Vec<f32> {
     font.outline_as_drawn(gid).map(|p| raster::rasterize_em(&p, square_box(em), CELL)).unwrap_or_else(|_| vec![0.0; CELL * CELL])
 }
 
-/// Writes the proof pages of a completed font. `out_font` is the written font (its own glyphs are
-/// drawn, not the composer's in-memory outlines), `comps` the compositions the source font had.
+/// Writes the proof pages of a completed font into `dir` ([`render_proof`]).
 pub fn write_proof(dir: &Path, out_font: &SourceFont, plan: &Plan, glyphs: &[ComposedGlyph], comps: &[Composition], placer: &str) -> Result<()> {
     std::fs::create_dir_all(dir).map_err(|source| Error::Io { path: dir.to_path_buf(), source })?;
+    for (name, bytes) in render_proof(dir, out_font, plan, glyphs, comps, placer)? {
+        let path = dir.join(name);
+        std::fs::write(&path, bytes).map_err(|source| Error::Io { path: path.clone(), source })?;
+    }
+    Ok(())
+}
+
+/// The proof pages of a completed font, in memory: file names (in `dir`, which only names them
+/// in errors) and contents, `index.html` last. `out_font` is the written font (its own glyphs are
+/// drawn, not the composer's in-memory outlines), `comps` the compositions the source font had.
+pub fn render_proof(dir: &Path, out_font: &SourceFont, plan: &Plan, glyphs: &[ComposedGlyph], comps: &[Composition], placer: &str) -> Result<Vec<(String, Vec<u8>)>> {
+    let mut files: Vec<(String, Vec<u8>)> = Vec::new();
+    let mut save = |sheet: &Sheet, name: &str| -> Result<()> {
+        files.push((name.to_string(), sheet.png(&dir.join(name))?));
+        Ok(())
+    };
     let em = out_font.em_box();
     let encoded: Vec<&ComposedGlyph> = glyphs.iter().filter(|g| g.gid.is_some()).collect();
     let cmap = out_font.cmap();
@@ -95,7 +110,7 @@ pub fn write_proof(dir: &Path, out_font: &SourceFont, plan: &Plan, glyphs: &[Com
                 let target = item.target.map(|c| c.to_string()).unwrap_or_default();
                 let _ = writeln!(listing, "<li><b>{target}</b> {} score {:.2}: {}</li>", html_escape(&item.sequence), c.score, html_escape(&c.reasons().join("; ")));
             }
-            sheet.save(&dir.join("flagged-1.png"))?;
+            save(&sheet, "flagged-1.png")?;
             let _ = write!(html, "<img src=flagged-1.png><ol>{listing}</ol>");
         }
     }
@@ -136,7 +151,7 @@ pub fn write_proof(dir: &Path, out_font: &SourceFont, plan: &Plan, glyphs: &[Com
             let target = item.target.map(|c| c.to_string()).unwrap_or_default();
             let _ = writeln!(listing, "<li>{} <b>{}</b> U+{:04X} {} = {} · font's own: {}</li>", r + 1, target, item.target.map_or(0, |c| c as u32), item.layout.code(), html_escape(&item.sequence), peers);
         }
-        sheet.save(&dir.join("context-1.png"))?;
+        save(&sheet, "context-1.png")?;
         let _ = write!(html, "<h2>In context</h2><p>Each row: parts (columns 1–3), the new glyph (column 5), characters the font already had with the same layout and a part in common (columns 6–8).</p><img src=context-1.png><ol>{listing}</ol>");
     }
 
@@ -160,9 +175,9 @@ pub fn write_proof(dir: &Path, out_font: &SourceFont, plan: &Plan, glyphs: &[Com
             }
         }
         let name = format!("glyphs-{}.png", page + 1);
-        sheet.save(&dir.join(&name))?;
+        save(&sheet, &name)?;
         let _ = write!(html, "<h2>New glyphs, page {}</h2><img src={name}><p class=chars>{chars}</p>", page + 1);
     }
-    let index = dir.join("index.html");
-    std::fs::write(&index, html).map_err(|source| Error::Io { path: index.clone(), source })
+    files.push(("index.html".into(), html.into_bytes()));
+    Ok(files)
 }

@@ -324,14 +324,20 @@ pub fn ink_iou(a: &[f32], b: &[f32]) -> f64 {
 
 /// Writes a grayscale image as PNG (ink black on white), for debugging and reports.
 pub fn save_png(path: &std::path::Path, img: &[f32], width: usize, height: usize) -> std::io::Result<()> {
-    let file = std::fs::File::create(path)?;
-    let mut enc = png::Encoder::new(std::io::BufWriter::new(file), width as u32, height as u32);
+    std::fs::write(path, png_bytes(img, width, height)?)
+}
+
+/// The PNG file of a grey image (as [`save_png`] writes it), in memory.
+pub fn png_bytes(img: &[f32], width: usize, height: usize) -> std::io::Result<Vec<u8>> {
+    let mut out = Vec::new();
+    let mut enc = png::Encoder::new(&mut out, width as u32, height as u32);
     enc.set_color(png::ColorType::Grayscale);
     enc.set_depth(png::BitDepth::Eight);
     let mut w = enc.write_header().map_err(std::io::Error::other)?;
     let data: Vec<u8> = img.iter().map(|&v| 255 - (v.clamp(0.0, 1.0) * 255.0).round() as u8).collect();
     w.write_image_data(&data).map_err(std::io::Error::other)?;
-    Ok(())
+    w.finish().map_err(std::io::Error::other)?;
+    Ok(out)
 }
 
 #[cfg(test)]

@@ -11,6 +11,9 @@ use crate::compose::ComposedGlyph;
 use crate::plan::{Plan, Source};
 use crate::write::WriteSummary;
 
+/// One run's report. With a main output and a companion font (`-o` with `--split-output`) it
+/// describes both: `output` and the glyph counts are the main output's, `companion` the
+/// companion's, and `generated` lists the new glyphs of both, each with the file it is in.
 #[derive(Serialize)]
 pub struct Report {
     pub tool: String,
@@ -21,25 +24,41 @@ pub struct Report {
     pub glyphs_before: usize,
     pub glyphs_after: usize,
     pub composites: usize,
+    /// The companion font written after the main output, if any.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub companion: Option<OutputEntry>,
+    /// New characters (and intermediates, and their layouts and blocks) over every output.
     pub new_characters: usize,
     pub intermediates: usize,
     pub per_layout: BTreeMap<String, usize>,
     pub per_block: BTreeMap<String, usize>,
-    /// Of the generated characters, how many the self-check flags for review.
+    /// Of the generated characters (every output), how many the self-check flags for review.
     pub flagged: usize,
     pub generated: Vec<Generated>,
     pub skipped: Vec<SkippedEntry>,
-    /// Buildable but left out because the glyph budget (or --max-new) ran out.
+    /// Buildable but in no output because the glyph budget (or --max-new) ran out.
     pub left_out: Vec<String>,
     pub warnings: Vec<String>,
     /// Wall time per stage, milliseconds.
     pub timings_ms: BTreeMap<String, u64>,
 }
 
+/// A written font besides the main output.
+#[derive(Serialize)]
+pub struct OutputEntry {
+    pub output: Option<String>,
+    pub glyphs_before: usize,
+    pub glyphs_after: usize,
+    pub composites: usize,
+}
+
 #[derive(Serialize)]
 pub struct Generated {
     pub char: String,
     pub codepoint: String,
+    /// The file the glyph is in (the main output or the companion font; none for a dry run).
+    pub output: Option<String>,
+    /// Glyph id in that file.
     pub gid: u32,
     pub layout: String,
     pub sequence: String,
@@ -93,20 +112,20 @@ fn coeffs(a: &kurbo::Affine) -> [f64; 6] {
     a.as_coeffs().map(|v| (v * 1e4).round() / 1e4)
 }
 
-/// Assembles the report.
-#[allow(clippy::too_many_arguments)]
-pub fn build(
-    input: &str,
-    face_index: u32,
-    output: Option<&str>,
-    placer: &str,
-    plan: &Plan,
-    glyphs: &[ComposedGlyph],
-    write: Option<&WriteSummary>,
-    timings_ms: BTreeMap<String, u64>,
-) -> Report {
-    let summary = plan.summary();
-    let generated = glyphs
+/// One output's part of a run: the plan of its pass, its new glyphs ([`generated`]) and what
+/// the writer did.
+pub struct Pass<'a> {
+    /// The file written (none for a dry run or when nothing was written).
+    pub output: Option<&'a str>,
+    pub plan: &'a Plan,
+    pub generated: Vec<Generated>,
+    pub write: Option<&'a WriteSummary>,
+}
+
+/// The report's entries of one pass's new characters (intermediates have none), in `output`.
+/// Made as soon as a pass is composed, so that its outlines need not be kept for the report.
+pub fn generated(output: Option<&str>, plan: &Plan, glyphs: &[ComposedGlyph]) -> Vec<Generated> {
+    glyphs
         .iter()
         .filter_map(|g| {
             let item = &plan.items[g.item];
@@ -114,6 +133,7 @@ pub fn build(
             Some(Generated {
                 char: c.to_string(),
                 codepoint: cp(c),
+                output: output.map(str::to_string),
                 gid: g.gid().to_u32(),
                 layout: item.layout.code(),
                 sequence: item.sequence.clone(),
@@ -137,25 +157,65 @@ pub fn build(
                 check: g.check.map(|k| CheckEntry { score: (k.score * 1e4).round() / 1e4, flagged: k.flagged(), reasons: k.reasons(), figures: k }),
             })
         })
-        .collect::<Vec<Generated>>();
+        .collect()
+}
+
+/// Assembles the report of a run's passes: the main output's first, then the companion's (or
+/// the companion's alone). The companion's pass plans what the main one left out, so its
+/// `left_out` is the run's, and the characters either pass skipped are listed once.
+pub fn build(input: &str, face_index: u32, placer: &str, passes: Vec<Pass<'_>>, timings_ms: BTreeMap<String, u64>) -> Report {
+    let write = passes.first().and_then(|p| p.write);
+    let (glyphs_before, glyphs_after, composites) = (write.map_or(0, |w| w.glyphs_before), write.map_or(0, |w| w.glyphs_after), write.map_or(0, |w| w.composites));
+    let mut per_layout = BTreeMap::new();
+    let mut per_block = BTreeMap::new();
+    let (mut new_characters, mut intermediates) = (0, 0);
+    let mut generated_all = Vec::new();
+    let mut skipped: Vec<SkippedEntry> = Vec::new();
+    let mut listed = std::collections::HashSet::new();
+    let mut warnings = Vec::new();
+    let companion = passes.get(1).map(|p| OutputEntry {
+        output: p.output.map(str::to_string),
+        glyphs_before: p.write.map_or(0, |w| w.glyphs_before),
+        glyphs_after: p.write.map_or(0, |w| w.glyphs_after),
+        composites: p.write.map_or(0, |w| w.composites),
+    });
+    let output = passes.first().and_then(|p| p.output).map(str::to_string);
+    let left_out = passes.last().map(|p| p.plan.left_out.iter().map(|&c| cp(c)).collect()).unwrap_or_default();
+    for p in passes {
+        let summary = p.plan.summary();
+        new_characters += summary.new_chars;
+        intermediates += summary.intermediates;
+        for (k, v) in summary.per_layout {
+            *per_layout.entry(k).or_default() += v;
+        }
+        for (k, v) in summary.per_block {
+            *per_block.entry(k).or_default() += v;
+        }
+        generated_all.extend(p.generated);
+        for s in p.plan.skipped.iter().filter(|s| listed.insert(s.ch)) {
+            skipped.push(SkippedEntry { char: s.ch.to_string(), codepoint: cp(s.ch), reason: s.reason.clone() });
+        }
+        warnings.extend(p.write.map(|w| w.warnings.clone()).unwrap_or_default());
+    }
     Report {
-        flagged: generated.iter().filter(|g| g.check.as_ref().is_some_and(|k| k.flagged)).count(),
+        flagged: generated_all.iter().filter(|g| g.check.as_ref().is_some_and(|k| k.flagged)).count(),
         tool: format!("fontcomplete {}", env!("CARGO_PKG_VERSION")),
         input: input.to_string(),
         face_index,
-        output: output.map(str::to_string),
+        output,
         placer: placer.to_string(),
-        glyphs_before: write.map_or(0, |w| w.glyphs_before),
-        glyphs_after: write.map_or(0, |w| w.glyphs_after),
-        composites: write.map_or(0, |w| w.composites),
-        new_characters: summary.new_chars,
-        intermediates: summary.intermediates,
-        per_layout: summary.per_layout,
-        per_block: summary.per_block,
-        generated,
-        skipped: plan.skipped.iter().map(|s| SkippedEntry { char: s.ch.to_string(), codepoint: cp(s.ch), reason: s.reason.clone() }).collect(),
-        left_out: plan.left_out.iter().map(|&c| cp(c)).collect(),
-        warnings: write.map(|w| w.warnings.clone()).unwrap_or_default(),
+        glyphs_before,
+        glyphs_after,
+        composites,
+        companion,
+        new_characters,
+        intermediates,
+        per_layout,
+        per_block,
+        generated: generated_all,
+        skipped,
+        left_out,
+        warnings,
         timings_ms,
     }
 }

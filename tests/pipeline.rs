@@ -452,6 +452,75 @@ fn split_output_writes_a_valid_companion_font() {
     }
 }
 
+/// With a main output and a companion font, `--report` describes both (it described the main
+/// output alone: 38,095 of TW-Kai's 64,326 new glyphs were in no report, so a CI gate on it saw
+/// under half), `--proof` shows both, and `--chars` exits 0 when the two together hold every
+/// requested character (it exited 3 for what the main output left to the companion).
+#[test]
+fn report_and_proof_describe_main_output_and_companion() {
+    let dir = tempfile::tempdir().unwrap();
+    let input = fixture("SmileySans-subset.ttf");
+    let (main, ext, report, proof) = (dir.path().join("main.ttf"), dir.path().join("ext.otf"), dir.path().join("r.json"), dir.path().join("proof"));
+    let chars = "次乲乴妖";
+    let args = |out: &std::path::Path| {
+        vec![input.to_str().unwrap().to_string(), "-o".into(), out.to_str().unwrap().into(), "--split-output".into(), ext.to_str().unwrap().into(), "--max-new".into(), "2".into(), "--chars".into(), chars.into()]
+    };
+    let mut a = args(&main);
+    a.extend(["--report".into(), report.to_str().unwrap().into(), "--proof".into(), proof.to_str().unwrap().into(), "--log".into(), "error".into()]);
+    let o = run(&a.iter().map(String::as_str).collect::<Vec<_>>());
+    assert!(o.status.success(), "{:?}: {}", o.status, String::from_utf8_lossy(&o.stderr));
+    let r: serde_json::Value = serde_json::from_slice(&std::fs::read(&report).unwrap()).unwrap();
+    let src = SourceFont::open(&input, 0).unwrap();
+    let (m, e) = (SourceFont::open(&main, 0).unwrap(), SourceFont::open(&ext, 0).unwrap());
+    let new_in = |f: &SourceFont| -> BTreeMap<u32, u32> { f.cmap().into_iter().filter(|(cp, _)| !src.cmap().contains_key(cp) && *cp > 0xFF).map(|(cp, g)| (cp, g.to_u32())).collect() };
+    let (in_main, in_ext) = (new_in(&m), new_in(&e));
+    assert_eq!(in_main.len(), 2, "{in_main:?}");
+    assert!(!in_ext.is_empty());
+    // Every new glyph of both files, once, with its file and its glyph id there.
+    let generated = r["generated"].as_array().unwrap();
+    assert_eq!(generated.len(), in_main.len() + in_ext.len());
+    for g in generated {
+        let cp = g["char"].as_str().unwrap().chars().next().unwrap() as u32;
+        let (file, table) = if g["output"].as_str().unwrap().ends_with("main.ttf") { ("main", &in_main) } else { ("ext", &in_ext) };
+        assert_eq!(table.get(&cp).copied(), g["gid"].as_u64().map(|v| v as u32), "U+{cp:04X} in {file}");
+    }
+    assert_eq!(r["new_characters"].as_u64().unwrap() as usize, generated.len());
+    assert!(r["output"].as_str().unwrap().ends_with("main.ttf"));
+    assert!(r["companion"]["output"].as_str().unwrap().ends_with("ext.otf"));
+    assert_eq!(r["companion"]["glyphs_after"].as_u64().unwrap() as u16, e.num_glyphs);
+    assert!(r["left_out"].as_array().unwrap().is_empty(), "the companion took what the main output left out");
+    assert!(proof.join("index.html").is_file() && proof.join("companion/index.html").is_file());
+    // The companion's pages draw its glyphs (they drew glyph ids past its end: blank cells).
+    for page in [proof.join("glyphs-1.png"), proof.join("companion/glyphs-1.png")] {
+        let mut reader = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(&page).unwrap())).read_info().unwrap();
+        let mut buf = vec![0; reader.output_buffer_size().unwrap()];
+        let info = reader.next_frame(&mut buf).unwrap();
+        let dark = buf[..info.buffer_size()].iter().filter(|&&v| v < 100).count();
+        assert!(dark > 1000, "{}: {dark} dark pixels", page.display());
+    }
+    // Without the companion the same request does not fit: exit 3.
+    let alone = run(&[input.to_str().unwrap(), "-o", dir.path().join("alone.ttf").to_str().unwrap(), "--max-new", "2", "--chars", chars, "--log", "error"]);
+    assert_eq!(alone.status.code(), Some(3));
+}
+
+/// A failure after the main output is built (here the companion's directory does not exist; a
+/// variable font, refused now before any work) leaves no file behind: the main output was
+/// written before the companion pass ran.
+#[test]
+fn a_failing_companion_leaves_no_output() {
+    let dir = tempfile::tempdir().unwrap();
+    let (main, report) = (dir.path().join("main.ttf"), dir.path().join("r.json"));
+    for (font, ext) in [("SmileySans-subset.ttf", dir.path().join("missing/ext.otf")), ("NotoSansSC-VF-subset.ttf", dir.path().join("ext.otf"))] {
+        let input = fixture(font);
+        let o = run(&[input.to_str().unwrap(), "-o", main.to_str().unwrap(), "--max-new", "5", "--split-output", ext.to_str().unwrap(), "--report", report.to_str().unwrap(), "--proof", dir.path().join("proof").to_str().unwrap(), "--log", "error"]);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(1), "{font}: {err}");
+        assert_eq!(err.trim().lines().count(), 1, "{font}: one line: {err}");
+        let left: Vec<_> = std::fs::read_dir(dir.path()).unwrap().map(|e| e.unwrap().file_name()).collect();
+        assert!(left.is_empty(), "{font}: {left:?} left behind ({err})");
+    }
+}
+
 /// A companion font from a source with Macintosh name records in an encoding the name writer
 /// cannot write (LXGW WenKai has platform 1, encoding 25, Simplified Chinese): `-o` with
 /// `--split-output` completes both fonts (the companion panicked in write-fonts' name writer), the

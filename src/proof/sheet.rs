@@ -49,8 +49,9 @@ impl GreySheet {
         }
     }
 
-    pub(crate) fn save(&self, path: &Path) -> Result<()> {
-        raster::save_png(path, &self.img, self.cols * self.cell, self.rows * self.cell).map_err(io_error(path))
+    /// The sheet as a PNG file in memory (`path` names it in an error).
+    pub(crate) fn png(&self, path: &Path) -> Result<Vec<u8>> {
+        raster::png_bytes(&self.img, self.cols * self.cell, self.rows * self.cell).map_err(io_error(path))
     }
 }
 

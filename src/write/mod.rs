@@ -116,6 +116,24 @@ pub fn glyphs_kept(font: &SourceFont, opts: &WriteOptions) -> usize {
     if opts.companion { 1 + companion_blanks(font).len() } else { font.num_glyphs as usize }
 }
 
+/// Gives the encoded glyphs of a companion font the ids the writer gave them (composition
+/// numbers new glyphs after the source's; a companion holds .notdef, its blanks, then the new
+/// glyphs in the same order) and drops their component lists (a companion's glyphs are
+/// flattened: the source's glyphs they are made of are not in it). Run after
+/// [`build_font`], so that what is said about the glyphs (the report, the proof pages) names
+/// the companion's own glyphs: it named ids past the companion's end, and its proof sheets were
+/// blank.
+pub fn to_companion_ids(font: &SourceFont, opts: &WriteOptions, glyphs: &mut [ComposedGlyph]) {
+    if !opts.companion {
+        return;
+    }
+    let first = glyphs_kept(font, opts) as u32;
+    for (k, g) in glyphs.iter_mut().filter(|g| g.gid.is_some()).enumerate() {
+        g.gid = Some(GlyphId::new(first + k as u32));
+        g.components.clear();
+    }
+}
+
 /// The harvested forms the writer gives a glyph of its own ([`WriteOptions::share_forms`]): those
 /// that at least two of the encoded glyphs among `glyphs` are exact compositions of, each once, in
 /// order of first use. A form used once saves nothing (its glyph and a composite of it weigh
@@ -538,29 +556,90 @@ impl VerticalStyle {
     }
 }
 
-/// Writes `bytes` to `out` atomically: a temporary file in the same directory, then a rename. The
-/// input file is never the output, and a failed run leaves no file behind.
+/// Writes `bytes` to `out` through a temporary file in the same directory and a rename, so that
+/// a failure leaves no partial output; refuses to overwrite `input`.
 pub fn write_atomically(input: &Path, out: &Path, bytes: &[u8]) -> Result<()> {
-    let same = match (std::fs::canonicalize(input), std::fs::canonicalize(out)) {
-        (Ok(a), Ok(b)) => a == b,
-        _ => false,
-    };
-    if same {
-        return Err(Error::Usage(format!("{}: refusing to overwrite the input font", out.display())));
+    let mut staged = Staged::new(input);
+    staged.add(out, bytes)?;
+    staged.commit()
+}
+
+/// Output files that appear together or not at all (a completed font, its companion, the proof
+/// pages, the report): each is written to a temporary file beside it as soon as it is made (so
+/// that its bytes need not be held while the next is built), and [`Staged::commit`] renames
+/// them all into place. Dropped without a commit (an error on the way), the temporary files go.
+pub struct Staged {
+    input: Option<PathBuf>,
+    /// (output, its temporary file), in the order added.
+    files: Vec<(PathBuf, PathBuf)>,
+    /// The outputs' canonical paths: one path is not written twice.
+    seen: Vec<PathBuf>,
+}
+
+/// A path's canonical form; for a file that does not exist yet, its directory's and its name.
+fn canonical(p: &Path) -> Option<PathBuf> {
+    std::fs::canonicalize(p).ok().or_else(|| {
+        let dir = p.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
+        Some(std::fs::canonicalize(dir).ok()?.join(p.file_name()?))
+    })
+}
+
+impl Staged {
+    /// Outputs of a run on `input`, which is never overwritten.
+    pub fn new(input: &Path) -> Staged {
+        Staged { input: canonical(input), files: Vec::new(), seen: Vec::new() }
     }
-    let dir = out.parent().filter(|p| !p.as_os_str().is_empty()).map(Path::to_path_buf).unwrap_or_else(|| PathBuf::from("."));
-    let name = out.file_name().map(|n| n.to_string_lossy().to_string()).unwrap_or_else(|| "out".into());
-    let tmp = dir.join(format!(".{name}.fontcomplete-{}.tmp", std::process::id()));
-    let io = |source| Error::Io { path: out.to_path_buf(), source };
-    let result = (|| {
-        let mut file = std::fs::File::create(&tmp)?;
-        file.write_all(bytes)?;
-        file.sync_all()?;
-        std::fs::rename(&tmp, out)
-    })();
-    if let Err(e) = result {
-        let _ = std::fs::remove_file(&tmp);
-        return Err(io(e));
+
+    /// Writes `bytes` to a temporary file for `out`.
+    pub fn add(&mut self, out: &Path, bytes: &[u8]) -> Result<()> {
+        if let Some(c) = canonical(out) {
+            if Some(&c) == self.input.as_ref() {
+                return Err(Error::Usage(format!("{}: refusing to overwrite the input font", out.display())));
+            }
+            if self.seen.contains(&c) {
+                return Err(Error::Usage(format!("{}: given as two outputs (font, companion, proof or report)", out.display())));
+            }
+            self.seen.push(c);
+        }
+        let dir = out.parent().filter(|p| !p.as_os_str().is_empty()).map(Path::to_path_buf).unwrap_or_else(|| PathBuf::from("."));
+        let name = out.file_name().map(|n| n.to_string_lossy().to_string()).unwrap_or_else(|| "out".into());
+        let tmp = dir.join(format!(".{name}.fontcomplete-{}-{}.tmp", std::process::id(), self.files.len()));
+        let r = (|| {
+            let mut file = std::fs::File::create(&tmp)?;
+            file.write_all(bytes)?;
+            file.sync_all()
+        })();
+        if let Err(source) = r {
+            let _ = std::fs::remove_file(&tmp);
+            return Err(Error::Io { path: out.to_path_buf(), source });
+        }
+        self.files.push((out.to_path_buf(), tmp));
+        Ok(())
     }
-    Ok(())
+
+    /// Renames every file into place. Should one rename fail (a directory in the way of the name,
+    /// say), the outputs renamed before it are removed too: no output is better than some.
+    pub fn commit(mut self) -> Result<()> {
+        let files = std::mem::take(&mut self.files);
+        for (k, (out, tmp)) in files.iter().enumerate() {
+            if let Err(source) = std::fs::rename(tmp, out) {
+                for (_, t) in &files[k..] {
+                    let _ = std::fs::remove_file(t);
+                }
+                for (done, _) in &files[..k] {
+                    let _ = std::fs::remove_file(done);
+                }
+                return Err(Error::Io { path: out.clone(), source });
+            }
+        }
+        Ok(())
+    }
+}
+
+impl Drop for Staged {
+    fn drop(&mut self) {
+        for (_, tmp) in &self.files {
+            let _ = std::fs::remove_file(tmp);
+        }
+    }
 }
