@@ -238,6 +238,19 @@ impl IdsTable {
         out
     }
 
+    /// Every character's first sequence in `region` ([`IdsTable::candidates`]), and whether a row
+    /// of the region's own gives it (not an alternative or another region's row).
+    pub(crate) fn first_candidates(&self, region: Region) -> Vec<(char, &Node, bool)> {
+        self.entries
+            .keys()
+            .filter_map(|&c| {
+                let n = *self.candidates(c, region).first()?;
+                let own = self.get(c).iter().any(|d| &d.node == n && d.sources.contains(region.0));
+                Some((c, n, own))
+            })
+            .collect()
+    }
+
     /// The encoded character a (sub-)sequence describes, if any: lets `⿰亻⿱口木` use an encoded
     /// `⿱口木` instead of an unencoded intermediate glyph.
     pub(crate) fn char_for_sequence(&self, node: &Node) -> Option<char> {

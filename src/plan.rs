@@ -352,12 +352,33 @@ struct Resolver<'a> {
     table: &'a IdsTable,
     region: Region,
     have: &'a BTreeMap<char, GlyphId>,
+    /// Sequences that are the first of several characters, and the one character each is kept
+    /// for ([`sequence_owners`]).
+    owners: HashMap<String, char>,
     states: HashMap<char, State>,
     arena: Vec<Entry>,
     /// Unencoded intermediate sequences, shared by every character that uses them, with the
     /// reason of those that cannot be built.
     intermediates: HashMap<String, std::result::Result<Resolved, String>>,
     distrusted: Option<&'a Distrusted>,
+}
+
+/// Two encoded characters are never drawn alike (Unicode encodes a character apart from another
+/// only where they differ), but the table gives some of them the same first sequence: 𠄞 (上 of
+/// old) and 二 are both ⿱一一, 𠔊 and 兵 ⿱丘八, 𨐋 and 辛 ⿱立十. Built from it, the one would be
+/// drawn as the other, and read as it. Each such sequence is kept for one character: one the font
+/// has, else one whose own region's row gives it, else the first in the plan's order (common
+/// blocks first); the others try their next sequence or are skipped and counted.
+fn sequence_owners(table: &IdsTable, region: Region, have: &BTreeMap<char, GlyphId>) -> HashMap<String, char> {
+    let mut by_seq: HashMap<String, Vec<(char, bool)>> = HashMap::new();
+    for (c, n, own) in table.first_candidates(region) {
+        by_seq.entry(n.to_string()).or_default().push((c, own));
+    }
+    by_seq
+        .into_iter()
+        .filter(|(_, v)| v.len() > 1)
+        .filter_map(|(s, v)| v.into_iter().min_by_key(|&(c, own)| (!have.contains_key(&c), !own, block_rank(c), c as u32)).map(|(c, _)| (s, c)))
+        .collect()
 }
 
 /// Single strokes as components (the CJK Strokes block and the dot/hook radicals 丶 丿 乀 乁 亅):
@@ -393,6 +414,13 @@ fn has_stroke_part(node: &Node) -> bool {
 }
 
 impl Resolver<'_> {
+    /// The character an arena entry would be drawn as: the owner of its sequence when that is
+    /// another character ([`sequence_owners`]).
+    fn drawn_as(&self, e: usize) -> Option<char> {
+        let entry = &self.arena[e];
+        self.owners.get(&entry.sequence).copied().filter(|&o| entry.target.is_some_and(|t| t != o))
+    }
+
     fn resolve_char(&mut self, c: char) -> (Option<Resolved>, Option<String>) {
         if let Some(&g) = self.have.get(&c) {
             return (Some(Resolved::Glyph(g)), None);
@@ -548,7 +576,7 @@ pub fn plan_with(have: &BTreeMap<char, GlyphId>, num_glyphs: usize, table: &IdsT
     targets.retain(|&c| in_blocks(c) && opts.within.as_ref().is_none_or(|w| w.contains(&c)));
     targets.sort_by_key(|&c| (block_rank(c), c as u32));
 
-    let mut res = Resolver { table, region: opts.region, have, states: HashMap::new(), arena: Vec::new(), intermediates: HashMap::new(), distrusted: opts.distrusted.as_deref() };
+    let mut res = Resolver { table, region: opts.region, have, owners: sequence_owners(table, opts.region, have), states: HashMap::new(), arena: Vec::new(), intermediates: HashMap::new(), distrusted: opts.distrusted.as_deref() };
     let budget = MAX_GLYPHS.saturating_sub(num_glyphs);
     let limit = opts.max_new.map_or(budget, |m| m.min(budget));
     let mut plan = Plan { budget, existing_chars: have.len(), rebuilds: opts.distrusted.clone(), ..Plan::default() };
@@ -569,6 +597,10 @@ pub fn plan_with(have: &BTreeMap<char, GlyphId>, num_glyphs: usize, table: &IdsT
             }
             continue;
         };
+        if let Some(o) = res.drawn_as(root) {
+            plan.skipped.push(Skipped { ch: c, reason: format!("{} is also {o}'s sequence: built from it, {c} would be drawn as {o}", res.arena[root].sequence) });
+            continue;
+        }
         if emitted.contains_key(&root) {
             continue; // pulled in earlier as a dependency
         }
@@ -596,7 +628,10 @@ pub fn plan_with(have: &BTreeMap<char, GlyphId>, num_glyphs: usize, table: &IdsT
             }
         }
         // Only encoded items cost a glyph: intermediates are composed inline (see compose).
-        let cost = order.iter().filter(|&&e| res.arena[e].target.is_some()).count();
+        // A part that would be drawn as another character ([`sequence_owners`]) is composed
+        // inline, unencoded: it serves the characters built on it, not as itself.
+        let encoded = |e: usize| res.arena[e].target.is_some() && res.drawn_as(e).is_none();
+        let cost = order.iter().filter(|&&e| encoded(e)).count();
         if glyphs_used + cost > limit {
             plan.left_out.push(c);
             continue;
@@ -626,7 +661,8 @@ pub fn plan_with(have: &BTreeMap<char, GlyphId>, num_glyphs: usize, table: &IdsT
                 .unwrap_or(0);
             emitted.insert(e, plan.items.len());
             depth_of.push(depth);
-            plan.items.push(PlanItem { target: entry.target, sequence: entry.sequence.clone(), layout: entry.layout, parts, depth });
+            let target = entry.target.filter(|_| encoded(e));
+            plan.items.push(PlanItem { target, sequence: entry.sequence.clone(), layout: entry.layout, parts, depth });
         }
     }
     Ok(plan)
@@ -701,6 +737,31 @@ mod tests {
         assert_eq!(p.items[3].depth, 2);
         assert_eq!(p.skipped.len(), 1, "⿻ is not buildable: {:?}", p.skipped);
         assert!(p.skipped[0].reason.contains("not buildable"));
+    }
+
+    #[test]
+    fn characters_sharing_a_sequence_are_not_drawn_alike() {
+        // 二 (in the font) and 𠄞 are both ⿱一一 in region G; 兵 and 𠔊 both ⿱丘八, neither in
+        // the font; 𠜧 has ⿰𠑾刀 as its G row, 𠜰 only as a T row. 丄 ⿰𠄞人 uses 𠄞 as a part.
+        let t = table(
+            "U+4E8C\t二\t^⿱一一$(G)\nU+2011E\t𠄞\t^⿱一一$(GT)\nU+5175\t兵\t^⿱丘八$(G)\nU+2050A\t𠔊\t^⿱丘八$(GT)\n\
+             U+20727\t𠜧\t^⿰𠑾刀$(G)\nU+20730\t𠜰\t^⿰𠑾刀$(T)\nU+4E04\t丄\t^⿰𠄞人$(G)\n",
+        );
+        let p = plan_with(&have("二一丘八𠑾刀人"), 100, &t, &PlanOptions::default()).unwrap();
+        let built: Vec<char> = p.items.iter().filter_map(|i| i.target).collect();
+        let skipped: Vec<char> = p.skipped.iter().map(|s| s.ch).collect();
+        // The font's 二 keeps ⿱一一; of two new ones the common block's 兵 keeps ⿱丘八, and the
+        // region's own row 𠜧 keeps ⿰𠑾刀.
+        assert_eq!(built, vec!['丄', '兵', '𠜧'], "skipped {skipped:?}");
+        assert_eq!(skipped, vec!['𠄞', '𠔊', '𠜰']);
+        assert!(p.skipped[0].reason.contains("would be drawn as 二"), "{}", p.skipped[0].reason);
+        // 𠄞 still serves 丄 as a part, composed inline (unencoded), not as itself.
+        let part = p.items.iter().find(|i| i.sequence == "⿱一一").unwrap();
+        assert_eq!(part.target, None);
+        // Held out of the font, 二 is built again (it owns its sequence).
+        let p = plan_with(&have("一丘八𠑾刀人"), 100, &t, &PlanOptions::default()).unwrap();
+        assert!(p.items.iter().any(|i| i.target == Some('二')));
+        assert!(p.skipped.iter().any(|s| s.ch == '𠄞'));
     }
 
     #[test]

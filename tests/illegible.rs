@@ -273,3 +273,18 @@ fn eval_measures_and_marks_what_completion_leaves_out() {
     let html = std::fs::read_to_string(dir.path().join("index.html")).unwrap();
     assert!(html.contains("<b>left out</b> by completion (auto)"));
 }
+
+/// A character whose sequence is another encoded character's reads as that one: Smiley Sans's
+/// fixture has 田 and 昌, and the table gives 𫭂 ⿴囗十 and 𭥗 ⿱日日 their sequences (the table
+/// cannot say how they differ). Built, 𫭂 was drawn as 田 and 𭥗 as 昌; now both are skipped with
+/// why, and 旺 ⿰日王 beside them is built.
+#[test]
+fn a_character_drawn_as_another_is_left_out() {
+    let r = complete_report("SmileySans-subset.ttf", "𫭂𭥗旺", &[]);
+    let built: Vec<&str> = r["generated"].as_array().unwrap().iter().map(|g| g["char"].as_str().unwrap()).collect();
+    for (c, other) in [('𫭂', '田'), ('𭥗', '昌')] {
+        let why = skipped_why(&r, c).unwrap_or_else(|| panic!("{c} built: {built:?}"));
+        assert!(why.contains(&format!("would be drawn as {other}")), "{c}: {why}");
+    }
+    assert!(built.contains(&"旺"), "{built:?}");
+}
