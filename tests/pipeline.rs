@@ -521,6 +521,50 @@ fn a_failing_companion_leaves_no_output() {
     }
 }
 
+/// A CFF companion font carries no subroutines: nothing in it calls them (new glyphs never do,
+/// glyph 0 is encoded again from its outline), and they were most of its size (Noto Serif CJK
+/// SC's companion for three characters: 1.26 MB, now 6.8 KB). Every glyph is drawn as before:
+/// glyph 0 as the source's, each new glyph as the same character of a main output.
+#[test]
+fn cff_companion_fonts_carry_no_subroutines() {
+    let dir = tempfile::tempdir().unwrap();
+    for name in ["NotoSansSC-subset.otf", "NotoSansSC-namekeyed-subset.otf"] {
+        let input = fixture(name);
+        let (main, ext) = (dir.path().join(format!("main-{name}")), dir.path().join(format!("ext-{name}")));
+        for (flag, out) in [("-o", &main), ("--split-output", &ext)] {
+            let o = run(&[input.to_str().unwrap(), flag, out.to_str().unwrap(), "--max-new", "20", "--log", "error"]);
+            assert!(o.status.success(), "{name} {flag}: {}", String::from_utf8_lossy(&o.stderr));
+        }
+        ots_ok(&ext).unwrap();
+        let script = r#"
+import sys
+from fontTools.ttLib import TTFont
+from fontTools.pens.recordingPen import DecomposingRecordingPen
+src, main, ext = (TTFont(p) for p in sys.argv[1:4])
+cff = ext['CFF '].cff
+top = cff.topDictIndex[0]
+privates = [fd.Private for fd in top.FDArray] if hasattr(top, 'FDArray') else [top.Private]
+subrs = len(cff.GlobalSubrs) + sum(len(getattr(p, 'Subrs', [])) for p in privates)
+def drawn(font, name):
+    gs = font.getGlyphSet()
+    pen = DecomposingRecordingPen(gs)
+    gs[name].draw(pen)
+    return pen.value, gs[name].width
+same0 = drawn(src, src.getGlyphOrder()[0]) == drawn(ext, ext.getGlyphOrder()[0])
+mc, ec = main.getBestCmap(), ext.getBestCmap()
+new = [cp for cp in ec if cp > 0xFF]
+same = sum(drawn(main, mc[cp]) == drawn(ext, ec[cp]) for cp in new)
+print(subrs, same0, len(new), same)
+"#;
+        let out = python(script, &[&input, &main, &ext]);
+        let f: Vec<String> = String::from_utf8_lossy(&out).split_whitespace().map(str::to_string).collect();
+        assert_eq!(f[0], "0", "{name}: subroutines left: {f:?}");
+        assert_eq!(f[1], "True", "{name}: glyph 0 drawn as the source's");
+        assert_eq!(f[2], "20", "{name}: {f:?}");
+        assert_eq!(f[3], f[2], "{name}: every new glyph drawn as in the main output: {f:?}");
+    }
+}
+
 /// A companion font from a source with Macintosh name records in an encoding the name writer
 /// cannot write (LXGW WenKai has platform 1, encoding 25, Simplified Chinese): `-o` with
 /// `--split-output` completes both fonts (the companion panicked in write-fonts' name writer), the

@@ -499,7 +499,16 @@ fn cff_outlines(
         .zip(all_fds)
         .map(|(((outline, name), &advance), fd)| cff::NewCffGlyph { name, outline, advance, fd })
         .collect();
-    let out = cff::extend(cff, (keep < n_old).then_some(keep), &new, renamed);
+    let out = if keep < n_old {
+        // A companion font: glyph 0 drawn again from its outline, so that the source's
+        // subroutines can go (`cff::companion`).
+        let notdef = font.outline(GlyphId::NOTDEF)?;
+        let advance = font.advance(GlyphId::NOTDEF).unwrap_or(0.0).round().clamp(0.0, u16::MAX as f32) as u16;
+        let glyph0 = cff::NewCffGlyph { name: ".notdef", outline: (&notdef).into(), advance, fd: None };
+        cff::companion(cff, &glyph0, &new, renamed)
+    } else {
+        cff::extend(cff, None, &new, renamed)
+    };
     out.map_err(|e| Error::write(&font.path, format!("CFF: {e}")))
 }
 

@@ -73,7 +73,7 @@ fn encode_new_glyphs(font: &Cff, new: &[NewCffGlyph]) -> Result<NewGlyphs, CffEr
     let mut fd_select = font.fd_select.clone();
     let mut charstrings = Vec::with_capacity(new.len());
     for (k, g) in new.iter().enumerate() {
-        let private = match &mut fd_select {
+        let fd = match &mut fd_select {
             Some(sel) => {
                 let fd = match g.fd {
                     Some(fd) if fd as usize >= font.fds.len() => {
@@ -83,17 +83,25 @@ fn encode_new_glyphs(font: &Cff, new: &[NewCffGlyph]) -> Result<NewGlyphs, CffEr
                     None => sel[0],
                 };
                 sel.push(fd);
-                font.fds[fd as usize].private.map(|p| &font.privates[p])
+                Some(fd as u16)
             }
-            None => font.top_private.map(|p| &font.privates[p]),
+            None => None,
         };
-        let (default_w, nominal_w) = private.map_or((0.0, 0.0), |p| (p.default_width, p.nominal_width));
-        let width = (g.advance as f64 != default_w).then_some(g.advance as f64 - nominal_w);
-        let cs = encode_charstring(&g.outline.path(), width)
-            .map_err(|source| CffError::NewGlyphOutline { index: k, name: g.name.to_string(), source })?;
-        charstrings.push(cs);
+        charstrings.push(encode_glyph(font, fd, g, k)?);
     }
     Ok(NewGlyphs { fd_select, charstrings })
+}
+
+/// One glyph's charstring, its advance relative to the Private DICT of FD `fd` (CID-keyed; in
+/// range) or of the Top DICT (name-keyed: `fd` is `None`). `index` names it in an error.
+pub(super) fn encode_glyph(font: &Cff, fd: Option<u16>, g: &NewCffGlyph, index: usize) -> Result<Vec<u8>, CffError> {
+    let private = match fd {
+        Some(fd) => font.fds.get(fd as usize).and_then(|f| f.private).map(|p| &font.privates[p]),
+        None => font.top_private.map(|p| &font.privates[p]),
+    };
+    let (default_w, nominal_w) = private.map_or((0.0, 0.0), |p| (p.default_width, p.nominal_width));
+    let width = (g.advance as f64 != default_w).then_some(g.advance as f64 - nominal_w);
+    encode_charstring(&g.outline.path(), width).map_err(|source| CffError::NewGlyphOutline { index, name: g.name.to_string(), source })
 }
 
 /// The charset of the output table.

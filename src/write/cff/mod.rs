@@ -79,11 +79,38 @@ pub fn extend_cff(cff: &[u8], new: &[NewCffGlyph]) -> Result<Vec<u8>, CffError> 
     extend(cff, None, new, None)
 }
 
-/// Like `extend_cff`, but keeps only the first `keep` glyphs of `cff` (at least .notdef): the
-/// companion font of `--split-output` is glyph 0 plus the new glyphs. Subroutines, Private DICTs
-/// and FDs are kept whole (unused ones are harmless).
+/// Like `extend_cff`, but keeps only the first `keep` glyphs of `cff` (at least .notdef).
+/// Subroutines, Private DICTs and FDs are kept whole (unused ones are harmless).
 pub fn extend_cff_keeping(cff: &[u8], keep: usize, new: &[NewCffGlyph]) -> Result<Vec<u8>, CffError> {
     extend(cff, Some(keep), new, None)
+}
+
+/// A companion font's table (`--split-output`): `notdef` (the source's glyph 0, drawn from its
+/// outline) and `new`, without the source's subroutines. Nothing left calls them (new glyphs
+/// never do, and glyph 0 is encoded again from its outline), and they are most of a large
+/// font's table: Noto Serif CJK SC's companion for three characters was 1.26 MB, all of it
+/// subroutines of glyphs it does not have. Private DICTs and FDs are kept (their hint values
+/// and FontNames), without their Subrs.
+pub fn companion(cff: &[u8], notdef: &NewCffGlyph, new: &[NewCffGlyph], names: Option<&CffNames>) -> Result<Vec<u8>, CffError> {
+    let mut font = Cff::parse(cff)?;
+    font.charstrings.truncate(1);
+    if let Charset::Ids(ids) = &mut font.charset {
+        ids.truncate(1);
+    }
+    if let Some(sel) = &mut font.fd_select {
+        sel.truncate(1);
+    }
+    // Glyph 0 keeps its FD (CID-keyed) or the Top DICT's Private (name-keyed), as a new glyph
+    // would: encoded with that Private's widths.
+    let fd = font.fd_select.as_ref().and_then(|s| s.first()).map(|&fd| fd as u16);
+    let glyph0 = layout::encode_glyph(&font, fd, notdef, 0)?;
+    font.charstrings = vec![&glyph0];
+    font.global_subrs = &[0, 0]; // an empty INDEX
+    for p in &mut font.privates {
+        p.subrs = None;
+        p.entries.retain(|e| e.op != crate::font::cff::OP_SUBRS);
+    }
+    layout::write(&font, new, names)
 }
 
 /// New names for a CFF table (a renamed font, or the companion font), taken from the `name`
