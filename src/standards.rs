@@ -128,6 +128,9 @@ pub enum Status {
     StrokePart,
     /// An unencoded or unrepresentable component.
     UnencodedPart,
+    /// Its sequence is another character's: built from it, it would be drawn as that one
+    /// (`plan::sequence_owners`).
+    DrawnAsAnother,
     /// Anything else (a cyclic decomposition, a character that contains itself).
     Other,
 }
@@ -145,6 +148,7 @@ impl Status {
             Status::Distrusted => "distrusted slot",
             Status::StrokePart => "stroke part",
             Status::UnencodedPart => "unencoded part",
+            Status::DrawnAsAnother => "drawn as another",
             Status::Other => "other",
         }
     }
@@ -152,7 +156,8 @@ impl Status {
     /// The blocked kind a plan's skip reason names: the first of the known phrases in it (the
     /// reason of a character's first sequence; a nested part's reason follows in brackets).
     fn of_reason(reason: &str) -> Status {
-        let kinds: [(&str, Status); 9] = [
+        let kinds: [(&str, Status); 10] = [
+            ("would be drawn as", Status::DrawnAsAnother),
             ("no decomposition", Status::NoDecomposition),
             ("atomic or variant-only", Status::NoDecomposition),
             ("is missing", Status::PartMissing),
@@ -284,5 +289,6 @@ mod tests {
         assert_eq!(Status::of_reason("⿱一旦: 一 as part 1 of NL02 is distrusted: …"), Status::Distrusted);
         assert_eq!(Status::of_reason("no decomposition in the table"), Status::NoDecomposition);
         assert_eq!(Status::of_reason("something new"), Status::Other);
+        assert_eq!(Status::of_reason("⿴囗十 is also 田's sequence: built from it, 𫭂 would be drawn as 田"), Status::DrawnAsAnother);
     }
 }
