@@ -506,10 +506,9 @@ fn run_complete(a: CompleteArgs) -> Result<u8, Error> {
     let pipe = Pipeline::new(&l.font, l.table(), l.plan.region);
     stages.lap("load");
     // The main output gets what fits in the font; the companion (--split-output) gets the rest,
-    // or everything when there is no main output. Both are built in memory first and written
-    // together at the end, so that a failure of either leaves no file behind.
-    // Each pass's files go to temporary files as soon as the pass is done; all are renamed into
-    // place at the end, so that a failure of either pass leaves no output.
+    // or everything when there is no main output. Each pass's files go to temporary files as
+    // soon as the pass is done; all are renamed into place at the end, so that a failure of
+    // either pass leaves no output.
     let mut staged = write::Staged::new(&l.font.path);
     let mut passes = Vec::new();
     if a.output.is_some() || a.dry_run {
@@ -622,6 +621,7 @@ fn run_pass(a: &CompleteArgs, l: &Loaded, pipe: &Pipeline<'_>, staged: &mut writ
             log::info!("self-check: {flagged} of {} {which} flagged for review (score below {}; --report lists them, --proof shows them first)", checked.len(), fontcomplete::check::FLAG_BELOW);
         }
         staged.add(out, &bytes)?;
+        stages.lap("write");
         if let Some(dir) = &a.proof {
             // The companion's pages beside the main output's, when there is one.
             let dir = if companion && a.output.is_some() { dir.join("companion") } else { dir.clone() };
@@ -680,7 +680,8 @@ fn write_passes(a: &CompleteArgs, l: &Loaded, mut passes: Vec<Pass>, mut staged:
         }
     }
     staged.commit()?;
-    stages.lap("write");
+    // The report and the proof pages written, every file renamed into place.
+    stages.lap("commit");
     for index in proofs {
         log::info!("proof: {}", index.display());
     }
