@@ -586,7 +586,7 @@ struct Pass {
     /// The report's entries (empty without --report).
     generated: Vec<report::Generated>,
     /// Proof pages: their directory and files (none without --proof).
-    proof: Option<(PathBuf, Vec<(String, Vec<u8>)>)>,
+    proof: Option<(PathBuf, proof::ProofPages)>,
 }
 
 /// One completion pass: the pipeline, then the font staged (written to a temporary file), the

@@ -39,6 +39,9 @@ fn cell(font: &SourceFont, gid: GlyphId, em: Rect) -> Vec<f32> {
     font.outline_as_drawn(gid).map(|p| raster::rasterize_em(&p, square_box(em), CELL)).unwrap_or_else(|_| vec![0.0; CELL * CELL])
 }
 
+/// Proof pages in memory: file names (in the proof's directory) and contents.
+pub type ProofPages = Vec<(String, Vec<u8>)>;
+
 /// Writes the proof pages of a completed font into `dir` ([`render_proof`]).
 pub fn write_proof(dir: &Path, out_font: &SourceFont, plan: &Plan, glyphs: &[ComposedGlyph], comps: &[Composition], placer: &str) -> Result<()> {
     std::fs::create_dir_all(dir).map_err(|source| Error::Io { path: dir.to_path_buf(), source })?;
@@ -52,8 +55,8 @@ pub fn write_proof(dir: &Path, out_font: &SourceFont, plan: &Plan, glyphs: &[Com
 /// The proof pages of a completed font, in memory: file names (in `dir`, which only names them
 /// in errors) and contents, `index.html` last. `out_font` is the written font (its own glyphs are
 /// drawn, not the composer's in-memory outlines), `comps` the compositions the source font had.
-pub fn render_proof(dir: &Path, out_font: &SourceFont, plan: &Plan, glyphs: &[ComposedGlyph], comps: &[Composition], placer: &str) -> Result<Vec<(String, Vec<u8>)>> {
-    let mut files: Vec<(String, Vec<u8>)> = Vec::new();
+pub fn render_proof(dir: &Path, out_font: &SourceFont, plan: &Plan, glyphs: &[ComposedGlyph], comps: &[Composition], placer: &str) -> Result<ProofPages> {
+    let mut files: ProofPages = Vec::new();
     let mut save = |sheet: &Sheet, name: &str| -> Result<()> {
         files.push((name.to_string(), sheet.png(&dir.join(name))?));
         Ok(())
