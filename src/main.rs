@@ -577,6 +577,8 @@ impl Observer for CliObserver<'_> {
 /// once would raise a large completion's peak memory by half.
 struct Pass {
     output: Option<PathBuf>,
+    /// `output` as the report names it, once the font is written.
+    written_to: Option<String>,
     companion: bool,
     plan: Plan,
     placer: String,
@@ -634,11 +636,12 @@ fn run_pass(a: &CompleteArgs, l: &Loaded, pipe: &Pipeline<'_>, staged: &mut writ
         }
         written = Some(summary);
     }
+    let written_to = output.as_ref().filter(|_| written.is_some()).map(|o| o.display().to_string());
     let generated = match &a.report {
-        Some(_) => report::generated(output.as_ref().filter(|_| written.is_some()).map(|o| o.display().to_string()).as_deref(), &done.plan, &done.glyphs),
+        Some(_) => report::generated(written_to.as_deref(), &done.plan, &done.glyphs),
         None => Vec::new(),
     };
-    Ok(Pass { output, companion, plan: done.plan, placer: done.placer, stages, written, generated, proof })
+    Ok(Pass { output, written_to, companion, plan: done.plan, placer: done.placer, stages, written, generated, proof })
 }
 
 /// Stages the proof pages and the one report describing every pass, renames every staged file
@@ -657,13 +660,11 @@ fn write_passes(a: &CompleteArgs, l: &Loaded, mut passes: Vec<Pass>, mut staged:
                 *timings.entry(k).or_default() += v;
             }
         }
-        let outputs: Vec<Option<String>> = passes.iter().map(|p| p.output.as_ref().filter(|_| p.written.is_some()).map(|o| o.display().to_string())).collect();
         let generated: Vec<Vec<report::Generated>> = passes.iter_mut().map(|p| std::mem::take(&mut p.generated)).collect();
         let report_passes = passes
             .iter()
-            .zip(&outputs)
             .zip(generated)
-            .map(|((p, o), g)| report::Pass { output: o.as_deref(), plan: &p.plan, generated: g, write: p.written.as_ref() })
+            .map(|(p, g)| report::Pass { output: p.written_to.as_deref(), plan: &p.plan, generated: g, write: p.written.as_ref() })
             .collect();
         let placer = passes.first().map_or(a.placer.as_str(), |p| p.placer.as_str());
         let r = report::build(&font.path.display().to_string(), font.index, placer, report_passes, timings);

@@ -52,6 +52,18 @@ pub struct OutputEntry {
     pub composites: usize,
 }
 
+impl OutputEntry {
+    /// The file of a pass and what the writer did there (0 glyphs when nothing was written).
+    fn of(p: &Pass<'_>) -> OutputEntry {
+        OutputEntry {
+            output: p.output.map(str::to_string),
+            glyphs_before: p.write.map_or(0, |w| w.glyphs_before),
+            glyphs_after: p.write.map_or(0, |w| w.glyphs_after),
+            composites: p.write.map_or(0, |w| w.composites),
+        }
+    }
+}
+
 #[derive(Serialize)]
 pub struct Generated {
     pub char: String,
@@ -164,8 +176,9 @@ pub fn generated(output: Option<&str>, plan: &Plan, glyphs: &[ComposedGlyph]) ->
 /// the companion's alone). The companion's pass plans what the main one left out, so its
 /// `left_out` is the run's, and the characters either pass skipped are listed once.
 pub fn build(input: &str, face_index: u32, placer: &str, passes: Vec<Pass<'_>>, timings_ms: BTreeMap<String, u64>) -> Report {
-    let write = passes.first().and_then(|p| p.write);
-    let (glyphs_before, glyphs_after, composites) = (write.map_or(0, |w| w.glyphs_before), write.map_or(0, |w| w.glyphs_after), write.map_or(0, |w| w.composites));
+    let main = passes.first().map(OutputEntry::of);
+    let companion = passes.get(1).map(OutputEntry::of);
+    let left_out = passes.last().map(|p| p.plan.left_out.iter().map(|&c| cp(c)).collect()).unwrap_or_default();
     let mut per_layout = BTreeMap::new();
     let mut per_block = BTreeMap::new();
     let (mut new_characters, mut intermediates) = (0, 0);
@@ -173,14 +186,6 @@ pub fn build(input: &str, face_index: u32, placer: &str, passes: Vec<Pass<'_>>, 
     let mut skipped: Vec<SkippedEntry> = Vec::new();
     let mut listed = std::collections::HashSet::new();
     let mut warnings = Vec::new();
-    let companion = passes.get(1).map(|p| OutputEntry {
-        output: p.output.map(str::to_string),
-        glyphs_before: p.write.map_or(0, |w| w.glyphs_before),
-        glyphs_after: p.write.map_or(0, |w| w.glyphs_after),
-        composites: p.write.map_or(0, |w| w.composites),
-    });
-    let output = passes.first().and_then(|p| p.output).map(str::to_string);
-    let left_out = passes.last().map(|p| p.plan.left_out.iter().map(|&c| cp(c)).collect()).unwrap_or_default();
     for p in passes {
         let summary = p.plan.summary();
         new_characters += summary.new_chars;
@@ -202,11 +207,11 @@ pub fn build(input: &str, face_index: u32, placer: &str, passes: Vec<Pass<'_>>, 
         tool: format!("fontcomplete {}", env!("CARGO_PKG_VERSION")),
         input: input.to_string(),
         face_index,
-        output,
+        output: main.as_ref().and_then(|m| m.output.clone()),
         placer: placer.to_string(),
-        glyphs_before,
-        glyphs_after,
-        composites,
+        glyphs_before: main.as_ref().map_or(0, |m| m.glyphs_before),
+        glyphs_after: main.as_ref().map_or(0, |m| m.glyphs_after),
+        composites: main.as_ref().map_or(0, |m| m.composites),
         companion,
         new_characters,
         intermediates,

@@ -93,13 +93,7 @@ pub fn extend_cff_keeping(cff: &[u8], keep: usize, new: &[NewCffGlyph]) -> Resul
 /// and FontNames), without their Subrs.
 pub fn companion(cff: &[u8], notdef: &NewCffGlyph, new: &[NewCffGlyph], names: Option<&CffNames>) -> Result<Vec<u8>, CffError> {
     let mut font = Cff::parse(cff)?;
-    font.charstrings.truncate(1);
-    if let Charset::Ids(ids) = &mut font.charset {
-        ids.truncate(1);
-    }
-    if let Some(sel) = &mut font.fd_select {
-        sel.truncate(1);
-    }
+    keep_first_glyphs(&mut font, 1);
     // Glyph 0 keeps its FD (CID-keyed) or the Top DICT's Private (name-keyed), as a new glyph
     // would: encoded with that Private's widths.
     let fd = font.fd_select.as_ref().and_then(|s| s.first()).map(|&fd| fd as u16);
@@ -133,16 +127,22 @@ pub struct CffNames {
 pub fn extend(cff: &[u8], keep: Option<usize>, new: &[NewCffGlyph], names: Option<&CffNames>) -> Result<Vec<u8>, CffError> {
     let mut font = Cff::parse(cff)?;
     if let Some(keep) = keep {
-        let keep = keep.max(1).min(font.charstrings.len());
-        font.charstrings.truncate(keep);
-        if let Charset::Ids(ids) = &mut font.charset {
-            ids.truncate(keep);
-        }
-        if let Some(sel) = &mut font.fd_select {
-            sel.truncate(keep);
-        }
+        keep_first_glyphs(&mut font, keep);
     }
     layout::write(&font, new, names)
+}
+
+/// Drops every glyph of `font` past the first `keep` (at least .notdef): its charstring, charset
+/// entry and FDSelect entry.
+fn keep_first_glyphs(font: &mut Cff, keep: usize) {
+    let keep = keep.max(1).min(font.charstrings.len());
+    font.charstrings.truncate(keep);
+    if let Charset::Ids(ids) = &mut font.charset {
+        ids.truncate(keep);
+    }
+    if let Some(sel) = &mut font.fd_select {
+        sel.truncate(keep);
+    }
 }
 
 #[cfg(test)]
