@@ -11,8 +11,10 @@
 //! ```
 //!
 //! [`pipeline`] runs that chain: [`pipeline::complete`] (or a [`pipeline::Pipeline`] for several
-//! passes over one font) is the one function the CLI, `eval`, the fuzz target and the tests call;
-//! it also decides which placer a name means ([`pipeline::PLACERS`]). Below it:
+//! passes over one font) is the one function `eval`, the fuzz target and the tests call; it also
+//! decides which placer a name means ([`pipeline::PLACERS`]). [`job::run`] is a whole completion
+//! with its files — the main output, a companion font for what does not fit, the report and the
+//! proof pages, written together or not at all — and is what the CLI calls. Below them:
 //!
 //! * [`font`] reads the source face (skrifa / read-fonts; `font::cff` parses CFF for the reader
 //!   and the writer alike), [`ids`] the decomposition table, [`layout`] the IDCs and layouts.
@@ -49,6 +51,7 @@ pub mod compose;
 pub mod vary;
 pub mod write;
 pub mod pipeline;
+pub mod job;
 pub mod metrics;
 pub mod report;
 pub mod proof;

@@ -3,7 +3,7 @@
 use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::process::ExitCode;
-use std::sync::OnceLock;
+use std::sync::Mutex;
 
 use clap::{Args, Parser, Subcommand};
 
@@ -14,9 +14,10 @@ use fontcomplete::{
     compose,
     font::SourceFont,
     ids::{IdsTable, Region},
-    pipeline::{Observer, Options, PLACERS, Pipeline, Stages},
+    job,
+    pipeline::{Observer, Options, PLACERS, PassInfo, Pipeline, Stages},
     plan::{Plan, PlanOptions},
-    proof, report, standards,
+    standards,
     write::{self, WriteOptions},
 };
 
@@ -333,7 +334,7 @@ impl TryFrom<&InputArgs> for PlanOptions {
         let region: Region = a.region.parse()?;
         let chars = a.chars.as_deref().map(parse_chars).transpose()?;
         let within = a.standard.as_deref().map(standards::find).transpose()?.map(|s| std::sync::Arc::new(standards::union(&s)));
-        Ok(PlanOptions { region, chars, blocks: a.blocks.clone(), within, max_new: a.max_new, distrusted: None })
+        Ok(PlanOptions { region, chars, blocks: a.blocks.clone(), within, max_new: a.max_new, distrusted: None, elsewhere: None })
     }
 }
 
@@ -449,22 +450,20 @@ fn requested_status(opts: &PlanOptions, p: &Plan) -> u8 {
     if opts.chars.is_some() && (!p.skipped.is_empty() || !p.left_out.is_empty()) { EXIT_UNBUILT } else { 0 }
 }
 
-/// The library options of one completion pass: the main output, or the companion font
-/// (`--split-output`) that takes `chars` (what the main output left out, or everything).
-fn pass_options(a: &CompleteArgs, plan: &PlanOptions, companion: bool, chars: Option<Vec<char>>) -> Result<Options, Error> {
-    // --max-new limits the main output; a companion after it takes everything left out.
-    let max_new = if companion && a.output.is_some() { None } else { plan.max_new };
+/// The library options of a completion: the main output's (`job::run` gives the companion's
+/// pass the same, with the characters the main output left out).
+fn complete_options(a: &CompleteArgs, plan: &PlanOptions) -> Result<Options, Error> {
     let modified = std::env::var("SOURCE_DATE_EPOCH").ok().and_then(|s| s.trim().parse::<u64>().ok());
     let rename = a.family_name.as_deref().map(|f| write::Rename::new(f, a.postscript_name.as_deref())).transpose().map_err(Error::Usage)?;
     Ok(Options {
-        plan: PlanOptions { chars, max_new, ..plan.clone() },
+        plan: plan.clone(),
         placer: a.placer.clone(),
         models: a.models.clone(),
         compose: compose::ComposeOptions::new(if a.compact { 0.0 } else { a.stroke_compensation })?,
         write: Some(WriteOptions {
             flatten: a.flatten,
             modified,
-            companion,
+            companion: false,
             rename,
             drop_glyph_names: a.input.as_ref().is_some_and(|i| i.drop_glyph_names),
             share_forms: a.compact,
@@ -492,201 +491,19 @@ fn run_complete(a: CompleteArgs) -> Result<u8, Error> {
     if let Some(s) = a.min_score.filter(|s| !(0.0..=1.0).contains(s)) {
         return Err(Error::Usage(format!("--min-score {s}: expected a score from 0 to 1")));
     }
-    let mut stages = Stages::start();
+    let stages = Stages::start();
     let l = load(&input)?;
     if a.compact && l.font.flavor == fontcomplete::font::Flavor::Cff {
         log::warn!("--compact: CFF has no composites; only stroke compensation is turned off");
     }
-    // Refused before any work (it used to be found after the main output was written).
-    if a.split_output.is_some() && !a.dry_run && l.font.design_space().is_some() {
-        return Err(Error::unsupported(&l.font.path, "--split-output is not supported for variable fonts yet (write the completed variable font with -o)"));
-    }
-    // One pipeline for both passes: the compositions, the fitted placers and the CAR feature
-    // cache are built once.
-    let pipe = Pipeline::new(&l.font, l.table(), l.plan.region);
-    stages.lap("load");
-    // The main output gets what fits in the font; the companion (--split-output) gets the rest,
-    // or everything when there is no main output. Each pass's files go to temporary files as
-    // soon as the pass is done; all are renamed into place at the end, so that a failure of
-    // either pass leaves no output.
-    let mut staged = write::Staged::new(&l.font.path);
-    let mut passes = Vec::new();
-    if a.output.is_some() || a.dry_run {
-        passes.push(run_pass(&a, &l, &pipe, &mut staged, a.output.clone(), false, l.plan.chars.clone())?);
-    }
-    if let Some(ext) = &a.split_output {
-        let chars = match passes.first().map(|p| &p.plan.left_out) {
-            Some(v) if v.is_empty() => {
-                log::info!("{}: everything fits in the main output; no companion font written", ext.display());
-                None
-            }
-            Some(v) => Some(Some(v.clone())),
-            None => Some(l.plan.chars.clone()),
-        };
-        if let Some(chars) = chars {
-            passes.push(run_pass(&a, &l, &pipe, &mut staged, Some(ext.clone()), true, chars)?);
-        }
-    }
-    // Exit 3 only for characters the user asked for that no output holds (what the main output
-    // leaves out, a companion after it takes).
-    let status = match passes.last() {
-        Some(last) if l.plan.chars.is_some() => {
-            let skipped = passes.iter().any(|p| !p.plan.skipped.is_empty());
-            if skipped || !last.plan.left_out.is_empty() { EXIT_UNBUILT } else { 0 }
-        }
-        _ => 0,
-    };
-    write_passes(&a, &l, passes, staged, stages)?;
-    Ok(status)
-}
-
-/// What the CLI shows while the pipeline runs: the plan summary and warnings, a progress bar.
-struct CliObserver<'a> {
-    font: &'a SourceFont,
-    /// Requested characters the plan cannot build are warned about (--chars).
-    requested: bool,
-    /// ... and those that do not fit: not in a main output that a companion font follows (it
-    /// takes them).
-    warn_left_out: bool,
-    bar: OnceLock<Option<indicatif::ProgressBar>>,
-}
-
-impl Observer for CliObserver<'_> {
-    fn planned(&self, plan: &Plan) {
-        print_summary(plan, self.font, !self.warn_left_out);
-        if self.requested {
-            for s in &plan.skipped {
-                log::warn!("cannot build {} (U+{:04X}): {}", s.ch, s.ch as u32, s.reason);
-            }
-            if self.warn_left_out {
-                for c in &plan.left_out {
-                    log::warn!("{c} (U+{:04X}) does not fit in the glyph budget", *c as u32);
-                }
-            }
-        }
-    }
-    fn composing(&self, done: usize, total: usize) {
-        if let Some(b) = self.bar.get_or_init(|| progress_bar(total as u64)) {
-            b.set_position(done as u64);
-        }
-    }
-}
-
-/// One completion pass, after its font and proof pages are staged: what the report and the log
-/// need of it. The composed outlines are dropped once these are made: two passes' outlines at
-/// once would raise a large completion's peak memory by half.
-struct Pass {
-    output: Option<PathBuf>,
-    /// `output` as the report names it, once the font is written.
-    written_to: Option<String>,
-    companion: bool,
-    plan: Plan,
-    placer: String,
-    stages: Stages,
-    /// What the writer did (none when nothing was written).
-    written: Option<fontcomplete::write::WriteSummary>,
-    /// The report's entries (empty without --report).
-    generated: Vec<report::Generated>,
-    /// Proof pages: their directory and files (none without --proof).
-    proof: Option<(PathBuf, proof::ProofPages)>,
-}
-
-/// One completion pass: the pipeline, then the font staged (written to a temporary file), the
-/// proof pages and the report entries made.
-fn run_pass(a: &CompleteArgs, l: &Loaded, pipe: &Pipeline<'_>, staged: &mut write::Staged, output: Option<PathBuf>, companion: bool, chars: Option<Vec<char>>) -> Result<Pass, Error> {
-    let font = &l.font;
-    let opts = pass_options(a, &l.plan, companion, chars)?;
-    // Characters that do not fit are warned about where no companion takes them.
-    let observer = CliObserver { font, requested: opts.plan.chars.is_some(), warn_left_out: companion || a.split_output.is_none(), bar: OnceLock::new() };
-    let done = pipe.complete(&opts, &observer)?;
-    if let Some(Some(b)) = observer.bar.get() {
-        b.finish_and_clear();
-    }
-    if done.plan.items.is_empty() {
-        let written = if companion || output.is_none() { "no output written" } else { "the output is the font with no new glyph" };
-        if done.plan.budget == 0 {
-            log::info!("{}: the font already has 65,535 glyphs: nothing can be added; {written} (--split-output writes a companion font)", font.path.display());
-        } else {
-            log::info!("nothing to build; {written}");
-        }
-    }
-    let mut stages = done.stages;
-    let (mut written, mut proof) = (None, None);
-    if let (Some(out), Some((bytes, summary))) = (&output, done.font) {
-        for w in &summary.warnings {
-            log::warn!("{w}");
-        }
-        let checked: Vec<f64> = done.glyphs.iter().filter(|g| g.gid.is_some()).filter_map(|g| g.check.map(|k| k.score)).collect();
-        if !checked.is_empty() {
-            let flagged = checked.iter().filter(|&&s| s < fontcomplete::check::FLAG_BELOW).count();
-            let which = if companion { "new glyphs of the companion font" } else { "new glyphs" };
-            log::info!("self-check: {flagged} of {} {which} flagged for review (score below {}; --report lists them, --proof shows them first)", checked.len(), fontcomplete::check::FLAG_BELOW);
-        }
-        staged.add(out, &bytes)?;
-        stages.lap("write");
-        if let Some(dir) = &a.proof {
-            // The companion's pages beside the main output's, when there is one.
-            let dir = if companion && a.output.is_some() { dir.join("companion") } else { dir.clone() };
-            let drawn = SourceFont::from_bytes(out.clone(), bytes, 0)?;
-            // Held (a few small pages) and staged last, so that no directory is made before
-            // every output is built.
-            let pages = proof::render_proof(&dir, &drawn, &done.plan, &done.glyphs, pipe.compositions(), &done.placer)?;
-            stages.lap("proof");
-            proof = Some((dir, pages));
-        }
-        written = Some(summary);
-    }
-    let written_to = output.as_ref().filter(|_| written.is_some()).map(|o| o.display().to_string());
-    let generated = match &a.report {
-        Some(_) => report::generated(written_to.as_deref(), &done.plan, &done.glyphs),
-        None => Vec::new(),
-    };
-    Ok(Pass { output, written_to, companion, plan: done.plan, placer: done.placer, stages, written, generated, proof })
-}
-
-/// Stages the proof pages and the one report describing every pass, renames every staged file
-/// into place and logs what was written.
-fn write_passes(a: &CompleteArgs, l: &Loaded, mut passes: Vec<Pass>, mut staged: write::Staged, mut stages: Stages) -> Result<(), Error> {
-    let font = &l.font;
-    // `stages` (load, then the first pass's stages and the write) is the first output's log
-    // line, as before the companion existed; the report's timings sum both passes.
-    if let Some(p) = passes.first() {
-        stages.extend(&p.stages);
-    }
-    if let Some(path) = &a.report {
-        let mut timings = stages.map();
-        for p in passes.iter().skip(1) {
-            for (k, v) in p.stages.map() {
-                *timings.entry(k).or_default() += v;
-            }
-        }
-        let generated: Vec<Vec<report::Generated>> = passes.iter_mut().map(|p| std::mem::take(&mut p.generated)).collect();
-        let report_passes = passes
-            .iter()
-            .zip(generated)
-            .map(|(p, g)| report::Pass { output: p.written_to.as_deref(), plan: &p.plan, generated: g, write: p.written.as_ref() })
-            .collect();
-        let placer = passes.first().map_or(a.placer.as_str(), |p| p.placer.as_str());
-        let r = report::build(&font.path.display().to_string(), font.index, placer, report_passes, timings);
-        staged.add(path, &serde_json::to_vec_pretty(&r).map_err(|e| Error::write(path, e))?)?;
-    }
-    let mut proofs = Vec::new();
-    for p in &mut passes {
-        if let Some((dir, pages)) = p.proof.take() {
-            std::fs::create_dir_all(&dir).map_err(|source| Error::Io { path: dir.clone(), source })?;
-            for (name, page) in pages {
-                staged.add(&dir.join(name), &page)?;
-            }
-            proofs.push(dir.join("index.html"));
-        }
-    }
-    staged.commit()?;
-    // The report and the proof pages written, every file renamed into place.
-    stages.lap("commit");
-    for index in proofs {
+    let opts = complete_options(&a, &l.plan)?;
+    let outputs = job::Outputs { font: a.output.clone(), companion: a.split_output.clone(), report: a.report.clone(), proof: a.proof.clone() };
+    let observer = CliObserver { font: &l.font, pass: Mutex::new(PassInfo::default()), bar: Mutex::new(None) };
+    let done = job::run(&l.font, l.table(), &opts, &outputs, &observer, stages)?;
+    for index in &done.proofs {
         log::info!("proof: {}", index.display());
     }
-    for (k, p) in passes.iter().enumerate() {
+    for (k, p) in done.passes.iter().enumerate() {
         let (Some(out), Some(summary)) = (&p.output, &p.written) else { continue };
         log::info!(
             "wrote {}{}: {} → {} glyphs ({} composites), placer {}, in {}",
@@ -697,10 +514,53 @@ fn write_passes(a: &CompleteArgs, l: &Loaded, mut passes: Vec<Pass>, mut staged:
             summary.composites,
             p.placer,
             // The first output's line has the load and the write too (scripts/bench.sh reads it).
-            if k == 0 { stages.line() } else { p.stages.line() }
+            if k == 0 { done.stages.line() } else { p.stages.line() }
         );
     }
-    Ok(())
+    // Exit 3 only for characters asked for that no output holds.
+    Ok(if done.unbuilt { EXIT_UNBUILT } else { 0 })
+}
+
+/// What the CLI shows while a completion runs: the plan summary and warnings of each pass, a
+/// progress bar.
+struct CliObserver<'a> {
+    font: &'a SourceFont,
+    /// The pass running.
+    pass: Mutex<PassInfo>,
+    /// The pass's progress bar, once composition starts (`Some(None)`: stderr is no terminal).
+    bar: Mutex<Option<Option<indicatif::ProgressBar>>>,
+}
+
+impl Observer for CliObserver<'_> {
+    fn pass(&self, pass: &PassInfo) {
+        *self.pass.lock().unwrap_or_else(|e| e.into_inner()) = *pass;
+    }
+    fn planned(&self, plan: &Plan) {
+        let pass = *self.pass.lock().unwrap_or_else(|e| e.into_inner());
+        // What does not fit is said, not warned about, where a companion font takes it.
+        print_summary(plan, self.font, pass.companion_follows);
+        if pass.requested {
+            for s in &plan.skipped {
+                log::warn!("cannot build {} (U+{:04X}): {}", s.ch, s.ch as u32, s.reason);
+            }
+            if !pass.companion_follows {
+                for c in &plan.left_out {
+                    log::warn!("{c} (U+{:04X}) does not fit in the glyph budget", *c as u32);
+                }
+            }
+        }
+    }
+    fn composing(&self, done: usize, total: usize) {
+        let mut bar = self.bar.lock().unwrap_or_else(|e| e.into_inner());
+        if let Some(b) = bar.get_or_insert_with(|| progress_bar(total as u64)) {
+            b.set_position(done as u64);
+        }
+    }
+    fn pass_done(&self) {
+        if let Some(Some(b)) = self.bar.lock().unwrap_or_else(|e| e.into_inner()).take() {
+            b.finish_and_clear();
+        }
+    }
 }
 
 fn progress_bar(n: u64) -> Option<indicatif::ProgressBar> {

@@ -1,7 +1,8 @@
 //! The completion pipeline, in one place: plan → place → compose → build the font's tables.
 //!
-//! Every caller goes through here — the CLI (completion and companion fonts), `eval` (held-out
-//! characters), the fuzz target and the tests — so what is measured is what is shipped.
+//! Every caller goes through here — completion and companion fonts (`crate::job`, which the CLI
+//! calls), `eval` (held-out characters), the fuzz target and the tests — so what is measured is
+//! what is shipped.
 //!
 //! [`complete`] is the one-call form. A [`Pipeline`] holds what several passes over the same font
 //! share: the characters it has, its compositions (the data every fitted placer learns from;
@@ -100,13 +101,28 @@ impl Stages {
     }
 }
 
+/// Which pass of [`crate::job::run`] is about to run ([`Observer::pass`]).
+#[derive(Debug, Clone, Copy, Default)]
+pub struct PassInfo {
+    /// The companion font's pass.
+    pub companion: bool,
+    /// A companion font takes what this pass leaves out (so that is not worth a warning).
+    pub companion_follows: bool,
+    /// The pass builds given characters (`--chars`, or what the main output left out).
+    pub requested: bool,
+}
+
 /// What a caller may want to see while the pipeline runs (the CLI logs the plan and draws a
 /// progress bar). Every method has a silent default.
 pub trait Observer: Sync {
+    /// A pass of [`crate::job::run`] begins (the main output's or the companion's).
+    fn pass(&self, _pass: &PassInfo) {}
     /// The plan is made; composition starts next (unless it is empty or `plan_only`).
     fn planned(&self, _plan: &Plan) {}
     /// Items composed so far, of `total`.
     fn composing(&self, _done: usize, _total: usize) {}
+    /// The pass of [`crate::job::run`] begun last is over (or failed).
+    fn pass_done(&self) {}
 }
 
 /// The silent observer.

@@ -106,6 +106,10 @@ pub struct PlanOptions {
     pub max_new: Option<usize>,
     /// Parts-in-slots this font's own characters are not rebuilt from (`crate::rebuild`).
     pub distrusted: Option<Arc<Distrusted>>,
+    /// Characters another output of the run holds (the main font, for its companion): one
+    /// needed as a part here is composed inline, unencoded. A fallback stack shows the other
+    /// output's glyph, so a second would be dead weight (and listed twice in the report).
+    pub elsewhere: Option<Arc<HashSet<char>>>,
 }
 
 /// A part in one slot of a layout: 卜 as the lower part of ⿱ is `(NL02, 1, '卜')`.
@@ -630,7 +634,8 @@ pub fn plan_with(have: &BTreeMap<char, GlyphId>, num_glyphs: usize, table: &IdsT
         // Only encoded items cost a glyph: intermediates are composed inline (see compose).
         // A part that would be drawn as another character ([`sequence_owners`]) is composed
         // inline, unencoded: it serves the characters built on it, not as itself.
-        let encoded = |e: usize| res.arena[e].target.is_some() && res.drawn_as(e).is_none();
+        // So is one another output holds (`PlanOptions::elsewhere`).
+        let encoded = |e: usize| res.arena[e].target.is_some_and(|t| !opts.elsewhere.as_ref().is_some_and(|s| s.contains(&t))) && res.drawn_as(e).is_none();
         let cost = order.iter().filter(|&&e| encoded(e)).count();
         if glyphs_used + cost > limit {
             plan.left_out.push(c);
@@ -762,6 +767,20 @@ mod tests {
         let p = plan_with(&have("一丘八𠑾刀人"), 100, &t, &PlanOptions::default()).unwrap();
         assert!(p.items.iter().any(|i| i.target == Some('二')));
         assert!(p.skipped.iter().any(|s| s.ch == '𠄞'));
+    }
+
+    #[test]
+    fn parts_another_output_holds_are_composed_inline() {
+        // 一 ⿱好子 needs 好 ⿰女子, which is missing: built first and encoded, unless another
+        // output of the run holds it (a companion after the main font), then it is inline.
+        let t = table("U+597D\t好\t^⿰女子$(G)\nU+4E00\t一\t^⿱好子$(G)\n");
+        let opts = PlanOptions { chars: Some(vec!['一']), ..PlanOptions::default() };
+        let p = plan_with(&have("女子"), 10, &t, &opts).unwrap();
+        assert_eq!(p.items.iter().map(|i| i.target).collect::<Vec<_>>(), vec![Some('好'), Some('一')]);
+        let opts = PlanOptions { elsewhere: Some(Arc::new(HashSet::from(['好']))), ..opts };
+        let p = plan_with(&have("女子"), 10, &t, &opts).unwrap();
+        assert_eq!(p.items.iter().map(|i| i.target).collect::<Vec<_>>(), vec![None, Some('一')]);
+        assert_eq!(p.items[1].parts[0].source, Source::Planned(0));
     }
 
     #[test]

@@ -614,3 +614,42 @@ fn user_ids_table_and_region() {
     let o = run(&["plan", input.to_str().unwrap(), "--region", "Q"]);
     assert_eq!(o.status.code(), Some(2));
 }
+
+/// A library caller gets what the CLI does from one call (`job::run`): the main output with what
+/// fits (`max_new` 5 here), a companion font with everything it left out, and one report listing
+/// the new glyphs of both, each in its file, none in both.
+#[test]
+fn a_library_run_writes_main_output_companion_and_report() {
+    use fontcomplete::job;
+    let dir = tempfile::tempdir().unwrap();
+    let src = SourceFont::open(fixture("SmileySans-subset.ttf"), 0).unwrap();
+    let outputs = job::Outputs { font: Some(dir.path().join("main.ttf")), companion: Some(dir.path().join("ext.ttf")), report: Some(dir.path().join("r.json")), proof: None };
+    let mut opts = Options::default();
+    opts.plan.max_new = Some(5);
+    let done = job::run(&src, IdsTable::builtin(), &opts, &outputs, &pipeline::Quiet, pipeline::Stages::start()).unwrap();
+    assert_eq!(done.passes.len(), 2);
+    assert!(!done.unbuilt, "nothing was asked for by name");
+    let (main, ext) = (&done.passes[0], &done.passes[1]);
+    assert!(!main.companion && ext.companion);
+    assert_eq!(main.plan.summary().new_chars, 5);
+    // The companion planned exactly what the main output left out.
+    let ext_planned: std::collections::BTreeSet<char> = ext.plan.items.iter().filter_map(|i| i.target).chain(ext.plan.skipped.iter().map(|s| s.ch)).collect();
+    let left: std::collections::BTreeSet<char> = main.plan.left_out.iter().copied().collect();
+    assert!(left.len() > 1000, "{}", left.len());
+    assert!(left.is_subset(&ext_planned), "the companion takes every character left out");
+    for out in [outputs.font.as_ref().unwrap(), outputs.companion.as_ref().unwrap()] {
+        ots_ok(out).unwrap();
+    }
+    let r: serde_json::Value = serde_json::from_slice(&std::fs::read(outputs.report.as_ref().unwrap()).unwrap()).unwrap();
+    let generated = r["generated"].as_array().unwrap();
+    let in_file = |f: &std::path::Path| generated.iter().filter(|g| g["output"] == f.display().to_string()).count();
+    assert_eq!(in_file(outputs.font.as_ref().unwrap()), 5);
+    // Every ideograph the companion maps is listed (besides them it has .notdef and the spaces).
+    let ext_font = SourceFont::open(outputs.companion.as_ref().unwrap(), 0).unwrap();
+    let mapped = ext_font.cmap().keys().filter(|&&c| c >= 0x2E80).count();
+    assert_eq!(in_file(outputs.companion.as_ref().unwrap()), mapped);
+    assert_eq!(ext.written.as_ref().unwrap().glyphs_after, ext_font.num_glyphs as usize);
+    assert_eq!(r["companion"]["output"], outputs.companion.as_ref().unwrap().display().to_string());
+    let chars: std::collections::HashSet<&str> = generated.iter().map(|g| g["char"].as_str().unwrap()).collect();
+    assert_eq!(chars.len(), generated.len(), "no character in both outputs");
+}

@@ -140,7 +140,7 @@ pub fn evaluate(
     let chars: Vec<char> = held.iter().map(|h| h.comp.ch).collect();
     // Eval writes no font (`write: None`): the glyph budget does not apply.
     let popts = Options {
-        plan: PlanOptions { region: opts.region, chars: Some(chars.clone()), blocks: None, within: None, max_new: None, distrusted: None },
+        plan: PlanOptions { region: opts.region, chars: Some(chars.clone()), blocks: None, within: None, max_new: None, distrusted: None, elsewhere: None },
         rebuild_test: opts.rebuild_test,
         compose: opts.compose,
         write: None,
