@@ -90,6 +90,11 @@ NARROW_INNER_CHARS = "尾屗屘𡲥寸子生危"
 # its parts, and 日 for 𡯒 ⿺尣日.
 SERIF_ENCLOSURES_FIXTURE = ("NotoSerifSC-enclosures.otf", NOTO_SERIF, NOTO_SC_FACE, [])
 SERIF_ENCLOSURES_CHARS = "鬼蔑𩴾魈肖奄是鳥鶗口尣尩王日"
+# The stroke-overlap fixture (tests/illegible.rs): Noto Serif CJK SC's 网 and 一, the parts of
+# 𦉯 ⿵网一 (its 一 lands on 网's crossing strokes: the glyph reads as 网), and 日 for 旦 ⿱日一, a
+# stroke sequence whose parts do not lie on each other (the font lacks both in the subset).
+SERIF_NET_FIXTURE = ("NotoSerifSC-net.otf", NOTO_SERIF, NOTO_SC_FACE, [])
+SERIF_NET_CHARS = "网一日"
 
 # Licence files written next to the fixtures: (file, Debian package, source font, face, notes).
 # The text is the OFL-1.1 stanza of the package's /usr/share/doc/PACKAGE/copyright, preceded by the
@@ -502,6 +507,7 @@ def main():
         (STROKES_FIXTURE, lambda src, face: STROKES_CHARS, "犬大虫"),
         (NARROW_INNER_FIXTURE, lambda src, face: NARROW_INNER_CHARS, "尾屗危"),
         (SERIF_ENCLOSURES_FIXTURE, lambda src, face: SERIF_ENCLOSURES_CHARS, "鬼魈鶗"),
+        (SERIF_NET_FIXTURE, lambda src, face: SERIF_NET_CHARS, "网一日"),
     ]
     for (name, src, face, renames), chars, text in single:
         out = os.path.join(args.out, name)

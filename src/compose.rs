@@ -664,8 +664,12 @@ pub fn compose_with(font: &SourceFont, plan: &Plan, placer: &dyn Placer, referen
                         })
                         .fold(1.0, f64::min);
                     // The parts' overlap, and any intermediate's where that was composed; parts
-                    // that name strokes (犬 ⿽大丶) touch and cross by design and do not count.
-                    let own_overlap = if plan.items[i].names_strokes() { 0.0 } else { check.map_or(0.0, |c| c.overlap) };
+                    // that name strokes (犬 ⿽大丶) touch and cross by design and count only
+                    // over their own bar.
+                    let own_overlap = match check {
+                        Some(c) if !plan.items[i].names_strokes() || c.overlap > MAX_STROKE_OVERLAP => c.overlap,
+                        _ => 0.0,
+                    };
                     let most_overlap = plan.items[i]
                         .parts
                         .iter()
@@ -709,6 +713,16 @@ pub const MIN_PART_SIZE: f64 = 0.3;
 /// touch or cross as the designer's do (⿹戈X, ⿳ stacks). Of their held-out characters, 5 of
 /// 4,281 and 1 of 3,887 are over 0.2. See docs/results.md, "Parts lying on each other".
 pub const MAX_OVERLAP: f64 = 0.2;
+
+/// [`MAX_OVERLAP`] for a sequence whose parts name strokes (`PlanItem::names_strokes`): their
+/// strokes touch and cross where the designer puts them (礻 ⿸⿹丅丿丨, 犬 ⿽大丶), so only a stroke
+/// lying mostly under another part counts: it is not seen at all. 𦉯 ⿵网一's 一 lies 55 % (TW-Kai)
+/// and 49 % (Noto Serif CJK SC) under 网's crossing strokes and the glyph reads as 网; TW-Kai's
+/// 𠆱 ⿰亻⿽十丶 reads as 什, its dot under 十. In the development fonts' full completions this
+/// leaves out 5 and 6 glyphs (an intermediate's overlap is carried up: ⿽大丶 with its dot under
+/// 大 in 𣈌 and 𥆴), every one of them with a stroke hidden or crossed; no held-out character.
+/// See docs/results.md, "A stroke under another part".
+pub const MAX_STROKE_OVERLAP: f64 = 0.4;
 
 /// The size a part is drawn at in a glyph (`drawn`: its ink box there) against its own outline's
 /// ink box `own`: the square root of the ratio of their areas (1 when the outline has no area).

@@ -32,6 +32,26 @@
 //!   held-out characters through the pipeline and measures them; [`report`] and [`proof`] describe
 //!   a completion.
 //!
+//! As a library, what `fontcomplete in.otf -o out.otf --split-output ext.otf --report r.json`
+//! does:
+//!
+//! ```no_run
+//! use fontcomplete::{font::SourceFont, ids::IdsTable, job, pipeline};
+//!
+//! let font = SourceFont::open("in.otf", 0)?;
+//! let outputs = job::Outputs {
+//!     font: Some("out.otf".into()),
+//!     companion: Some("ext.otf".into()), // what does not fit in out.otf
+//!     report: Some("r.json".into()),
+//!     proof: None,
+//! };
+//! let done = job::run(&font, IdsTable::builtin(), &pipeline::Options::default(), &outputs, &pipeline::Quiet, pipeline::Stages::start())?;
+//! for pass in &done.passes {
+//!     println!("{:?}: {} new characters", pass.output, pass.plan.summary().new_chars);
+//! }
+//! # Ok::<(), fontcomplete::Error>(())
+//! ```
+//!
 //! The command line (clap types, logging, the thread pool) is in the binary (`src/main.rs`,
 //! `src/cli/`); the library prints nothing to stdout and reports progress through `log`.
 //! `python3 scripts/module_cycles.py` checks that no module imports another that imports it back.

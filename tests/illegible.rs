@@ -144,9 +144,25 @@ fn parts_lying_on_each_other_leave_their_character_out() {
     assert!(unchecked["skipped"].as_array().unwrap().is_empty(), "{}", unchecked["skipped"]);
 }
 
+/// A stroke lying mostly under another part is not drawn at all, whatever the sequence names:
+/// 𦉯 ⿵网一's 一 lands on 网's crossing strokes (51 % of its ink under them on the Noto Serif
+/// fixture) and the glyph reads as 网. Parts that name strokes count only over
+/// `MAX_STROKE_OVERLAP`, so 旦 ⿱日一, a stroke sequence whose parts lie apart, is built.
+#[test]
+fn a_stroke_under_another_part_leaves_its_character_out() {
+    let r = complete_report("NotoSerifSC-net.otf", "𦉯旦", &[]);
+    let why = skipped_why(&r, '𦉯').unwrap_or_else(|| panic!("𦉯 was written"));
+    assert!(why.contains("parts lie on each other"), "{why}");
+    let built: Vec<&str> = r["generated"].as_array().unwrap().iter().map(|g| g["char"].as_str().unwrap()).collect();
+    assert_eq!(built, vec!["旦"]);
+    let g = &r["generated"][0];
+    assert_eq!(g["sequence"], "⿱日一");
+    assert!(g["check"]["figures"]["overlap"].as_f64().unwrap() < compose::MAX_STROKE_OVERLAP, "{g}");
+}
+
 /// Exactly the glyphs whose parts lie on each other are left out, and every character built on
 /// an intermediate drawn so; parts that name strokes (𭅠 ⿱十几: strokes touch and cross where
-/// the designer puts them) do not count. The fixture's compositions are placed by its geometric
+/// the designer puts them) count only over their own bar. The fixture's compositions are placed by its geometric
 /// placer, with the second part moved onto the first.
 #[test]
 fn every_character_built_on_parts_lying_on_each_other_is_left_out() {
