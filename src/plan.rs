@@ -307,6 +307,23 @@ pub fn font_compositions(font: &SourceFont, table: &IdsTable, region: Region) ->
     compositions_in(&inked_chars(font), table, region)
 }
 
+/// Radical forms that are their full character drawn narrow or short, the same strokes with the
+/// last one turned: 糹 (⿰糹工 紅) is 糸 at the left, 釒 金, 飠 食, 牜 牛, 𤣩 王 (玉 at the left
+/// is drawn as 王), 𥫗 竹 on top. A font that lacks the form but has the full character draws
+/// it as a part from the full character's glyph: its own characters with the form become
+/// compositions the placers learn from (TW-Kai lacks 𤣩 but has 琅 ⿰𤣩良), and new ones are
+/// built (Smiley Sans lacks all six; without this, 釒 alone kept 2,055 characters out, and 糹 was
+/// built from ⿱幺⿲丶丶丶, three dots that a left slot squeezes into three bars). Not the forms
+/// whose strokes differ from the full character's (扌 手, 氵 水, 亻 人, 衤 衣), nor 訁 and 𧾷,
+/// which the table builds already (訁 as 言, 𧾷 ⿱口止). The form itself, asked for as a
+/// character, is still built from its own sequence.
+const FULL_FORMS: &[(char, char)] = &[('糹', '糸'), ('釒', '金'), ('飠', '食'), ('牜', '牛'), ('𤣩', '王'), ('𥫗', '竹')];
+
+/// The glyph a part is drawn with: the font's own, else that of its full form ([`FULL_FORMS`]).
+fn part_glyph(have: &BTreeMap<char, GlyphId>, c: char) -> Option<GlyphId> {
+    have.get(&c).copied().or_else(|| FULL_FORMS.iter().find(|&&(f, _)| f == c).and_then(|(_, full)| have.get(full).copied()))
+}
+
 /// `font_compositions` over an already computed `inked_chars` map.
 pub fn compositions_in(have: &BTreeMap<char, GlyphId>, table: &IdsTable, region: Region) -> Vec<Composition> {
     let mut out = Vec::new();
@@ -317,7 +334,7 @@ pub fn compositions_in(have: &BTreeMap<char, GlyphId>, table: &IdsTable, region:
             let parts: Option<Vec<(char, GlyphId)>> = kids
                 .iter()
                 .map(|k| match k {
-                    Node::Char(c) if *c != ch => have.get(c).map(|g| (*c, *g)),
+                    Node::Char(c) if *c != ch => part_glyph(have, *c).map(|g| (*c, g)),
                     _ => None,
                 })
                 .collect();
@@ -511,6 +528,9 @@ impl Resolver<'_> {
     }
 
     fn part(&mut self, x: char) -> std::result::Result<Resolved, String> {
+        if let Some(g) = part_glyph(self.have, x) {
+            return Ok(Resolved::Glyph(g));
+        }
         match self.resolve_char(x) {
             (Some(r), _) => Ok(r),
             (None, why) => Err(format!("part {x} is missing ({})", why.unwrap_or_default())),

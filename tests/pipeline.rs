@@ -653,3 +653,26 @@ fn a_library_run_writes_main_output_companion_and_report() {
     let chars: std::collections::HashSet<&str> = generated.iter().map(|g| g["char"].as_str().unwrap()).collect();
     assert_eq!(chars.len(), generated.len(), "no character in both outputs");
 }
+
+/// A radical form the font lacks is drawn from its full character (`plan::FULL_FORMS`): Smiley
+/// Sans has none of 牜 𤣩 𥫗 糹 釒, so 牡 ⿰牜土, 㺭 ⿰𤣩子, 竻 ⿱𥫗力, 䋛 ⿰糹米 and 釗 ⿰釒刂 could
+/// not be built (釒 alone kept 2,055 characters out of its full completion) or, for 糹, were
+/// built on three dots from its ⿱幺⿲丶丶丶; now each form is the glyph of 牛 王 竹 糸 金. 蝕
+/// ⿰飠虫 stays out: the fixture has no 食 either.
+#[test]
+fn radical_forms_the_font_lacks_are_drawn_from_their_full_character() {
+    let src = SourceFont::open(fixture("SmileySans-subset.ttf"), 0).unwrap();
+    let cmap = src.cmap();
+    let built = complete_chars("SmileySans-subset.ttf", "牡㺭竻䋛釗");
+    for (g, full) in built.iter().zip("牛王竹糸金".chars()) {
+        let gid = cmap[&(full as u32)].to_u32();
+        assert_eq!(g["parts"][0]["source"], format!("glyph {gid}"), "{}: {g}", g["char"]);
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let (out, report) = (dir.path().join("out.ttf"), dir.path().join("r.json"));
+    let input = fixture("SmileySans-subset.ttf");
+    let o = run(&[input.to_str().unwrap(), "-o", out.to_str().unwrap(), "--chars", "蝕", "--report", report.to_str().unwrap(), "--log", "error"]);
+    assert_eq!(o.status.code(), Some(3));
+    let r: serde_json::Value = serde_json::from_slice(&std::fs::read(&report).unwrap()).unwrap();
+    assert!(r["skipped"][0]["reason"].as_str().unwrap().contains("part 飠 is missing"), "{}", r["skipped"]);
+}
