@@ -309,15 +309,17 @@ pub fn font_compositions(font: &SourceFont, table: &IdsTable, region: Region) ->
 
 /// Radical forms that are their full character drawn narrow or short, the same strokes with the
 /// last one turned: 糹 (⿰糹工 紅) is 糸 at the left, 釒 金, 飠 食, 牜 牛, 𤣩 王 (玉 at the left
-/// is drawn as 王), 𥫗 竹 on top. A font that lacks the form but has the full character draws
-/// it as a part from the full character's glyph: its own characters with the form become
-/// compositions the placers learn from (TW-Kai lacks 𤣩 but has 琅 ⿰𤣩良), and new ones are
-/// built (Smiley Sans lacks all six; without this, 釒 alone kept 2,055 characters out, and 糹 was
-/// built from ⿱幺⿲丶丶丶, three dots that a left slot squeezes into three bars). Not the forms
-/// whose strokes differ from the full character's (扌 手, 氵 水, 亻 人, 衤 衣), nor 訁 and 𧾷,
-/// which the table builds already (訁 as 言, 𧾷 ⿱口止). The form itself, asked for as a
-/// character, is still built from its own sequence.
-const FULL_FORMS: &[(char, char)] = &[('糹', '糸'), ('釒', '金'), ('飠', '食'), ('牜', '牛'), ('𤣩', '王'), ('𥫗', '竹')];
+/// is drawn as 王), 訁 言, 𥫗 竹 on top. A font that lacks the form but has the full character
+/// draws it as a part from the full character's glyph: its own characters with the form become
+/// compositions the placers learn from (TW-Kai lacks 𤣩 but has 琅 ⿰𤣩良; AR PL KaitiM Big5
+/// lacks all seven but has 紅 銅 飯 物 球 語 笑), and new ones are built (Smiley Sans lacks
+/// them all; without this, 釒 alone kept 2,055 characters out, and 糹 was built from
+/// ⿱幺⿲丶丶丶, three dots that a left slot squeezes into three bars). Not the forms whose
+/// strokes differ from the full character's (扌 手, 氵 水, 亻 人, 衤 衣), nor 𧾷 (足's last
+/// stroke sweeps: KaitiM's held-out ⿰𧾷X rebuilt from 足 were a third over 2 % of the em; the
+/// table builds 𧾷 as ⿱口止) or 𠆢 (人 as a roof: too few characters use it unnested to judge).
+/// The form itself, asked for as a character, is still built from its own sequence.
+const FULL_FORMS: &[(char, char)] = &[('糹', '糸'), ('釒', '金'), ('飠', '食'), ('牜', '牛'), ('𤣩', '王'), ('訁', '言'), ('𥫗', '竹')];
 
 /// The glyph a part is drawn with: the font's own, else that of its full form ([`FULL_FORMS`]).
 fn part_glyph(have: &BTreeMap<char, GlyphId>, c: char) -> Option<GlyphId> {

@@ -655,16 +655,16 @@ fn a_library_run_writes_main_output_companion_and_report() {
 }
 
 /// A radical form the font lacks is drawn from its full character (`plan::FULL_FORMS`): Smiley
-/// Sans has none of 牜 𤣩 𥫗 糹 釒, so 牡 ⿰牜土, 㺭 ⿰𤣩子, 竻 ⿱𥫗力, 䋛 ⿰糹米 and 釗 ⿰釒刂 could
+/// Sans has none of 牜 𤣩 𥫗 糹 釒 訁, so 牡 ⿰牜土, 㺭 ⿰𤣩子, 竻 ⿱𥫗力, 䋛 ⿰糹米 and 釗 ⿰釒刂 could
 /// not be built (釒 alone kept 2,055 characters out of its full completion) or, for 糹, were
-/// built on three dots from its ⿱幺⿲丶丶丶; now each form is the glyph of 牛 王 竹 糸 金. 蝕
-/// ⿰飠虫 stays out: the fixture has no 食 either.
+/// built on three dots from its ⿱幺⿲丶丶丶, and 䚴 ⿰訁月 on a copy of 言 made first; now each
+/// form is the glyph of 牛 王 竹 糸 金 言. 蝕 ⿰飠虫 stays out: the fixture has no 食 either.
 #[test]
 fn radical_forms_the_font_lacks_are_drawn_from_their_full_character() {
     let src = SourceFont::open(fixture("SmileySans-subset.ttf"), 0).unwrap();
     let cmap = src.cmap();
-    let built = complete_chars("SmileySans-subset.ttf", "牡㺭竻䋛釗");
-    for (g, full) in built.iter().zip("牛王竹糸金".chars()) {
+    let built = complete_chars("SmileySans-subset.ttf", "牡㺭竻䋛釗䚴");
+    for (g, full) in built.iter().zip("牛王竹糸金言".chars()) {
         let gid = cmap[&(full as u32)].to_u32();
         assert_eq!(g["parts"][0]["source"], format!("glyph {gid}"), "{}: {g}", g["char"]);
     }
