@@ -1,5 +1,6 @@
 //! Proof sheets (`--proof DIR`): the new glyphs as the completed font draws them, for review in a
-//! pull request. Writes PNG pages and an `index.html` that shows them with the characters listed.
+//! pull request. Makes PNG pages and an `index.html` that shows them with the characters listed
+//! ([`render_proof`]; `crate::job` writes them with the run's other files).
 //!
 //! * `context-*.png`: one row per sampled character: its parts, the new glyph, and up to three
 //!   characters the font already had with the same layout and a part in common, so the new glyph
@@ -14,7 +15,7 @@ use kurbo::Rect;
 use skrifa::GlyphId;
 
 use crate::compose::ComposedGlyph;
-use crate::error::{Error, Result};
+use crate::error::Result;
 use crate::font::SourceFont;
 use crate::plan::{Composition, Plan, Source};
 use crate::raster;
@@ -41,16 +42,6 @@ fn cell(font: &SourceFont, gid: GlyphId, em: Rect) -> Vec<f32> {
 
 /// Proof pages in memory: file names (in the proof's directory) and contents.
 pub type ProofPages = Vec<(String, Vec<u8>)>;
-
-/// Writes the proof pages of a completed font into `dir` ([`render_proof`]).
-pub fn write_proof(dir: &Path, out_font: &SourceFont, plan: &Plan, glyphs: &[ComposedGlyph], comps: &[Composition], placer: &str) -> Result<()> {
-    std::fs::create_dir_all(dir).map_err(|source| Error::Io { path: dir.to_path_buf(), source })?;
-    for (name, bytes) in render_proof(dir, out_font, plan, glyphs, comps, placer)? {
-        let path = dir.join(name);
-        std::fs::write(&path, bytes).map_err(|source| Error::Io { path: path.clone(), source })?;
-    }
-    Ok(())
-}
 
 /// The proof pages of a completed font, in memory: file names (in `dir`, which only names them
 /// in errors) and contents, `index.html` last. `out_font` is the written font (its own glyphs are

@@ -507,7 +507,7 @@ fn cff_outlines(
         let glyph0 = cff::NewCffGlyph { name: ".notdef", outline: (&notdef).into(), advance, fd: None };
         cff::companion(cff, &glyph0, &new, renamed)
     } else {
-        cff::extend(cff, None, &new, renamed)
+        cff::extend(cff, &new, renamed)
     };
     out.map_err(|e| Error::write(&font.path, format!("CFF: {e}")))
 }

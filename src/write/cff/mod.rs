@@ -76,13 +76,7 @@ pub struct NewCffGlyph<'a> {
 /// the charset gets the glyphs' names (new strings appended to the String INDEX); the Encoding
 /// is kept as is.
 pub fn extend_cff(cff: &[u8], new: &[NewCffGlyph]) -> Result<Vec<u8>, CffError> {
-    extend(cff, None, new, None)
-}
-
-/// Like `extend_cff`, but keeps only the first `keep` glyphs of `cff` (at least .notdef).
-/// Subroutines, Private DICTs and FDs are kept whole (unused ones are harmless).
-pub fn extend_cff_keeping(cff: &[u8], keep: usize, new: &[NewCffGlyph]) -> Result<Vec<u8>, CffError> {
-    extend(cff, Some(keep), new, None)
+    extend(cff, new, None)
 }
 
 /// A companion font's table (`--split-output`): `notdef` (the source's glyph 0, drawn from its
@@ -119,21 +113,17 @@ pub struct CffNames {
     pub family_name: String,
 }
 
-/// The general form of [`extend_cff`] and [`extend_cff_keeping`]: keeps the first `keep` glyphs
-/// (`None`: all), appends `new`, and with `names` renames the font: the Name INDEX, the Top
-/// DICT's FullName and FamilyName, and every Font DICT FontName that starts with the old
-/// PostScript name or its family part (CID-keyed fonts name their FDs
-/// "NotoSansCJKsc-Regular-Alphabetic" and so on: the prefix is replaced, the rest kept).
-pub fn extend(cff: &[u8], keep: Option<usize>, new: &[NewCffGlyph], names: Option<&CffNames>) -> Result<Vec<u8>, CffError> {
-    let mut font = Cff::parse(cff)?;
-    if let Some(keep) = keep {
-        keep_first_glyphs(&mut font, keep);
-    }
-    layout::write(&font, new, names)
+/// The general form of [`extend_cff`]: appends `new`, and with `names` renames the font: the
+/// Name INDEX, the Top DICT's FullName and FamilyName, and every Font DICT FontName that starts
+/// with the old PostScript name or its family part (CID-keyed fonts name their FDs
+/// "NotoSansCJKsc-Regular-Alphabetic" and so on: the prefix is replaced, the rest kept). A
+/// companion font's table, which keeps only glyph 0, is [`companion`]'s.
+pub fn extend(cff: &[u8], new: &[NewCffGlyph], names: Option<&CffNames>) -> Result<Vec<u8>, CffError> {
+    layout::write(&Cff::parse(cff)?, new, names)
 }
 
 /// Drops every glyph of `font` past the first `keep` (at least .notdef): its charstring, charset
-/// entry and FDSelect entry.
+/// entry and FDSelect entry ([`companion`] keeps glyph 0).
 fn keep_first_glyphs(font: &mut Cff, keep: usize) {
     let keep = keep.max(1).min(font.charstrings.len());
     font.charstrings.truncate(keep);
