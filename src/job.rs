@@ -16,7 +16,7 @@ use crate::check;
 use crate::error::{Error, Result};
 use crate::font::SourceFont;
 use crate::ids::IdsTable;
-use crate::pipeline::{Observer, Options, PassInfo, Pipeline, Stages};
+use crate::pipeline::{self, Observer, Options, PassInfo, Pipeline, Stages};
 use crate::plan::Plan;
 use crate::proof::{self, ProofPages};
 use crate::report;
@@ -81,7 +81,7 @@ pub fn run(font: &SourceFont, table: &IdsTable, opts: &Options, outputs: &Output
     // Refused before any work (a variable font's companion would be found only after the main
     // output is built).
     if outputs.companion.is_some() && !opts.plan_only && font.design_space().is_some() {
-        return Err(Error::unsupported(&font.path, "--split-output is not supported for variable fonts yet (write the completed variable font with -o)"));
+        return Err(pipeline::variable_companion(font));
     }
     let pipe = Pipeline::new(font, table, opts.plan.region);
     stages.lap("load");

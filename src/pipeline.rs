@@ -378,7 +378,7 @@ impl<'a> Pipeline<'a> {
             return Ok(done);
         }
         if self.font.design_space().is_some() && opts.write.as_ref().is_some_and(|w| w.companion) {
-            return Err(Error::unsupported(&self.font.path, "--split-output is not supported for variable fonts yet (write the completed variable font with -o)"));
+            return Err(variable_companion(self.font));
         }
         let placer = self.placer(&opts.placer, &opts.models)?;
         done.stages.lap("placer");
@@ -438,6 +438,12 @@ impl<'a> Pipeline<'a> {
         }
         Ok(done)
     }
+}
+
+/// A companion font of a variable font is not written yet: refused by [`crate::job::run`] before
+/// any work, and here for a caller of the pipeline alone.
+pub(crate) fn variable_companion(font: &SourceFont) -> Error {
+    Error::unsupported(&font.path, "--split-output is not supported for variable fonts yet (write the completed variable font with -o)")
 }
 
 fn unknown_placer(name: &str) -> Error {
