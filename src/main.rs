@@ -451,15 +451,17 @@ fn requested_status(opts: &PlanOptions, p: &Plan) -> u8 {
 }
 
 /// The library options of a completion: the main output's (`job::run` gives the companion's
-/// pass the same, with the characters the main output left out).
-fn complete_options(a: &CompleteArgs, plan: &PlanOptions) -> Result<Options, Error> {
+/// pass the same, with the characters the main output left out). The plan options are the
+/// input's (`load`); a bad value here is found before any work, so it leaves no output.
+fn complete_options(a: &CompleteArgs) -> Result<Options, Error> {
+    let compose = compose::ComposeOptions::new(if a.compact { 0.0 } else { a.stroke_compensation })?;
     let modified = std::env::var("SOURCE_DATE_EPOCH").ok().and_then(|s| s.trim().parse::<u64>().ok());
     let rename = a.family_name.as_deref().map(|f| write::Rename::new(f, a.postscript_name.as_deref())).transpose().map_err(Error::Usage)?;
     Ok(Options {
-        plan: plan.clone(),
+        plan: PlanOptions::default(),
         placer: a.placer.clone(),
         models: a.models.clone(),
-        compose: compose::ComposeOptions::new(if a.compact { 0.0 } else { a.stroke_compensation })?,
+        compose,
         write: Some(WriteOptions {
             flatten: a.flatten,
             modified,
@@ -483,11 +485,7 @@ fn run_complete(a: CompleteArgs) -> Result<u8, Error> {
     if a.output.is_none() && a.split_output.is_none() && !a.dry_run {
         return Err(Error::Usage("no output given: use -o OUT, --split-output EXT (or --dry-run)".into()));
     }
-    // Checked before any work, so a bad value leaves no output.
-    compose::ComposeOptions::new(a.stroke_compensation)?;
-    if let Some(f) = &a.family_name {
-        write::Rename::new(f, a.postscript_name.as_deref()).map_err(Error::Usage)?;
-    }
+    let mut opts = complete_options(&a)?;
     if let Some(s) = a.min_score.filter(|s| !(0.0..=1.0).contains(s)) {
         return Err(Error::Usage(format!("--min-score {s}: expected a score from 0 to 1")));
     }
@@ -496,7 +494,7 @@ fn run_complete(a: CompleteArgs) -> Result<u8, Error> {
     if a.compact && l.font.flavor == fontcomplete::font::Flavor::Cff {
         log::warn!("--compact: CFF has no composites; only stroke compensation is turned off");
     }
-    let opts = complete_options(&a, &l.plan)?;
+    opts.plan = l.plan.clone();
     let outputs = job::Outputs { font: a.output.clone(), companion: a.split_output.clone(), report: a.report.clone(), proof: a.proof.clone() };
     let observer = CliObserver { font: &l.font, pass: Mutex::new(PassInfo::default()), bar: Mutex::new(None) };
     let done = job::run(&l.font, l.table(), &opts, &outputs, &observer, stages)?;
