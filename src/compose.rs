@@ -201,6 +201,11 @@ pub struct ComposedGlyph {
     /// own parts lie on each other is drawn so in every character built on it. 0 without a
     /// self-check. Over [`MAX_OVERLAP`] the parts cannot be read ([`leave_out_illegible`]).
     pub most_overlap: f64,
+    /// The parts' overlap where the glyph is an enclosure around an outer part composed in this
+    /// run (no designer drew its room), in this glyph or in any intermediate it is built on where
+    /// that was composed; 0 otherwise. Over [`MAX_COMPOSED_OUTER_OVERLAP`] the inner part lies
+    /// on the outer part's strokes ([`leave_out_illegible`]).
+    pub composed_outer_overlap: f64,
     /// The share of its parts' counters (as the font draws them) that stroke compensation has
     /// filled, along x and y, the most of any part at any level of composition: where a glyph
     /// built on this one may go on ([`place_part`]).
@@ -221,6 +226,12 @@ impl ComposedGlyph {
             Some(format!("a part drawn at {:.0} % of its size, too small to read (under {:.0} %)", 100.0 * self.smallest_part, 100.0 * MIN_PART_SIZE))
         } else if self.most_overlap > MAX_OVERLAP {
             Some(format!("parts lie on each other: {:.0} % of a part's ink under another (over {:.0} %)", 100.0 * self.most_overlap, 100.0 * MAX_OVERLAP))
+        } else if self.composed_outer_overlap > MAX_COMPOSED_OUTER_OVERLAP {
+            Some(format!(
+                "parts lie on each other around an outer part composed here, whose room no glyph of the font shows: {:.0} % of a part's ink under another (over {:.0} %)",
+                100.0 * self.composed_outer_overlap,
+                100.0 * MAX_COMPOSED_OUTER_OVERLAP
+            ))
         } else {
             None
         }
@@ -254,6 +265,7 @@ impl ComposedGlyph {
             masters: Vec::new(),
             smallest_part: 1.0,
             most_overlap: 0.0,
+            composed_outer_overlap: 0.0,
             counters_filled: [0.0; 2],
         }
     }
@@ -678,7 +690,19 @@ pub fn compose_with(font: &SourceFont, plan: &Plan, placer: &dyn Placer, referen
                             Source::Existing(_) => None,
                         })
                         .fold(own_overlap, f64::max);
-                    ComposedGlyph { item: i, gid: gids[i], outline, components, transforms: ts.iter().map(|t| t.transform).collect(), harvested_from: ts.iter().map(|t| t.from).collect(), exact, check, forms: ts.iter().map(|t| t.outline.clone()).collect(), masters: Vec::new(), smallest_part, most_overlap, counters_filled: weight.filled }
+                    // An enclosure around a part composed here: its inner box is a placer's
+                    // guess, not a room the designer drew ([`MAX_COMPOSED_OUTER_OVERLAP`]).
+                    let item = &plan.items[i];
+                    let composed_outer = matches!(item.layout, Layout::Enclosed(_)) && matches!(item.parts.first().map(|p| p.source), Some(Source::Planned(_)));
+                    let composed_outer_overlap = item
+                        .parts
+                        .iter()
+                        .filter_map(|p| match p.source {
+                            Source::Planned(j) => out[j].as_ref().map(|g| g.composed_outer_overlap),
+                            Source::Existing(_) => None,
+                        })
+                        .fold(if composed_outer { own_overlap } else { 0.0 }, f64::max);
+                    ComposedGlyph { item: i, gid: gids[i], outline, components, transforms: ts.iter().map(|t| t.transform).collect(), harvested_from: ts.iter().map(|t| t.from).collect(), exact, check, forms: ts.iter().map(|t| t.outline.clone()).collect(), masters: Vec::new(), smallest_part, most_overlap, composed_outer_overlap, counters_filled: weight.filled }
                 })
                 .collect();
             drop(requests);
@@ -723,6 +747,17 @@ pub const MAX_OVERLAP: f64 = 0.2;
 /// 大 in 𣈌 and 𥆴), every one of them with a stroke hidden or crossed; no held-out character.
 /// See docs/results.md, "A stroke under another part".
 pub const MAX_STROKE_OVERLAP: f64 = 0.4;
+
+/// [`MAX_OVERLAP`] for an enclosure whose outer part is composed in the same run (an
+/// intermediate, or a new character: TW-Kai's 𢦏 of ⿹𢦏X, Noto Serif CJK SC's 𭤨 of ⿸𭤨X, ⿺⿱上乙攵).
+/// No glyph of the font draws that part, so no harvested form says where its room is, and
+/// the inner part is put where a placer guesses: where it overlaps the outer part at all, it
+/// crosses its strokes (𢦏's long stroke through the inner part, which the font's own 載 哉 栽
+/// keep below it). The overlap retry has already tried the fallback's placement. In the
+/// development fonts' full completions 35 (TW-Kai) and 25 (Noto Serif CJK SC) such glyphs are
+/// over 0.05, every one opened with its inner part over the outer part's strokes; those under it
+/// (23 and 18) read. See docs/results.md, "Enclosures around a composed part".
+pub const MAX_COMPOSED_OUTER_OVERLAP: f64 = 0.05;
 
 /// The size a part is drawn at in a glyph (`drawn`: its ink box there) against its own outline's
 /// ink box `own`: the square root of the ratio of their areas (1 when the outline has no area).
@@ -984,7 +1019,8 @@ pub fn leave_out_below(plan: &mut Plan, glyphs: &mut [ComposedGlyph], num_glyphs
 }
 
 /// Leaves out of the font every new character that cannot be read ([`ComposedGlyph::illegible`]:
-/// a part drawn below [`MIN_PART_SIZE`], or parts lying on each other over [`MAX_OVERLAP`]; an
+/// a part drawn below [`MIN_PART_SIZE`], parts lying on each other over [`MAX_OVERLAP`], or an
+/// inner part over a composed outer part's strokes ([`MAX_COMPOSED_OUTER_OVERLAP`]); an
 /// intermediate's count for every character built on it), as [`leave_out_below`] does, each
 /// skipped with why. Returns how many were left out.
 pub fn leave_out_illegible(plan: &mut Plan, glyphs: &mut [ComposedGlyph], num_glyphs: u16) -> usize {

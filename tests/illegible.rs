@@ -160,6 +160,33 @@ fn a_stroke_under_another_part_leaves_its_character_out() {
     assert!(g["check"]["figures"]["overlap"].as_f64().unwrap() < compose::MAX_STROKE_OVERLAP, "{g}");
 }
 
+/// An enclosure around a part composed in the same run has no room a designer drew: where its
+/// inner part overlaps it at all (over `MAX_COMPOSED_OUTER_OVERLAP`, under `MAX_OVERLAP`), the
+/// inner part is over the outer part's strokes and the character is left out, and so is every
+/// character built on it. On the Smiley Sans fixture, which lacks 屵 (composed ⿱山厂), 嶏 ⿸屵配
+/// and 𡷜 ⿸屵主 have 13 % of a part's ink under the other; on the LXGW WenKai fixture 囧 ⿴𡆦冂 (𡆦
+/// composed ⿴囗八) has 16 %, and 朙 ⿰囧月 is built on it. An outer part the font has keeps the
+/// general bar (𣱚 ⿹气歹, 9 %; 屙 ⿸尸阿, 6 %, its inner part composed), and an enclosure around
+/// a composed part whose inner part lies apart is built (毤 ⿺兊毛, 兊 composed ⿱公儿).
+#[test]
+fn an_inner_part_over_a_composed_outer_part_leaves_its_character_out() {
+    let bar = format!("over {:.0} %", 100.0 * compose::MAX_COMPOSED_OUTER_OVERLAP);
+    for (font, chars, left, kept) in [("SmileySans-compositions.ttf", "嶏𡷜𣱚毤", "嶏𡷜", "屵兊毤𣱚"), ("LXGWWenKai-subset.ttf", "囧朙屙", "囧朙", "𡆦阿屙")] {
+        let r = complete_report(font, chars, &[]);
+        for c in left.chars() {
+            let why = skipped_why(&r, c).unwrap_or_else(|| panic!("{font}: {c} was written"));
+            assert!(why.contains("outer part composed here") && why.contains(&bar), "{font}: {c}: {why}");
+        }
+        let built: String = r["generated"].as_array().unwrap().iter().map(|g| g["char"].as_str().unwrap()).collect();
+        assert_eq!(built, kept, "{font}");
+        // The kept enclosures around a part the font has overlap over the new bar: the general
+        // one applies to them.
+        let overlap = |c: &str| r["generated"].as_array().unwrap().iter().find(|g| g["char"] == c).unwrap()["check"]["figures"]["overlap"].as_f64().unwrap();
+        let own = if font.starts_with("Smiley") { "𣱚" } else { "屙" };
+        assert!(overlap(own) > compose::MAX_COMPOSED_OUTER_OVERLAP && overlap(own) < MAX_OVERLAP, "{font}: {own} {}", overlap(own));
+    }
+}
+
 /// Exactly the glyphs whose parts lie on each other are left out, and every character built on
 /// an intermediate drawn so; parts that name strokes (𭅠 ⿱十几: strokes touch and cross where
 /// the designer puts them) count only over their own bar. The fixture's compositions are placed by its geometric
