@@ -95,6 +95,11 @@ SERIF_ENCLOSURES_CHARS = "鬼蔑𩴾魈肖奄是鳥鶗口尣尩王日"
 # stroke sequence whose parts do not lie on each other (the font lacks both in the subset).
 SERIF_NET_FIXTURE = ("NotoSerifSC-net.otf", NOTO_SERIF, NOTO_SC_FACE, [])
 SERIF_NET_CHARS = "网一日"
+# The flag fixture (tests/illegible.rs): Noto Serif CJK SC's 方 𠂉 升 and 旗 其. The font lacks
+# 𭤨 ⿰方𠂉, so 𣃬's alternative sequence ⿸𭤨升 would be drawn around a part composed in the run;
+# its regional one, ⿰方⿱𠂉升, is drawn as the font draws 旗.
+SERIF_FLAG_FIXTURE = ("NotoSerifSC-flag.otf", NOTO_SERIF, NOTO_SC_FACE, [])
+SERIF_FLAG_CHARS = "方𠂉升旗其"
 
 # Licence files written next to the fixtures: (file, Debian package, source font, face, notes).
 # The text is the OFL-1.1 stanza of the package's /usr/share/doc/PACKAGE/copyright, preceded by the
@@ -508,6 +513,7 @@ def main():
         (NARROW_INNER_FIXTURE, lambda src, face: NARROW_INNER_CHARS, "尾屗危"),
         (SERIF_ENCLOSURES_FIXTURE, lambda src, face: SERIF_ENCLOSURES_CHARS, "鬼魈鶗"),
         (SERIF_NET_FIXTURE, lambda src, face: SERIF_NET_CHARS, "网一日"),
+        (SERIF_FLAG_FIXTURE, lambda src, face: SERIF_FLAG_CHARS, "方升旗"),
     ]
     for (name, src, face, renames), chars, text in single:
         out = os.path.join(args.out, name)

@@ -693,7 +693,10 @@ pub fn compose_with(font: &SourceFont, plan: &Plan, placer: &dyn Placer, referen
                     // An enclosure around a part composed here: its inner box is a placer's
                     // guess, not a room the designer drew ([`MAX_COMPOSED_OUTER_OVERLAP`]).
                     let item = &plan.items[i];
-                    let composed_outer = matches!(item.layout, Layout::Enclosed(_)) && matches!(item.parts.first().map(|p| p.source), Some(Source::Planned(_)));
+                    let composed_outer = match (item.layout, item.parts.first().map(|p| p.source)) {
+                        (Layout::Enclosed(e), Some(Source::Planned(j))) => !crate::plan::room_of_own_part(e, plan.items[j].layout, plan.items[j].parts.last().is_some_and(|p| matches!(p.source, Source::Existing(_)))),
+                        _ => false,
+                    };
                     let composed_outer_overlap = item
                         .parts
                         .iter()
@@ -753,10 +756,15 @@ pub const MAX_STROKE_OVERLAP: f64 = 0.4;
 /// No glyph of the font draws that part, so no harvested form says where its room is, and
 /// the inner part is put where a placer guesses: where it overlaps the outer part at all, it
 /// crosses its strokes (𢦏's long stroke through the inner part, which the font's own 載 哉 栽
-/// keep below it). The overlap retry has already tried the fallback's placement. In the
-/// development fonts' full completions 35 (TW-Kai) and 25 (Noto Serif CJK SC) such glyphs are
-/// over 0.05, every one opened with its inner part over the outer part's strokes; those under it
-/// (23 and 18) read. See docs/results.md, "Enclosures around a composed part".
+/// keep below it). An upper-left enclosure around a stack whose bottom part the font has (屵
+/// ⿱山厂, 𠩺 ⿱⿰未攵厂, 戸 ⿱一尸) is not held to it: the room is that part's, and AR PL KaitiM's
+/// ⿸屵X, ⿸𠩺X and ⿸戸X read with their parts touching (`plan::room_of_own_part`). The overlap
+/// retry has already tried the fallback's placement, and the plan
+/// another sequence of the character where it has one (⿰方⿱𠂉升 for ⿸𭤨升). In the development
+/// fonts' full completions 35 (TW-Kai) and 25 (Noto Serif CJK SC) such glyphs were over 0.05,
+/// every one opened with its inner part over the outer part's strokes (34 and 9 once the plan
+/// takes the other sequences); those under it (23 and 18) read. See docs/results.md,
+/// "Enclosures around a composed part".
 pub const MAX_COMPOSED_OUTER_OVERLAP: f64 = 0.05;
 
 /// The size a part is drawn at in a glyph (`drawn`: its ink box there) against its own outline's

@@ -16,7 +16,7 @@ use skrifa::GlyphId;
 use crate::check::FontFigures;
 use crate::font::SourceFont;
 use crate::ids::{IdsTable, Node, Region};
-use crate::layout::{Idc, Layout};
+use crate::layout::{Enclosure, Idc, Layout};
 
 /// The largest glyph count a font can have (maxp.numGlyphs is 16-bit).
 pub const MAX_GLYPHS: usize = 65_535;
@@ -428,6 +428,15 @@ fn regrouped(table: &IdsTable, region: Region, node: &Node) -> Option<Node> {
     Some(Node::Op(Idc::SurroundUpperLeft, vec![a.clone(), Node::Op(Idc::TopBottom, vec![b.clone(), inner.clone()])]))
 }
 
+/// Whether an enclosure `e` around an outer part composed as `outer` (its layout; `last_own`:
+/// its last part is a glyph of the font) has a room the font draws: an upper-left enclosure
+/// around a stack whose bottom part the font has (屵 ⿱山厂, 𠩺 ⿱⿰未攵厂, 戸 ⿱一尸) is that
+/// part's, the enclosing one. Any other outer part composed in the run has no room a designer
+/// drew (`compose::MAX_COMPOSED_OUTER_OVERLAP`).
+pub(crate) fn room_of_own_part(e: Enclosure, outer: Layout, last_own: bool) -> bool {
+    e == Enclosure::UpperLeft && outer == Layout::TopBottom && last_own
+}
+
 /// Whether a top-level sequence has a single-stroke part.
 fn has_stroke_part(node: &Node) -> bool {
     match node {
@@ -442,6 +451,21 @@ impl Resolver<'_> {
     fn drawn_as(&self, e: usize) -> Option<char> {
         let entry = &self.arena[e];
         self.owners.get(&entry.sequence).copied().filter(|&o| entry.target.is_some_and(|t| t != o))
+    }
+
+    /// Whether `node` is an enclosure whose outer part the font does not have: it would be
+    /// composed in the run (an intermediate, or a character the font lacks), with no room a
+    /// designer drew ([`room_of_own_part`]; `compose::MAX_COMPOSED_OUTER_OVERLAP`).
+    fn composed_outer(&self, node: &Node) -> bool {
+        let Node::Op(idc, kids) = node else { return false };
+        let Some(Layout::Enclosed(e)) = idc.layout() else { return false };
+        let outer = match kids.first() {
+            Some(Node::Char(x)) if part_glyph(self.have, *x).is_none() => self.table.candidates(*x, self.region).first().map(|n| (*n).clone()),
+            Some(k @ Node::Op(..)) if self.table.char_for_sequence(k).and_then(|c| part_glyph(self.have, c)).is_none() => Some(k.clone()),
+            _ => return false,
+        };
+        // How the outer part would be composed: its first sequence.
+        !matches!(outer, Some(Node::Op(oidc, okids)) if oidc.layout().is_some_and(|l| room_of_own_part(e, l, matches!(okids.last(), Some(Node::Char(b)) if part_glyph(self.have, *b).is_some()))))
     }
 
     fn resolve_char(&mut self, c: char) -> (Option<Resolved>, Option<String>) {
@@ -472,6 +496,18 @@ impl Resolver<'_> {
         let regroup: Vec<(usize, Node)> = candidates.iter().enumerate().filter_map(|(i, n)| regrouped(self.table, self.region, n).map(|r| (i, r))).collect();
         for (i, r) in regroup.into_iter().rev() {
             candidates.insert(i, r);
+        }
+        // An enclosure around a part the font lacks is drawn around a part composed here, whose
+        // room no glyph of the font shows (`compose::MAX_COMPOSED_OUTER_OVERLAP`): the character's
+        // other sequences — another region's rows too, not variants — are tried first.
+        if candidates.iter().any(|n| self.composed_outer(n)) {
+            for d in self.table.get(c) {
+                let regional = d.sources.chars().any(|s| s.is_ascii_uppercase() && !matches!(s, 'X' | 'Z'));
+                if regional && !d.variant && d.node != Node::Char(c) && !has_stroke_part(&d.node) && !candidates.contains(&d.node) {
+                    candidates.push(d.node.clone());
+                }
+            }
+            candidates.sort_by_key(|n| self.composed_outer(n));
         }
         let mut reason = if candidates.is_empty() {
             if self.table.get(c).is_empty() { "no decomposition in the table".to_string() } else { "atomic or variant-only decomposition".to_string() }
@@ -820,6 +856,30 @@ mod tests {
         let opts = PlanOptions { chars: Some(vec!['威']), ..PlanOptions::default() };
         let p = plan_with(&have("戊一女戌"), 100, t, &opts).unwrap();
         assert_eq!(p.items.iter().find(|i| i.target == Some('威')).unwrap().sequence, "⿵戌女");
+    }
+
+    #[test]
+    fn an_enclosure_around_a_part_the_font_lacks_yields_to_another_sequence() {
+        // 𣃬's G-less rows: ⿰方⿱𠂉升 (T) and the alternative ⿸𭤨升 (X), tried first; 𭤨 ⿰方𠂉 is
+        // not in the font, so that enclosure would be drawn around a part composed in the run.
+        let rows = "U+230EC\t𣃬\t^⿰方⿱𠂉升$(T)\t^⿸𭤨升$(X)\nU+2D928\t𭤨\t^⿰方𠂉$(S)\n\
+                    U+31876\t𱡶\t^⿸𭤨圭$(X)\nU+29C87\t𩲇\t^⿺⿱甶儿子$(G)\t^⿺鬼子$(Z)\n\
+                    U+5D8F\t嶏\t^⿸屵配$(G)\t^⿱山⿸厂配$(T)\nU+5C75\t屵\t^⿱山厂$(G)\n";
+        let t = table(rows);
+        let seq = |p: &Plan, c: char| p.items.iter().find(|i| i.target == Some(c)).map(|i| i.sequence.clone());
+        let p = plan_with(&have("方𠂉升圭甶儿子鬼山厂配"), 100, &t, &PlanOptions::default()).unwrap();
+        assert_eq!(seq(&p, '𣃬').as_deref(), Some("⿰方⿱𠂉升"));
+        // An upper-left enclosure around a stack on a part the font has (屵 ⿱山厂) is drawn in
+        // that part's room (`room_of_own_part`): its sequence is kept first.
+        assert_eq!(seq(&p, '嶏').as_deref(), Some("⿸屵配"));
+        // With no other sequence the enclosure is built as written, 𭤨 composed first; a variant
+        // row (Z) is not taken for another sequence.
+        assert_eq!(seq(&p, '𱡶').as_deref(), Some("⿸𭤨圭"));
+        assert_eq!(seq(&p, '𭤨').as_deref(), Some("⿰方𠂉"));
+        assert_eq!(seq(&p, '𩲇').as_deref(), Some("⿺⿱甶儿子"));
+        // A font that has 𭤨 draws 𣃬 around it, by the first candidate.
+        let p = plan_with(&have("方𠂉升𭤨"), 100, &t, &PlanOptions::default()).unwrap();
+        assert_eq!(seq(&p, '𣃬').as_deref(), Some("⿸𭤨升"));
     }
 
     #[test]

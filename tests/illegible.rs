@@ -14,6 +14,7 @@
 mod common;
 
 use common::*;
+use fontcomplete::check;
 use fontcomplete::compose::{self, MAX_OVERLAP, MIN_PART_SIZE};
 use fontcomplete::font::SourceFont;
 use fontcomplete::ids::IdsTable;
@@ -163,28 +164,42 @@ fn a_stroke_under_another_part_leaves_its_character_out() {
 /// An enclosure around a part composed in the same run has no room a designer drew: where its
 /// inner part overlaps it at all (over `MAX_COMPOSED_OUTER_OVERLAP`, under `MAX_OVERLAP`), the
 /// inner part is over the outer part's strokes and the character is left out, and so is every
-/// character built on it. On the Smiley Sans fixture, which lacks 屵 (composed ⿱山厂), 嶏 ⿸屵配
-/// and 𡷜 ⿸屵主 have 13 % of a part's ink under the other; on the LXGW WenKai fixture 囧 ⿴𡆦冂 (𡆦
-/// composed ⿴囗八) has 16 %, and 朙 ⿰囧月 is built on it. An outer part the font has keeps the
-/// general bar (𣱚 ⿹气歹, 9 %; 屙 ⿸尸阿, 6 %, its inner part composed), and an enclosure around
-/// a composed part whose inner part lies apart is built (毤 ⿺兊毛, 兊 composed ⿱公儿).
+/// character built on it. On the LXGW WenKai fixture 囧 ⿴𡆦冂 (𡆦 composed ⿴囗八, 冂 over 八) has
+/// 16 % of a part's ink under the other, and 朙 ⿰囧月 is built on it; 屙 ⿸尸阿 (6 %) keeps the
+/// general bar: its outer part is the font's. An upper-left enclosure around a stack whose bottom
+/// part the font has keeps it too (`plan::room_of_own_part`): the Smiley Sans fixture lacks 屵, and
+/// 嶏 ⿸屵配 (屵 composed ⿱山厂, 13 %) is built in 厂's room; so is 毤 ⿺兊毛, whose parts lie apart.
 #[test]
 fn an_inner_part_over_a_composed_outer_part_leaves_its_character_out() {
     let bar = format!("over {:.0} %", 100.0 * compose::MAX_COMPOSED_OUTER_OVERLAP);
-    for (font, chars, left, kept) in [("SmileySans-compositions.ttf", "嶏𡷜𣱚毤", "嶏𡷜", "屵兊毤𣱚"), ("LXGWWenKai-subset.ttf", "囧朙屙", "囧朙", "𡆦阿屙")] {
+    let between = |v: f64| v > compose::MAX_COMPOSED_OUTER_OVERLAP && v < MAX_OVERLAP;
+    for (font, chars, left, kept, over) in [("LXGWWenKai-subset.ttf", "囧朙屙", "囧朙", "𡆦阿屙", "屙"), ("SmileySans-compositions.ttf", "嶏毤", "", "屵嶏兊毤", "嶏")] {
         let r = complete_report(font, chars, &[]);
         for c in left.chars() {
             let why = skipped_why(&r, c).unwrap_or_else(|| panic!("{font}: {c} was written"));
             assert!(why.contains("outer part composed here") && why.contains(&bar), "{font}: {c}: {why}");
         }
-        let built: String = r["generated"].as_array().unwrap().iter().map(|g| g["char"].as_str().unwrap()).collect();
+        let generated = r["generated"].as_array().unwrap();
+        let built: String = generated.iter().map(|g| g["char"].as_str().unwrap()).collect();
         assert_eq!(built, kept, "{font}");
-        // The kept enclosures around a part the font has overlap over the new bar: the general
-        // one applies to them.
-        let overlap = |c: &str| r["generated"].as_array().unwrap().iter().find(|g| g["char"] == c).unwrap()["check"]["figures"]["overlap"].as_f64().unwrap();
-        let own = if font.starts_with("Smiley") { "𣱚" } else { "屙" };
-        assert!(overlap(own) > compose::MAX_COMPOSED_OUTER_OVERLAP && overlap(own) < MAX_OVERLAP, "{font}: {own} {}", overlap(own));
+        // The kept enclosure overlaps over the new bar: it is held to the general one.
+        let overlap = generated.iter().find(|g| g["char"] == over).unwrap()["check"]["figures"]["overlap"].as_f64().unwrap();
+        assert!(between(overlap), "{font}: {over} {overlap}");
     }
+}
+
+/// Before an enclosure is drawn around a part the font lacks, the character's other sequences are
+/// tried: 𣃬's alternative (X) ⿸𭤨升 needs 𭤨 ⿰方𠂉, which the Noto Serif flag fixture lacks, and
+/// was drawn with 升 over 方's hook (11 % of a part's ink under the other); its T row ⿰方⿱𠂉升
+/// is drawn as the font draws 旗, its parts apart, and 𭤨 is not built for it.
+#[test]
+fn an_enclosure_around_a_part_the_font_lacks_yields_to_another_sequence() {
+    let r = complete_report("NotoSerifSC-flag.otf", "𣃬", &[]);
+    let built = r["generated"].as_array().unwrap();
+    assert_eq!(built.len(), 1, "{built:?}");
+    assert_eq!((built[0]["char"].as_str(), built[0]["sequence"].as_str()), (Some("𣃬"), Some("⿰方⿱𠂉升")));
+    assert!(built[0]["check"]["figures"]["overlap"].as_f64().unwrap() < check::RETRY_OVERLAP, "{}", built[0]);
+    assert!(r["skipped"].as_array().unwrap().is_empty(), "{}", r["skipped"]);
 }
 
 /// Exactly the glyphs whose parts lie on each other are left out, and every character built on
