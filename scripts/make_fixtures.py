@@ -95,11 +95,13 @@ SERIF_ENCLOSURES_CHARS = "鬼蔑𩴾魈肖奄是鳥鶗口尣尩王日"
 # stroke sequence whose parts do not lie on each other (the font lacks both in the subset).
 SERIF_NET_FIXTURE = ("NotoSerifSC-net.otf", NOTO_SERIF, NOTO_SC_FACE, [])
 SERIF_NET_CHARS = "网一日"
-# The flag fixture (tests/illegible.rs): Noto Serif CJK SC's 方 𠂉 升 and 旗 其. The font lacks
-# 𭤨 ⿰方𠂉, so 𣃬's alternative sequence ⿸𭤨升 would be drawn around a part composed in the run;
-# its regional one, ⿰方⿱𠂉升, is drawn as the font draws 旗.
+# The flag fixture (tests/illegible.rs), enclosures around parts it lacks: Noto Serif CJK SC's 方
+# 𠂉 升 and 旗 其 — it lacks 𭤨 ⿰方𠂉, so 𣃬's alternative sequence ⿸𭤨升 would be drawn around a
+# part composed in the run, and its regional one, ⿰方⿱𠂉升, is drawn as the font draws 旗; and
+# 哉 栽 裁 載 with their inner parts 口 木 衣 車 and 戈 十 — it lacks 𢦏, whose forms (the room
+# 𢦏X characters take) come from them.
 SERIF_FLAG_FIXTURE = ("NotoSerifSC-flag.otf", NOTO_SERIF, NOTO_SC_FACE, [])
-SERIF_FLAG_CHARS = "方𠂉升旗其"
+SERIF_FLAG_CHARS = "方𠂉升旗其哉栽裁載口木衣車戈十"
 
 # Licence files written next to the fixtures: (file, Debian package, source font, face, notes).
 # The text is the OFL-1.1 stanza of the package's /usr/share/doc/PACKAGE/copyright, preceded by the

@@ -663,15 +663,20 @@ pub fn compose_with(font: &SourceFont, plan: &Plan, placer: &dyn Placer, referen
                     // its whole outline, and its own smallest part where it was composed (a speck
                     // in a part is one in the glyph; a part shrunk whole with it is not: the font
                     // draws 殼's 一 in its ⿱士冖一 small).
+                    // A part drawn as a harvested form is the form, not its own composition: what
+                    // that composition drew is not carried up (𢦏 ⿽戈十 composed onto itself does
+                    // not matter where ⿹𢦏X takes 𢦏's form from 哉).
+                    let composed = |k: usize| ts[k].outline.is_none();
                     let smallest_part = plan.items[i]
                         .parts
                         .iter()
                         .zip(&drawn)
-                        .map(|(p, d)| match p.source {
+                        .enumerate()
+                        .map(|(k, (p, d))| match p.source {
                             Source::Existing(g) => part_size(existing[&g].1, d.bounding_box()),
                             Source::Planned(j) => {
                                 let own = planned_parts.get(&j).map_or(1.0, |q| part_size(q.1, d.bounding_box()));
-                                own.min(out[j].as_ref().map_or(1.0, |g| g.smallest_part))
+                                own.min(out[j].as_ref().filter(|_| composed(k)).map_or(1.0, |g| g.smallest_part))
                             }
                         })
                         .fold(1.0, f64::min);
@@ -685,24 +690,28 @@ pub fn compose_with(font: &SourceFont, plan: &Plan, placer: &dyn Placer, referen
                     let most_overlap = plan.items[i]
                         .parts
                         .iter()
-                        .filter_map(|p| match p.source {
-                            Source::Planned(j) => out[j].as_ref().map(|g| g.most_overlap),
-                            Source::Existing(_) => None,
+                        .enumerate()
+                        .filter_map(|(k, p)| match p.source {
+                            Source::Planned(j) if composed(k) => out[j].as_ref().map(|g| g.most_overlap),
+                            _ => None,
                         })
                         .fold(own_overlap, f64::max);
                     // An enclosure around a part composed here: its inner box is a placer's
                     // guess, not a room the designer drew ([`MAX_COMPOSED_OUTER_OVERLAP`]).
                     let item = &plan.items[i];
                     let composed_outer = match (item.layout, item.parts.first().map(|p| p.source)) {
+                        // A harvested form of the outer part brings the room its source draws.
+                        (Layout::Enclosed(_), _) if ts.first().is_some_and(|t| t.outline.is_some()) => false,
                         (Layout::Enclosed(e), Some(Source::Planned(j))) => !crate::plan::room_of_own_part(e, plan.items[j].layout, plan.items[j].parts.last().is_some_and(|p| matches!(p.source, Source::Existing(_)))),
                         _ => false,
                     };
                     let composed_outer_overlap = item
                         .parts
                         .iter()
-                        .filter_map(|p| match p.source {
-                            Source::Planned(j) => out[j].as_ref().map(|g| g.composed_outer_overlap),
-                            Source::Existing(_) => None,
+                        .enumerate()
+                        .filter_map(|(k, p)| match p.source {
+                            Source::Planned(j) if composed(k) => out[j].as_ref().map(|g| g.composed_outer_overlap),
+                            _ => None,
                         })
                         .fold(if composed_outer { own_overlap } else { 0.0 }, f64::max);
                     ComposedGlyph { item: i, gid: gids[i], outline, components, transforms: ts.iter().map(|t| t.transform).collect(), harvested_from: ts.iter().map(|t| t.from).collect(), exact, check, forms: ts.iter().map(|t| t.outline.clone()).collect(), masters: Vec::new(), smallest_part, most_overlap, composed_outer_overlap, counters_filled: weight.filled }

@@ -349,6 +349,35 @@ pub fn compositions_in(have: &BTreeMap<char, GlyphId>, table: &IdsTable, region:
     out
 }
 
+/// The font's enclosures around a part it has whose outer part it lacks (載 ⿹𢦏車 in a font
+/// without 𢦏), by their first such sequence, for characters that are no composition
+/// ([`compositions_in`]); the outer part's glyph is `GlyphId::NOTDEF` (it has none). The harvest
+/// placer takes that part's forms from them, the room the designer drew around the inner part
+/// (`HarvestPlacer::from_compositions_lacking`); no other placer sees them.
+pub fn lacking_outer_compositions(have: &BTreeMap<char, GlyphId>, table: &IdsTable, region: Region) -> Vec<Composition> {
+    let mut out = Vec::new();
+    'chars: for (&ch, &gid) in have {
+        let mut found = None;
+        for node in table.candidates(ch, region) {
+            let Node::Op(idc, kids) = node else { continue };
+            let Some(layout) = idc.layout() else { continue };
+            let whole = kids.iter().all(|k| matches!(k, Node::Char(c) if *c != ch && part_glyph(have, *c).is_some()));
+            if whole {
+                continue 'chars; // a composition
+            }
+            if let (Layout::Enclosed(_), [Node::Char(o), Node::Char(i)], None) = (layout, kids.as_slice(), found.as_ref()) {
+                if *o != ch && *i != ch && part_glyph(have, *o).is_none() {
+                    if let Some(ig) = part_glyph(have, *i) {
+                        found = Some(Composition { ch, gid, layout, parts: vec![(*o, GlyphId::NOTDEF), (*i, ig)] });
+                    }
+                }
+            }
+        }
+        out.extend(found);
+    }
+    out
+}
+
 /// Resolution state of a character.
 #[derive(Clone)]
 enum State {

@@ -202,6 +202,25 @@ fn an_enclosure_around_a_part_the_font_lacks_yields_to_another_sequence() {
     assert!(r["skipped"].as_array().unwrap().is_empty(), "{}", r["skipped"]);
 }
 
+/// An outer part the font lacks takes its form from the font's own characters around a part it
+/// has: the flag fixture lacks 𢦏 and draws 哉 栽 裁 載 (⿹𢦏X), so 𢦷 ⿹𢦏方 is built with 𢦏's
+/// form from one of them, 方 in the room they keep under 𢦏's long stroke, though 𢦏 itself,
+/// composed ⿽戈十 on the fixture's few characters, is left out with its parts on each other (the
+/// form, not that composition, is drawn). Before, 𢦷 was drawn around the composed 𢦏 and left
+/// out with it.
+#[test]
+fn an_outer_part_the_font_lacks_takes_its_form_from_the_fonts_characters() {
+    let r = complete_report("NotoSerifSC-flag.otf", "𢦷", &[]);
+    let built = r["generated"].as_array().unwrap();
+    assert_eq!(built.len(), 1, "{built:?}");
+    let g = &built[0];
+    assert_eq!((g["char"].as_str(), g["sequence"].as_str()), (Some("𢦷"), Some("⿹𢦏方")));
+    let from = g["parts"][0]["harvested_from"].as_str().unwrap_or_else(|| panic!("{g}"));
+    assert!("哉栽裁載".contains(from), "{from}");
+    assert!(g["check"]["figures"]["overlap"].as_f64().unwrap() < compose::MAX_COMPOSED_OUTER_OVERLAP, "{g}");
+    assert!(skipped_why(&r, '𢦏').is_some_and(|w| w.contains("on each other")), "{}", r["skipped"]);
+}
+
 /// Exactly the glyphs whose parts lie on each other are left out, and every character built on
 /// an intermediate drawn so; parts that name strokes (𭅠 ⿱十几: strokes touch and cross where
 /// the designer puts them) count only over their own bar. The fixture's compositions are placed by its geometric

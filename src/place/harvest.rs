@@ -659,9 +659,19 @@ impl HarvestPlacer {
 
     /// Harvests the given compositions only (eval passes its training split).
     pub fn from_compositions(font: &SourceFont, comps: &[Composition], em: Rect, fallback: Box<dyn Placer>) -> HarvestPlacer {
+        HarvestPlacer::from_compositions_lacking(font, comps, &[], em, fallback)
+    }
+
+    /// Like [`HarvestPlacer::from_compositions`], also harvesting the outer parts the font lacks
+    /// from its enclosures around a part it has (`plan::lacking_outer_compositions`: 𢦏 from 載
+    /// 哉 栽 in a font without 𢦏), where enough of them agree on the part ([`lacking_references`]).
+    /// Without such forms an enclosure around the composed part has no room a designer drew
+    /// (`compose::MAX_COMPOSED_OUTER_OVERLAP`).
+    pub fn from_compositions_lacking(font: &SourceFont, comps: &[Composition], lacking: &[Composition], em: Rect, fallback: Box<dyn Placer>) -> HarvestPlacer {
         let t0 = std::time::Instant::now();
         // Stand-alone components.
         let mut comp_gids: Vec<(char, skrifa::GlyphId)> = comps.iter().flat_map(|c| c.parts.iter().copied()).collect();
+        comp_gids.retain(|x| x.1 != skrifa::GlyphId::NOTDEF);
         comp_gids.sort_unstable_by_key(|x| x.0);
         comp_gids.dedup_by_key(|x| x.0);
         let standalone: HashMap<char, Standalone> = comp_gids
@@ -705,12 +715,25 @@ impl HarvestPlacer {
             own_strokes.extend(strokes.map(|v| (key, v)));
             own_outer.extend(own.map(|v| (key, v)));
         }
+        let mut standalone = standalone;
+        let lacking = lacking_references(font, lacking, &mut standalone);
         let refs = References { whole: standalone, own_outer, own_strokes };
-        let results: Vec<(Layout, Harvest)> = comps
-            .par_iter()
-            .filter(|c| c.layout != Layout::Single)
-            .map(|c| (c.layout, harvest_one(font, c, &refs)))
-            .collect();
+        let mut results: Vec<(Layout, Harvest)> = comps.par_iter().filter(|c| c.layout != Layout::Single).map(|c| (c.layout, harvest_one(font, c, &refs))).collect();
+        // The sources of a part the font lacks, by the cuts that gave its reference: forms of that
+        // part only, their inner groups saying where its room is (an inner form drawn for a
+        // part the font lacks drew held-out ⿸尸几 and ⿸疒可 worse).
+        results.extend(
+            lacking
+                .into_par_iter()
+                .map(|(c, groups)| match judge_groups(&c, groups, &refs) {
+                    Harvest::Ok(mut s) => {
+                        s.ious[1] = None;
+                        (c.layout, Harvest::Ok(s))
+                    }
+                    h => (c.layout, h),
+                })
+                .collect::<Vec<_>>(),
+        );
         let standalone = refs.whole;
         // An outer part's own outer group is its form in a slot only where most of the font's
         // characters with it there draw it so (麋 麇 麈 麂 for ⿸鹿); where most keep the whole
@@ -1357,6 +1380,142 @@ fn standalone_of(p: BezPath) -> Standalone {
     (Arc::new(p), f, img, n)
 }
 
+/// Sources an outer part the font lacks needs, their outer groups agreeing, before its forms are
+/// harvested ([`lacking_references`]): one or two characters are not a pattern.
+pub const LACKING_SOURCES: usize = 3;
+
+/// Stand-alone references for the outer parts the font lacks, from its enclosures around a part
+/// it has (`lacking`, outer glyph `NOTDEF`): each source cut in its layout whose inner group is the
+/// inner part exactly (every check of an inner slot, and its contour count) gives its outer group;
+/// where at least [`LACKING_SOURCES`] do in one layout, the one most like the others (mean shape
+/// IoU) stands for the part, as a glyph of the font would, and is added to `whole`. The sources
+/// are then harvested like any composition, each outer group compared with that reference.
+/// Returns the sources of the parts that got one, each with its cut (outer, inner group).
+fn lacking_references(font: &SourceFont, lacking: &[Composition], whole: &mut HashMap<char, Standalone>) -> Vec<(Composition, Vec<BezPath>)> {
+    for c in lacking {
+        let (i, g) = c.parts[1];
+        if !whole.contains_key(&i)
+            && let Ok(p) = font.outline(g)
+            && !p.elements().is_empty()
+        {
+            whole.insert(i, standalone_of(p));
+        }
+    }
+    let refs: &HashMap<char, Standalone> = whole;
+    let cuts: Vec<Option<((Layout, char), BezPath, BezPath)>> = lacking
+        .par_iter()
+        .map(|c| {
+            let inner_ref = refs.get(&c.parts[1].0)?;
+            let outline = font.outline(c.gid).ok()?;
+            let mut groups = split_contour_groups(&outline, c.layout)?;
+            if groups.len() != 2 {
+                return None;
+            }
+            let inner = groups.pop()?;
+            let outer = groups.pop()?;
+            // The inner group as cut, or with a stroke or two of the outer part the cut handed it
+            // given back (𢦏's 丿 under its 十 in 哉 reaches neither surrounded side): the inner
+            // part's own contours exactly, the best of the readings that pass.
+            let whole_inner = |inner: &BezPath| -> Option<f64> {
+                let ib = inner.bounding_box();
+                if ib.width() <= 0.0 || ib.height() <= 0.0 || inked_contours(inner) != inner_ref.3 {
+                    return None;
+                }
+                // In its proportions, or in the source's (車 narrow in 載): its shape on its own box.
+                match judge_slot(c, 1, inner, ib, inner_ref, inner_ref.1.bbox) {
+                    Slot::Passed(iou) => Some(iou),
+                    Slot::Refused(Refusal::Proportions) => match judge_slot(c, 1, inner, ib, inner_ref, ib) {
+                        Slot::Passed(iou) => Some(iou),
+                        _ => None,
+                    },
+                    _ => None,
+                }
+            };
+            let best = std::iter::once((outer.clone(), inner.clone()))
+                .chain(strokes_given_back(&outer, &inner, inner_ref.3))
+                .filter_map(|(o, i)| whole_inner(&i).map(|iou| (iou, o, i)))
+                .max_by(|a, b| a.0.total_cmp(&b.0))?;
+            (best.1.bounding_box().area() > 0.0).then(|| ((c.layout, c.parts[0].0), best.1, best.2))
+        })
+        .collect();
+    let mut by_part: HashMap<(Layout, char), Vec<BezPath>> = HashMap::new();
+    let mut cut_of: HashMap<char, Vec<BezPath>> = HashMap::new();
+    for ((k, o, i), c) in cuts.into_iter().zip(lacking).filter_map(|(x, c)| x.map(|x| (x, c))) {
+        by_part.entry(k).or_default().push(o.clone());
+        cut_of.insert(c.ch, vec![o, i]);
+    }
+    // Per part, the layout with the most agreeing sources (a part the font lacks is most often
+    // the outer part of one layout only).
+    let mut chosen: HashMap<char, (Layout, BezPath, usize)> = HashMap::new();
+    let mut keys: Vec<(Layout, char)> = by_part.keys().copied().collect();
+    keys.sort_unstable_by_key(|k| (k.1, k.0.code()));
+    for k in keys {
+        let groups = &by_part[&k];
+        if groups.len() < LACKING_SOURCES {
+            continue;
+        }
+        let imgs: Vec<Vec<f32>> = groups.iter().map(|g| raster::rasterize(g, rect_to_pixels(g.bounding_box(), RASTER), RASTER)).collect();
+        let mean = |a: usize| (0..imgs.len()).filter(|&b| b != a).map(|b| shape_iou(&imgs[a], &imgs[b], RASTER)).sum::<f64>() / (imgs.len() - 1) as f64;
+        let (best, agree) = (0..imgs.len()).map(|a| (a, mean(a))).fold((0, f64::MIN), |x, y| if y.1 > x.1 { y } else { x });
+        // The sources must draw one part: their mean agreement with the medoid is a form's bar.
+        if agree < MIN_FORM_IOU_ENCLOSED {
+            continue;
+        }
+        let n = groups.len();
+        if chosen.get(&k.1).is_none_or(|c| c.2 < n) {
+            chosen.insert(k.1, (k.0, groups[best].clone(), n));
+        }
+    }
+    for (&c, (_, g, _)) in &chosen {
+        whole.entry(c).or_insert_with(|| standalone_of(g.clone()));
+    }
+    log::debug!(
+        "harvest: {} enclosures around an outer part the font lacks, {} cut with their inner part whole, references for {} parts ({})",
+        lacking.len(),
+        by_part.values().map(Vec::len).sum::<usize>(),
+        chosen.len(),
+        chosen.keys().collect::<String>()
+    );
+    lacking
+        .iter()
+        .filter(|c| chosen.get(&c.parts[0].0).is_some_and(|x| x.0 == c.layout))
+        .filter_map(|c| cut_of.remove(&c.ch).map(|g| (c.clone(), g)))
+        .collect()
+}
+
+/// The cuts of (`outer`, `inner`) with one or two of the inner group's filled contours (each with
+/// its holes) moved to the outer group, leaving the inner group `want` contours; none when more
+/// would have to move.
+fn strokes_given_back(outer: &BezPath, inner: &BezPath, want: usize) -> Vec<(BezPath, BezPath)> {
+    let Some((cs, _, sign)) = inked_with_winding(inner) else { return Vec::new() };
+    if cs.len() <= want || cs.len() - want > 2 {
+        return Vec::new();
+    }
+    let units: Vec<Vec<usize>> = (0..cs.len())
+        .filter(|&f| cs[f].area().signum() == sign)
+        .map(|f| std::iter::once(f).chain(holes_within(&cs, sign, f)).collect())
+        .collect();
+    let mut moves: Vec<Vec<usize>> = units.iter().filter(|u| u.len() == cs.len() - want).cloned().collect();
+    for (a, u) in units.iter().enumerate() {
+        for v in &units[a + 1..] {
+            if u.len() + v.len() == cs.len() - want {
+                moves.push(u.iter().chain(v).copied().collect());
+            }
+        }
+    }
+    let join = |idx: &mut dyn Iterator<Item = usize>, base: Option<&BezPath>| {
+        let mut p = base.cloned().unwrap_or_default();
+        for i in idx {
+            p.extend(cs[i].elements().iter().cloned());
+        }
+        p
+    };
+    moves
+        .into_iter()
+        .map(|m| (join(&mut m.iter().copied(), Some(outer)), join(&mut (0..cs.len()).filter(|i| !m.contains(i)), None)))
+        .collect()
+}
+
 /// What a harvested group is compared with: the stand-alone component, and for an enclosure's
 /// outer part also its own outer group (its glyph cut in the same layout). A designer draws
 /// 麋 麇 麈 麂 ⿸鹿X with the new part *in place of* 鹿's own inner 比: the outer group of such a
@@ -1755,6 +1914,7 @@ enum Refusal {
 }
 
 /// One group's verdict: passed (its shape IoU) or refused.
+#[derive(Debug)]
 enum Slot {
     Passed(f64),
     Refused(Refusal),
