@@ -767,9 +767,11 @@ pub const MAX_STROKE_OVERLAP: f64 = 0.4;
 /// crosses its strokes (𢦏's long stroke through the inner part, which the font's own 載 哉 栽
 /// keep below it). An upper-left enclosure around a stack whose bottom part the font has (屵
 /// ⿱山厂, 𠩺 ⿱⿰未攵厂, 戸 ⿱一尸) is not held to it: the room is that part's, and AR PL KaitiM's
-/// ⿸屵X, ⿸𠩺X and ⿸戸X read with their parts touching (`plan::room_of_own_part`). The overlap
-/// retry has already tried the fallback's placement, and the plan
-/// another sequence of the character where it has one (⿰方⿱𠂉升 for ⿸𭤨升). In the development
+/// ⿸屵X, ⿸𠩺X and ⿸戸X read with their parts touching (`plan::room_of_own_part`); nor is an
+/// outer part drawn as a form harvested from the font's own characters around it (𢦏 from 哉 栽
+/// 裁: `HarvestPlacer::from_compositions_lacking`), which brings their room. The overlap retry
+/// has already tried the fallback's placement, and the plan another sequence of the character
+/// where it has one (⿰方⿱𠂉升 for ⿸𭤨升). In the development
 /// fonts' full completions 35 (TW-Kai) and 25 (Noto Serif CJK SC) such glyphs were over 0.05,
 /// every one opened with its inner part over the outer part's strokes (34 and 9 once the plan
 /// takes the other sequences); those under it (23 and 18) read. See docs/results.md,
