@@ -687,33 +687,25 @@ pub fn compose_with(font: &SourceFont, plan: &Plan, placer: &dyn Placer, referen
                         Some(c) if !plan.items[i].names_strokes() || c.overlap > MAX_STROKE_OVERLAP => c.overlap,
                         _ => 0.0,
                     };
-                    let most_overlap = plan.items[i]
-                        .parts
-                        .iter()
-                        .enumerate()
-                        .filter_map(|(k, p)| match p.source {
-                            Source::Planned(j) if composed(k) => out[j].as_ref().map(|g| g.most_overlap),
+                    // A figure of the intermediates this glyph is built on where they were composed.
+                    let done = &out;
+                    let carried = |figure: fn(&ComposedGlyph) -> f64| {
+                        plan.items[i].parts.iter().enumerate().filter_map(move |(k, p)| match p.source {
+                            Source::Planned(j) if composed(k) => done[j].as_ref().map(figure),
                             _ => None,
                         })
-                        .fold(own_overlap, f64::max);
+                    };
+                    let most_overlap = carried(|g| g.most_overlap).fold(own_overlap, f64::max);
                     // An enclosure around a part composed here: its inner box is a placer's
                     // guess, not a room the designer drew ([`MAX_COMPOSED_OUTER_OVERLAP`]).
                     let item = &plan.items[i];
                     let composed_outer = match (item.layout, item.parts.first().map(|p| p.source)) {
                         // A harvested form of the outer part brings the room its source draws.
-                        (Layout::Enclosed(_), _) if ts.first().is_some_and(|t| t.outline.is_some()) => false,
+                        (Layout::Enclosed(_), _) if !composed(0) => false,
                         (Layout::Enclosed(e), Some(Source::Planned(j))) => !crate::plan::room_of_own_part(e, plan.items[j].layout, plan.items[j].parts.last().is_some_and(|p| matches!(p.source, Source::Existing(_)))),
                         _ => false,
                     };
-                    let composed_outer_overlap = item
-                        .parts
-                        .iter()
-                        .enumerate()
-                        .filter_map(|(k, p)| match p.source {
-                            Source::Planned(j) if composed(k) => out[j].as_ref().map(|g| g.composed_outer_overlap),
-                            _ => None,
-                        })
-                        .fold(if composed_outer { own_overlap } else { 0.0 }, f64::max);
+                    let composed_outer_overlap = carried(|g| g.composed_outer_overlap).fold(if composed_outer { own_overlap } else { 0.0 }, f64::max);
                     ComposedGlyph { item: i, gid: gids[i], outline, components, transforms: ts.iter().map(|t| t.transform).collect(), harvested_from: ts.iter().map(|t| t.from).collect(), exact, check, forms: ts.iter().map(|t| t.outline.clone()).collect(), masters: Vec::new(), smallest_part, most_overlap, composed_outer_overlap, counters_filled: weight.filled }
                 })
                 .collect();

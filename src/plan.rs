@@ -333,20 +333,24 @@ pub fn compositions_in(have: &BTreeMap<char, GlyphId>, table: &IdsTable, region:
         for node in table.candidates(ch, region) {
             let Node::Op(idc, kids) = node else { continue };
             let Some(layout) = idc.layout() else { continue };
-            let parts: Option<Vec<(char, GlyphId)>> = kids
-                .iter()
-                .map(|k| match k {
-                    Node::Char(c) if *c != ch => part_glyph(have, *c).map(|g| (*c, g)),
-                    _ => None,
-                })
-                .collect();
-            if let Some(parts) = parts {
+            if let Some(parts) = parts_of(have, ch, kids) {
                 out.push(Composition { ch, gid, layout, parts });
                 break;
             }
         }
     }
     out
+}
+
+/// The glyphs of a sequence's parts (`kids`) for character `ch` when the font has every one
+/// ([`part_glyph`]), each a character other than `ch`.
+fn parts_of(have: &BTreeMap<char, GlyphId>, ch: char, kids: &[Node]) -> Option<Vec<(char, GlyphId)>> {
+    kids.iter()
+        .map(|k| match k {
+            Node::Char(c) if *c != ch => part_glyph(have, *c).map(|g| (*c, g)),
+            _ => None,
+        })
+        .collect()
 }
 
 /// The font's enclosures around a part it has whose outer part it lacks (載 ⿹𢦏車 in a font
@@ -361,16 +365,16 @@ pub fn lacking_outer_compositions(have: &BTreeMap<char, GlyphId>, table: &IdsTab
         for node in table.candidates(ch, region) {
             let Node::Op(idc, kids) = node else { continue };
             let Some(layout) = idc.layout() else { continue };
-            let whole = kids.iter().all(|k| matches!(k, Node::Char(c) if *c != ch && part_glyph(have, *c).is_some()));
-            if whole {
+            if parts_of(have, ch, kids).is_some() {
                 continue 'chars; // a composition
             }
-            if let (Layout::Enclosed(_), [Node::Char(o), Node::Char(i)], None) = (layout, kids.as_slice(), found.as_ref()) {
-                if *o != ch && *i != ch && part_glyph(have, *o).is_none() {
-                    if let Some(ig) = part_glyph(have, *i) {
-                        found = Some(Composition { ch, gid, layout, parts: vec![(*o, GlyphId::NOTDEF), (*i, ig)] });
-                    }
-                }
+            if let (Layout::Enclosed(_), [Node::Char(o), Node::Char(i)], None) = (layout, kids.as_slice(), found.as_ref())
+                && *o != ch
+                && *i != ch
+                && part_glyph(have, *o).is_none()
+                && let Some(ig) = part_glyph(have, *i)
+            {
+                found = Some(Composition { ch, gid, layout, parts: vec![(*o, GlyphId::NOTDEF), (*i, ig)] });
             }
         }
         out.extend(found);

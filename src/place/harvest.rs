@@ -674,7 +674,7 @@ impl HarvestPlacer {
         comp_gids.retain(|x| x.1 != skrifa::GlyphId::NOTDEF);
         comp_gids.sort_unstable_by_key(|x| x.0);
         comp_gids.dedup_by_key(|x| x.0);
-        let standalone: HashMap<char, Standalone> = comp_gids
+        let mut standalone: HashMap<char, Standalone> = comp_gids
             .par_iter()
             .filter_map(|&(c, g)| {
                 let p = font.outline(g).ok()?;
@@ -715,7 +715,6 @@ impl HarvestPlacer {
             own_strokes.extend(strokes.map(|v| (key, v)));
             own_outer.extend(own.map(|v| (key, v)));
         }
-        let mut standalone = standalone;
         let lacking = lacking_references(font, lacking, &mut standalone);
         let refs = References { whole: standalone, own_outer, own_strokes };
         let mut results: Vec<(Layout, Harvest)> = comps.par_iter().filter(|c| c.layout != Layout::Single).map(|c| (c.layout, harvest_one(font, c, &refs))).collect();
@@ -1402,7 +1401,8 @@ fn lacking_references(font: &SourceFont, lacking: &[Composition], whole: &mut Ha
         }
     }
     let refs: &HashMap<char, Standalone> = whole;
-    let cuts: Vec<Option<((Layout, char), BezPath, BezPath)>> = lacking
+    // Per source: (layout, outer part), its outer group and its inner group.
+    let cuts: Vec<Option<_>> = lacking
         .par_iter()
         .map(|c| {
             let inner_ref = refs.get(&c.parts[1].0)?;
@@ -1421,19 +1421,19 @@ fn lacking_references(font: &SourceFont, lacking: &[Composition], whole: &mut Ha
                 if ib.width() <= 0.0 || ib.height() <= 0.0 || inked_contours(inner) != inner_ref.3 {
                     return None;
                 }
-                // In its proportions, or in the source's (車 narrow in 載): its shape on its own box.
+                // In its proportions, or in the source's (車 narrow in 載).
                 match judge_slot(c, 1, inner, ib, inner_ref, inner_ref.1.bbox) {
                     Slot::Passed(iou) => Some(iou),
-                    Slot::Refused(Refusal::Proportions) => match judge_slot(c, 1, inner, ib, inner_ref, ib) {
-                        Slot::Passed(iou) => Some(iou),
-                        _ => None,
-                    },
+                    Slot::Refused(Refusal::Proportions) => whole_in_other_proportions(c, inner, ib, inner_ref),
                     _ => None,
                 }
             };
-            let best = std::iter::once((outer.clone(), inner.clone()))
+            let best = std::iter::once(vec![outer.clone(), inner.clone()])
                 .chain(strokes_given_back(&outer, &inner, inner_ref.3))
-                .filter_map(|(o, i)| whole_inner(&i).map(|iou| (iou, o, i)))
+                .filter_map(|g| {
+                    let [o, i]: [BezPath; 2] = g.try_into().ok()?;
+                    whole_inner(&i).map(|iou| (iou, o, i))
+                })
                 .max_by(|a, b| a.0.total_cmp(&b.0))?;
             (best.1.bounding_box().area() > 0.0).then(|| ((c.layout, c.parts[0].0), best.1, best.2))
         })
@@ -1483,10 +1483,10 @@ fn lacking_references(font: &SourceFont, lacking: &[Composition], whole: &mut Ha
         .collect()
 }
 
-/// The cuts of (`outer`, `inner`) with one or two of the inner group's filled contours (each with
-/// its holes) moved to the outer group, leaving the inner group `want` contours; none when more
-/// would have to move.
-fn strokes_given_back(outer: &BezPath, inner: &BezPath, want: usize) -> Vec<(BezPath, BezPath)> {
+/// The cuts ([`moved_to_outer`]: outer, inner group) of `outer` and `inner` with one or two of the
+/// inner group's filled contours (each with its holes) moved to the outer group, leaving the inner
+/// group `want` contours; none when more would have to move.
+fn strokes_given_back(outer: &BezPath, inner: &BezPath, want: usize) -> Vec<Vec<BezPath>> {
     let Some((cs, _, sign)) = inked_with_winding(inner) else { return Vec::new() };
     if cs.len() <= want || cs.len() - want > 2 {
         return Vec::new();
@@ -1503,17 +1503,7 @@ fn strokes_given_back(outer: &BezPath, inner: &BezPath, want: usize) -> Vec<(Bez
             }
         }
     }
-    let join = |idx: &mut dyn Iterator<Item = usize>, base: Option<&BezPath>| {
-        let mut p = base.cloned().unwrap_or_default();
-        for i in idx {
-            p.extend(cs[i].elements().iter().cloned());
-        }
-        p
-    };
-    moves
-        .into_iter()
-        .map(|m| (join(&mut m.iter().copied(), Some(outer)), join(&mut (0..cs.len()).filter(|i| !m.contains(i)), None)))
-        .collect()
+    moves.into_iter().map(|m| moved_to_outer(outer, &cs, &m)).collect()
 }
 
 /// What a harvested group is compared with: the stand-alone component, and for an enclosure's
@@ -1785,7 +1775,7 @@ fn judge_groups(c: &Composition, groups: Vec<BezPath>, refs: &References) -> Har
         // kept, its inner group saying only where the inner part goes ([`SourceChar::ious`]).
         // Refused whole, an outer component with only such sources had no form at all, and the
         // fallback put the new inner part onto its strokes (Noto Serif CJK SC's ⿺尾X, 53 glyphs).
-        if enclosed && slot == 1 && matches!(v, Slot::Refused(Refusal::Proportions)) && in_place_of.is_none() && inked_contours(g) == whole.3 && matches!(judge_slot(c, slot, g, gb, whole, gb), Slot::Passed(_)) {
+        if enclosed && slot == 1 && matches!(v, Slot::Refused(Refusal::Proportions)) && in_place_of.is_none() && whole_in_other_proportions(c, g, gb, whole).is_some() {
             v = Slot::BoxOnly;
         }
         boxes.push(gb);
@@ -1913,8 +1903,20 @@ enum Refusal {
     Shape,
 }
 
+/// An enclosure's inner group (box `gb`) refused for its proportions only that is its stand-alone
+/// component `whole` drawn in other ones: its contours exactly, and every other check passed on
+/// its own box (尾 in 屗, narrow 寸 beside it; 車 in 載). The shape IoU there.
+fn whole_in_other_proportions(c: &Composition, g: &BezPath, gb: Rect, whole: &Standalone) -> Option<f64> {
+    if inked_contours(g) != whole.3 {
+        return None;
+    }
+    match judge_slot(c, 1, g, gb, whole, gb) {
+        Slot::Passed(iou) => Some(iou),
+        _ => None,
+    }
+}
+
 /// One group's verdict: passed (its shape IoU) or refused.
-#[derive(Debug)]
 enum Slot {
     Passed(f64),
     Refused(Refusal),
