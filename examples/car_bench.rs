@@ -41,7 +41,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     for item in plan.items.iter() {
         let glyph = |p: &fontcomplete::plan::PlanPart| match p.source {
             fontcomplete::plan::Source::Existing(g) => font.outline(g).ok(),
-            fontcomplete::plan::Source::Planned(_) => None,
+            fontcomplete::plan::Source::Planned(_) | fontcomplete::plan::Source::Cut(_) => None,
         };
         let Some(parts) = item.parts.iter().map(glyph).collect::<Option<Vec<_>>>() else { continue };
         if parts.len() >= 2 {

@@ -33,7 +33,7 @@ use crate::error::{Error, Result};
 use crate::font::SourceFont;
 use crate::layout::Layout;
 use crate::place::{Part, PlaceRequest, Placed, Placer};
-use crate::plan::{Plan, Skipped, Source};
+use crate::plan::{CutPart, Plan, Skipped, Source};
 
 /// A composed glyph's outline as it is kept until the font is written: one verb byte per path
 /// element and the element's points. A completion holds every new glyph's outline at once, and
@@ -459,15 +459,31 @@ pub fn compose_with(font: &SourceFont, plan: &Plan, placer: &dyn Placer, referen
                                 let (o, b, _) = planned_parts.get(&j).ok_or_else(|| Error::Internal(format!("plan order broken at item {i}")))?;
                                 Ok(Part { outline: o, bbox: *b, ch: p.ch })
                             }
+                            Source::Cut(c) => {
+                                let k = cut_part(plan, c)?;
+                                Ok(Part { outline: &k.outline, bbox: k.outline.bounding_box(), ch: p.ch })
+                            }
                         })
                         .collect::<Result<Vec<_>>>()?;
                     Ok(PlaceRequest { layout: item.layout, parts, target: item.target })
                 })
                 .collect::<Result<Vec<_>>>()?;
-            let transforms = placer.place_forms(em, &requests)?;
-            if transforms.len() != requests.len() {
-                return Err(Error::Internal(format!("placer '{}' returned {} placements for {} requests", placer.name(), transforms.len(), requests.len())));
+            // A character drawn by its cut is not placed: it is where its source draws it, and
+            // it is its own second opinion (the self-check finds nothing to disagree with).
+            let cut: Vec<Option<&CutPart>> = chunk.iter().map(|&i| cut_item(plan, i)).collect();
+            let asked: Vec<PlaceRequest<'_>> = requests.iter().zip(&cut).filter(|(_, k)| k.is_none()).map(|(r, _)| r.clone()).collect();
+            let mut placed = if asked.is_empty() { Vec::new() } else { placer.place_forms(em, &asked)? };
+            if placed.len() != asked.len() {
+                return Err(Error::Internal(format!("placer '{}' returned {} placements for {} requests", placer.name(), placed.len(), asked.len())));
             }
+            let mut placed = placed.drain(..);
+            let transforms: Vec<Vec<Placed>> = cut
+                .iter()
+                .map(|k| match k {
+                    Some(k) => vec![Placed { transform: Affine::IDENTITY, outline: Some(k.outline.clone()), from: Some(k.from), reference: Some(Affine::IDENTITY) }],
+                    None => placed.next().unwrap_or_default(),
+                })
+                .collect();
             if transforms.iter().zip(&requests).any(|(ts, r)| ts.len() != r.parts.len()) {
                 return Err(Error::Internal(format!("placer '{}' returned the wrong number of transforms", placer.name())));
             }
@@ -512,6 +528,8 @@ pub fn compose_with(font: &SourceFont, plan: &Plan, placer: &dyn Placer, referen
                             let stats = match src.source {
                                 Source::Existing(g) => existing[&g].2,
                                 Source::Planned(j) => planned_parts[&j].2,
+                                // Drawn as its cut, a form ([`cut_item`]).
+                                Source::Cut(_) => StrokeStats::default(),
                             };
                             let (moved, w) = place_part(p.outline, t.transform, stats, opts.stroke_compensation);
                             weight.emboldened |= w.emboldened;
@@ -651,6 +669,8 @@ pub fn compose_with(font: &SourceFont, plan: &Plan, placer: &dyn Placer, referen
                                 }
                                 (None, None) => {}
                             },
+                            // Its cut, drawn as a form below.
+                            Source::Cut(_) => {}
                         }
                         // A harvested form replaces the part, whatever it was made of.
                         if let Some(form) = &t.outline {
@@ -678,6 +698,7 @@ pub fn compose_with(font: &SourceFont, plan: &Plan, placer: &dyn Placer, referen
                                 let own = planned_parts.get(&j).map_or(1.0, |q| part_size(q.1, d.bounding_box()));
                                 own.min(out[j].as_ref().filter(|_| composed(k)).map_or(1.0, |g| g.smallest_part))
                             }
+                            Source::Cut(_) => 1.0,
                         })
                         .fold(1.0, f64::min);
                     // The parts' overlap, and any intermediate's where that was composed; parts
@@ -719,6 +740,23 @@ pub fn compose_with(font: &SourceFont, plan: &Plan, placer: &dyn Placer, referen
         }
     }
     out.into_iter().enumerate().map(|(i, g)| g.ok_or_else(|| Error::Internal(format!("plan item {i} was never composed")))).collect()
+}
+
+/// The cut of plan item `i` when the item draws a part the font lacks by its cut
+/// ([`crate::plan::CutPart`]: its one part is [`Source::Cut`]).
+fn cut_item(plan: &Plan, i: usize) -> Option<&CutPart> {
+    match plan.items[i].parts.as_slice() {
+        [p] => match p.source {
+            Source::Cut(c) => plan.cut.as_ref().and_then(|k| k.get(&c)),
+            _ => None,
+        },
+        _ => None,
+    }
+}
+
+/// The cut part `c` of the plan.
+fn cut_part(plan: &Plan, c: char) -> Result<&CutPart> {
+    plan.cut.as_ref().and_then(|k| k.get(&c)).ok_or_else(|| Error::Internal(format!("cut part {c} not in the plan")))
 }
 
 /// Below this size ([`ComposedGlyph::smallest_part`]: the square root of a part's ink box area in

@@ -334,7 +334,7 @@ impl TryFrom<&InputArgs> for PlanOptions {
         let region: Region = a.region.parse()?;
         let chars = a.chars.as_deref().map(parse_chars).transpose()?;
         let within = a.standard.as_deref().map(standards::find).transpose()?.map(|s| std::sync::Arc::new(standards::union(&s)));
-        Ok(PlanOptions { region, chars, blocks: a.blocks.clone(), within, max_new: a.max_new, distrusted: None, elsewhere: None })
+        Ok(PlanOptions { region, chars, blocks: a.blocks.clone(), within, max_new: a.max_new, distrusted: None, elsewhere: None, cut: None })
     }
 }
 

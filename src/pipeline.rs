@@ -252,6 +252,12 @@ impl<'a> Pipeline<'a> {
         if opts.rebuild_test && plan_opts.distrusted.is_none() {
             plan_opts.distrusted = Some(self.distrusted(&opts.placer, &opts.compose)?);
         }
+        // The parts the font lacks but draws around its own characters are drawn by their cut
+        // with the placers that draw harvested forms (the cut is one). Not for a variable font:
+        // a cut of the default has no masters.
+        if plan_opts.cut.is_none() && matches!(opts.placer.as_str(), "auto" | "harvest") && self.font.design_space().is_none() {
+            plan_opts.cut = Some(self.harvest().cut_parts());
+        }
         // Glyph names: a font that has them keeps them (post format 2 names at most 65,277
         // glyphs besides the standard names), unless the user prefers every glyph id.
         let room = opts.write.as_ref().and_then(|w| write::names_room(self.font, w));

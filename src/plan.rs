@@ -28,7 +28,27 @@ pub enum Source {
     Existing(#[serde(serialize_with = "ser_gid")] GlyphId),
     /// An earlier item of the plan (index into `Plan::items`).
     Planned(usize),
+    /// A part the font lacks but draws around its own characters, cut from them ([`CutParts`]):
+    /// the one part of the item that draws the character itself.
+    Cut(char),
 }
+
+/// A part the font has no glyph of, drawn as its own characters draw it: 𢦏 as the outer group
+/// of 載 哉 栽 in a font without 𢦏 (`HarvestPlacer::cut_parts`: the most typical of at least
+/// three agreeing enclosures around a part the font has).
+#[derive(Debug, Clone)]
+pub struct CutPart {
+    /// The outline in font units, where its source draws it (an enclosure's outer part fills the em).
+    pub outline: Arc<kurbo::BezPath>,
+    /// The character it was cut from.
+    pub from: char,
+    /// The enclosure it was cut from: the cut is the outer part of that layout, and stands for
+    /// the character itself only where the part is a wrapper (`WRAPPER_SHARE`).
+    pub layout: Layout,
+}
+
+/// The parts the font lacks that the plan draws by their cut ([`CutPart`]), by character.
+pub type CutParts = BTreeMap<char, CutPart>;
 
 fn ser_gid<S: serde::Serializer>(g: &GlyphId, s: S) -> std::result::Result<S::Ok, S::Error> {
     s.serialize_u32(g.to_u32())
@@ -90,6 +110,9 @@ pub struct Plan {
     /// reads how well each part's slot rebuilds in this font.
     #[serde(skip)]
     pub rebuilds: Option<Arc<Distrusted>>,
+    /// The outlines of the [`Source::Cut`] parts (`PlanOptions::cut`).
+    #[serde(skip)]
+    pub cut: Option<Arc<CutParts>>,
 }
 
 /// What to plan for.
@@ -110,6 +133,9 @@ pub struct PlanOptions {
     /// needed as a part here is composed inline, unencoded. A fallback stack shows the other
     /// output's glyph, so a second would be dead weight (and listed twice in the report).
     pub elsewhere: Option<Arc<HashSet<char>>>,
+    /// Parts the font lacks but draws around its own characters: a character among them is
+    /// drawn as its cut, not composed, and its cut serves every character built on it.
+    pub cut: Option<Arc<CutParts>>,
 }
 
 /// A part in one slot of a layout: 卜 as the lower part of ⿱ is `(NL02, 1, '卜')`.
@@ -394,6 +420,8 @@ enum State {
 enum Resolved {
     Glyph(GlyphId),
     Build(usize),
+    /// A [`CutPart`].
+    Cut(char),
 }
 
 /// A tentative item, before budget selection.
@@ -417,6 +445,50 @@ struct Resolver<'a> {
     /// reason of those that cannot be built.
     intermediates: HashMap<String, std::result::Result<Resolved, String>>,
     distrusted: Option<&'a Distrusted>,
+    cut: Option<&'a CutParts>,
+    /// The cut parts whose cut stands for the character itself ([`wrappers`]).
+    alone: HashSet<char>,
+    /// The unencoded entries of the other cut parts ([`Resolver::cut_outer`]).
+    cut_entries: HashMap<char, usize>,
+}
+
+/// Over this share of a part's uses in the table (all rows) being the outer part of an
+/// enclosure, the part is a wrapper — 辶 疒 广 廴 門 囗 𢦏 — and its cut from the font's
+/// enclosures stands for the character itself (`plan::CutPart`). A part used in other slots
+/// as well is drawn alone in other proportions than around another part: the cut of 光 or 見
+/// from ⿺光X / ⿺見X is squeezed with a long tail, of 鹿 from ⿸鹿X short of its 比, of 𠂇 from
+/// ⿸𠂇X a wide ナ. `eval --cut-parts` on the development fonts (Noto Serif CJK SC, TW-Kai;
+/// every part they have that three of their enclosures are cut around, 50 and 46), opened:
+/// the cuts of parts over 0.85 read as the character (门 鬥 門 囗 匚 廴 辶 厂 厃 疒 广 勹 𢦏
+/// 𠘨, and 走 虍 尸 尣 in their wrapping proportions), those under it mostly not (冂 and 凵
+/// read). See docs/results.md, "Parts the font lacks, drawn by their cut".
+pub const WRAPPER_SHARE: f64 = 0.85;
+
+/// The cut parts that are wrappers ([`WRAPPER_SHARE`]), by their uses in every row of `table`.
+fn wrappers(table: &IdsTable, cut: Option<&CutParts>) -> HashSet<char> {
+    let Some(cut) = cut.filter(|k| !k.is_empty()) else { return HashSet::new() };
+    // (as an enclosure's outer part, in any other slot) per cut part.
+    let mut uses: HashMap<char, (usize, usize)> = HashMap::new();
+    fn walk(n: &Node, cut: &CutParts, uses: &mut HashMap<char, (usize, usize)>) {
+        if let Node::Op(idc, kids) = n {
+            let enclosure = matches!(idc.layout(), Some(Layout::Enclosed(_)));
+            for (k, kid) in kids.iter().enumerate() {
+                if let Node::Char(x) = kid
+                    && cut.contains_key(x)
+                {
+                    let u = uses.entry(*x).or_default();
+                    if enclosure && k == 0 { u.0 += 1 } else { u.1 += 1 }
+                }
+                walk(kid, cut, uses);
+            }
+        }
+    }
+    for c in table.chars() {
+        for d in table.get(c) {
+            walk(&d.node, cut, &mut uses);
+        }
+    }
+    uses.into_iter().filter(|(_, (o, t))| *o as f64 >= WRAPPER_SHARE * (o + t) as f64).map(|(c, _)| c).collect()
 }
 
 /// Two encoded characters are never drawn alike (Unicode encodes a character apart from another
@@ -493,12 +565,38 @@ impl Resolver<'_> {
         let Node::Op(idc, kids) = node else { return false };
         let Some(Layout::Enclosed(e)) = idc.layout() else { return false };
         let outer = match kids.first() {
-            Some(Node::Char(x)) if part_glyph(self.have, *x).is_none() => self.table.candidates(*x, self.region).first().map(|n| (*n).clone()),
+            Some(Node::Char(x)) if part_glyph(self.have, *x).is_none() && !self.is_cut(*x, Layout::Enclosed(e)) => self.table.candidates(*x, self.region).first().map(|n| (*n).clone()),
             Some(k @ Node::Op(..)) if self.table.char_for_sequence(k).and_then(|c| part_glyph(self.have, c)).is_none() => Some(k.clone()),
             _ => return false,
         };
         // How the outer part would be composed: its first sequence.
         !matches!(outer, Some(Node::Op(oidc, okids)) if oidc.layout().is_some_and(|l| room_of_own_part(e, l, matches!(okids.last(), Some(Node::Char(b)) if part_glyph(self.have, *b).is_some()))))
+    }
+
+    /// Whether the plan draws `c` by its cut as the outer part of `layout` ([`Resolver::cut_outer`]).
+    fn is_cut(&self, c: char, layout: Layout) -> bool {
+        self.cut.and_then(|k| k.get(&c)).is_some_and(|p| p.layout == layout)
+    }
+
+    /// The entry drawing part `x` by its cut where it is the outer part of `layout`, the
+    /// enclosure it was cut from: the character itself where its cut stands for it
+    /// ([`wrappers`]), else an unencoded entry of its own (户 of ⿸户X in a font without 户:
+    /// its cut is how the font draws it there, not alone).
+    fn cut_outer(&mut self, x: char, layout: Layout) -> Option<Resolved> {
+        if !self.is_cut(x, layout) {
+            return None;
+        }
+        if self.alone.contains(&x) {
+            return self.resolve_char(x).0;
+        }
+        if let Some(&e) = self.cut_entries.get(&x) {
+            return Some(Resolved::Build(e));
+        }
+        let r = self.push(None, x.to_string(), Layout::Single, vec![(Some(x), x.to_string(), Resolved::Cut(x))]);
+        if let Resolved::Build(e) = r {
+            self.cut_entries.insert(x, e);
+        }
+        Some(r)
     }
 
     fn resolve_char(&mut self, c: char) -> (Option<Resolved>, Option<String>) {
@@ -509,6 +607,15 @@ impl Resolver<'_> {
             Some(State::InProgress) => return (None, Some("cyclic decomposition".into())),
             Some(State::Done(r, why)) => return (*r, why.clone()),
             None => {}
+        }
+        // A part the font draws around its own characters is drawn as they draw it, before any
+        // sequence: a composition of it is a placer's guess at what the font shows (TW-Kai's 𢦏
+        // ⿽戈十 against the 𢦏 of its 載 哉 栽), and many such parts have none (户 ⿱丶尸, 𠂇
+        // ⿻一丿: single strokes).
+        if self.alone.contains(&c) {
+            let r = self.push(Some(c), c.to_string(), Layout::Single, vec![(Some(c), c.to_string(), Resolved::Cut(c))]);
+            self.states.insert(c, State::Done(Some(r), None));
+            return (Some(r), None);
         }
         self.states.insert(c, State::InProgress);
         let mut candidates: Vec<Node> = self.table.candidates(c, self.region).into_iter().cloned().collect();
@@ -580,12 +687,15 @@ impl Resolver<'_> {
         }
     }
 
-    fn parts(&mut self, c: char, kids: &[Node]) -> std::result::Result<Vec<(Option<char>, String, Resolved)>, String> {
+    fn parts(&mut self, c: char, layout: Layout, kids: &[Node]) -> std::result::Result<Vec<(Option<char>, String, Resolved)>, String> {
         let mut parts = Vec::with_capacity(kids.len());
-        for k in kids {
+        for (slot, k) in kids.iter().enumerate() {
             let (ch, r) = match k {
                 Node::Char(x) if *x == c => return Err("the character contains itself".into()),
-                Node::Char(x) => (Some(*x), self.part(*x)?),
+                Node::Char(x) => match (slot, self.cut_outer(*x, layout)) {
+                    (0, Some(r)) => (Some(*x), r),
+                    _ => (Some(*x), self.part(*x)?),
+                },
                 Node::Op(..) => match self.table.char_for_sequence(k).filter(|&e| e != c) {
                     Some(e) => (Some(e), self.part(e)?),
                     None => (None, self.intermediate(c, k)?),
@@ -628,7 +738,7 @@ impl Resolver<'_> {
         if let Some(why) = self.distrusted.and_then(|d| d.why(layout, kids, target.is_some())) {
             return Err(why);
         }
-        let parts = self.parts(c, kids)?;
+        let parts = self.parts(c, layout, kids)?;
         Ok(self.push(target, sequence, layout, parts))
     }
 
@@ -671,10 +781,10 @@ pub fn plan_with(have: &BTreeMap<char, GlyphId>, num_glyphs: usize, table: &IdsT
     targets.retain(|&c| in_blocks(c) && opts.within.as_ref().is_none_or(|w| w.contains(&c)));
     targets.sort_by_key(|&c| (block_rank(c), c as u32));
 
-    let mut res = Resolver { table, region: opts.region, have, owners: sequence_owners(table, opts.region, have), states: HashMap::new(), arena: Vec::new(), intermediates: HashMap::new(), distrusted: opts.distrusted.as_deref() };
+    let mut res = Resolver { table, region: opts.region, have, owners: sequence_owners(table, opts.region, have), states: HashMap::new(), arena: Vec::new(), intermediates: HashMap::new(), distrusted: opts.distrusted.as_deref(), cut: opts.cut.as_deref(), alone: wrappers(table, opts.cut.as_deref()), cut_entries: HashMap::new() };
     let budget = MAX_GLYPHS.saturating_sub(num_glyphs);
     let limit = opts.max_new.map_or(budget, |m| m.min(budget));
-    let mut plan = Plan { budget, existing_chars: have.len(), rebuilds: opts.distrusted.clone(), ..Plan::default() };
+    let mut plan = Plan { budget, existing_chars: have.len(), rebuilds: opts.distrusted.clone(), cut: opts.cut.clone(), ..Plan::default() };
     // arena index → plan index, for entries already emitted.
     let mut emitted: HashMap<usize, usize> = HashMap::new();
     let mut depth_of: Vec<usize> = Vec::new();
@@ -744,6 +854,7 @@ pub fn plan_with(have: &BTreeMap<char, GlyphId>, num_glyphs: usize, table: &IdsT
                     source: match r {
                         Resolved::Glyph(g) => Source::Existing(*g),
                         Resolved::Build(d) => Source::Planned(emitted[d]),
+                        Resolved::Cut(c) => Source::Cut(*c),
                     },
                 })
                 .collect();
@@ -751,7 +862,7 @@ pub fn plan_with(have: &BTreeMap<char, GlyphId>, num_glyphs: usize, table: &IdsT
                 .iter()
                 .map(|p| match p.source {
                     Source::Planned(i) => depth_of[i],
-                    Source::Existing(_) => 0,
+                    Source::Existing(_) | Source::Cut(_) => 0,
                 })
                 .max()
                 .unwrap_or(0);
@@ -913,6 +1024,41 @@ mod tests {
         // A font that has 𭤨 draws 𣃬 around it, by the first candidate.
         let p = plan_with(&have("方𠂉升𭤨"), 100, &t, &PlanOptions::default()).unwrap();
         assert_eq!(seq(&p, '𣃬').as_deref(), Some("⿸𭤨升"));
+    }
+
+    #[test]
+    fn parts_the_font_lacks_are_drawn_by_their_cut() {
+        // 𢦏 is only ever an outer part (a wrapper): its cut stands for it, and serves as a part
+        // anywhere. 𠂇 is also a left part (⿰𠂇十): its cut serves ⿸𠂇X only, unencoded, and
+        // 𠂇 itself resolves as without a cut (its one sequence names strokes: skipped).
+        let rows = "U+2298F\t𢦏\t^⿽戈十$(G)\nU+8F09\t載\t^⿹𢦏車$(G)\nU+54C9\t哉\t^⿹𢦏口$(G)\n\
+                    U+683D\t栽\t^⿹𢦏木$(G)\nU+88C1\t裁\t^⿹𢦏衣$(G)\nU+229B7\t𢦷\t^⿹𢦏方$(G)\n\
+                    U+22A38\t𢨸\t^⿹𢦏止$(G)\nU+279DF\t𧧟\t^⿰訁𢦏$(G)\nU+20087\t𠂇\t^⿻一丿$(G)\n\
+                    U+53F3\t右\t^⿸𠂇口$(G)\nU+5E03\t布\t^⿸𠂇巾$(G)\nU+20001\t𠀁\t^⿰𠂇十$(G)\n";
+        let t = table(rows);
+        let cut_of = |from, layout| CutPart { outline: Arc::new(kurbo::Shape::to_path(&kurbo::Rect::new(0.0, 0.0, 900.0, 900.0), 0.1)), from, layout };
+        let cut: CutParts = [('𢦏', cut_of('載', Layout::Enclosed(Enclosure::UpperRight))), ('𠂇', cut_of('布', Layout::Enclosed(Enclosure::UpperLeft)))].into_iter().collect();
+        let opts = PlanOptions { cut: Some(Arc::new(cut)), ..PlanOptions::default() };
+        let p = plan_with(&have("戈十車口木衣止訁一丿巾方"), 100, &t, &opts).unwrap();
+        let item = |c: char| p.items.iter().position(|i| i.target == Some(c));
+        let own = item('𢦏').expect("𢦏 drawn by its cut");
+        assert_eq!(p.items[own].layout, Layout::Single);
+        assert_eq!(p.items[own].parts[0].source, Source::Cut('𢦏'));
+        assert!(p.cut.is_some());
+        let new = item('𢦷').expect("𢦷 built");
+        assert_eq!(p.items[new].parts[0].source, Source::Planned(own));
+        let side = item('𧧟').expect("𧧟 built on the cut, like a part the font has");
+        assert_eq!(p.items[side].parts[1].source, Source::Planned(own));
+        // 𠂇: no glyph of its own; 右 around an unencoded item drawing its cut.
+        assert!(item('𠂇').is_none());
+        let you = item('右').expect("右 built around 𠂇's cut");
+        let Source::Planned(j) = p.items[you].parts[0].source else { panic!("右's outer part is planned") };
+        assert_eq!((p.items[j].target, p.items[j].parts[0].source), (None, Source::Cut('𠂇')));
+        assert!(item('𠀁').is_none(), "⿰𠂇十 does not take the cut of an enclosure's outer part");
+        // Without cut parts, 𢦏 is composed ⿽戈十 and 右 is not built.
+        let p = plan_with(&have("戈十車口木衣止訁一丿巾方"), 100, &t, &PlanOptions::default()).unwrap();
+        assert_eq!(p.items.iter().find(|i| i.target == Some('𢦏')).map(|i| i.sequence.as_str()), Some("⿽戈十"));
+        assert!(p.items.iter().all(|i| i.target != Some('右')));
     }
 
     #[test]

@@ -127,6 +127,11 @@ pub fn render_proof(dir: &Path, out_font: &SourceFont, plan: &Plan, glyphs: &[Co
                         Some(x) => sheet.put(col, r, &raster::rasterize_em(&x.outline.to_path(), square_box(em), CELL)),
                         None => {}
                     },
+                    Source::Cut(c) => {
+                        if let Some(k) = plan.cut.as_ref().and_then(|k| k.get(&c)) {
+                            sheet.put(col, r, &raster::rasterize_em(&k.outline, square_box(em), CELL));
+                        }
+                    }
                 }
                 sheet.frame(col, r);
                 col += 1;

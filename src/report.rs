@@ -160,6 +160,7 @@ pub fn generated(output: Option<&str>, plan: &Plan, glyphs: &[ComposedGlyph]) ->
                             Source::Existing(gid) => format!("glyph {}", gid.to_u32()),
                             Source::Planned(j) if plan.items[j].target.is_some() => "new".into(),
                             Source::Planned(_) => "intermediate".into(),
+                            Source::Cut(_) => "cut".into(),
                         },
                     })
                     .collect(),

@@ -193,7 +193,7 @@ fn draw_at(font: &SourceFont, coords: &[F2Dot14], plan: &Plan, glyphs: &[Compose
         .flat_map(|i| i.parts.iter())
         .filter_map(|p| match p.source {
             Source::Existing(g) => Some(g),
-            Source::Planned(_) => None,
+            Source::Planned(_) | Source::Cut(_) => None,
         })
         .chain(form_sources)
         .collect();
@@ -234,6 +234,9 @@ fn draw_at(font: &SourceFont, coords: &[F2Dot14], plan: &Plan, glyphs: &[Compose
                                     let o = upright[j].as_ref().ok_or_else(|| Error::Internal(format!("plan order broken at item {i}")))?;
                                     (o, StrokeStats { filled: filled[j], ..stats(o) })
                                 }
+                                // The pipeline plans no cut parts for a variable font (a cut
+                                // of the default has no masters).
+                                Source::Cut(c) => return Err(Error::Internal(format!("cut part {c} at a master"))),
                             };
                             let (placed, w) = compose::place_part(own, t, st, opts.stroke_compensation);
                             most = [0, 1].map(|a| most[a].max(w.filled[a]));

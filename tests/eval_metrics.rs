@@ -281,7 +281,23 @@ fn nested_compositions_are_rebuilt_with_their_parts() {
     assert!(nested > 0, "no nested held-out characters in the fixture at --holdout 0.5");
     assert_eq!(off["evaluated"].as_u64().unwrap() + nested, on["evaluated"].as_u64().unwrap());
     let row = |v: &serde_json::Value, key: &str| v["rows"].as_array().unwrap().iter().find(|r| r["layout"] == key).cloned().unwrap();
-    assert_eq!(row(&on, "direct")["placers"], row(&off, "all")["placers"]);
+    // The direct characters are rebuilt as without --nested, but for a part the font would draw
+    // only by its cut from characters that --nested holds out too (疒 from the fixture's ⿸疒X:
+    // without --nested they stay in the font, and 疒 is drawn as they draw it).
+    let direct = |v: &serde_json::Value| -> std::collections::BTreeMap<String, serde_json::Value> {
+        v["chars"].as_array().unwrap().iter().filter(|c| c["nested"] == false).map(|c| (c["ch"].as_str().unwrap().to_string(), c.clone())).collect()
+    };
+    let (d_off, d_on) = (direct(&off), direct(&on));
+    assert_eq!(d_off.keys().collect::<Vec<_>>(), d_on.keys().collect::<Vec<_>>());
+    for (ch, a) in &d_off {
+        let b = &d_on[ch];
+        if a["planned"] == b["planned"] {
+            assert_eq!(a["metrics"], b["metrics"], "{ch}");
+        } else {
+            assert_eq!(a["planned"].as_str(), Some(ch.as_str()), "{ch}: {} / {}", a["planned"], b["planned"]);
+        }
+    }
+    assert_eq!(row(&on, "direct")["placers"]["geometric"]["n"], row(&off, "all")["placers"]["geometric"]["n"]);
     let n = row(&on, "nested");
     assert_eq!(n["count"].as_u64().unwrap(), nested);
     // Some are rebuilt (a part that is itself a composition), and marked.

@@ -204,21 +204,21 @@ fn an_enclosure_around_a_part_the_font_lacks_yields_to_another_sequence() {
 
 /// An outer part the font lacks takes its form from the font's own characters around a part it
 /// has: the flag fixture lacks 𢦏 and draws 哉 栽 裁 載 (⿹𢦏X), so 𢦷 ⿹𢦏方 is built with 𢦏's
-/// form from one of them, 方 in the room they keep under 𢦏's long stroke, though 𢦏 itself,
-/// composed ⿽戈十 on the fixture's few characters, is left out with its parts on each other (the
-/// form, not that composition, is drawn). Before, 𢦷 was drawn around the composed 𢦏 and left
-/// out with it.
+/// form from one of them, 方 in the room they keep under 𢦏's long stroke. 𢦏 itself is drawn by
+/// its cut from them (`tests/cut_parts.rs`); composed ⿽戈十 on the fixture's few characters it
+/// was left out with its parts on each other. Before the forms, 𢦷 was drawn around that
+/// composition and left out with it.
 #[test]
 fn an_outer_part_the_font_lacks_takes_its_form_from_the_fonts_characters() {
     let r = complete_report("NotoSerifSC-flag.otf", "𢦷", &[]);
     let built = r["generated"].as_array().unwrap();
-    assert_eq!(built.len(), 1, "{built:?}");
-    let g = &built[0];
-    assert_eq!((g["char"].as_str(), g["sequence"].as_str()), (Some("𢦷"), Some("⿹𢦏方")));
+    let g = built.iter().find(|g| g["char"] == "𢦷").unwrap_or_else(|| panic!("{built:?}"));
+    assert_eq!(g["sequence"].as_str(), Some("⿹𢦏方"));
     let from = g["parts"][0]["harvested_from"].as_str().unwrap_or_else(|| panic!("{g}"));
     assert!("哉栽裁載".contains(from), "{from}");
     assert!(g["check"]["figures"]["overlap"].as_f64().unwrap() < compose::MAX_COMPOSED_OUTER_OVERLAP, "{g}");
-    assert!(skipped_why(&r, '𢦏').is_some_and(|w| w.contains("on each other")), "{}", r["skipped"]);
+    let own = built.iter().find(|g| g["char"] == "𢦏").unwrap_or_else(|| panic!("𢦏 built as 𢦷's part: {built:?}"));
+    assert_eq!((own["layout"].as_str(), own["parts"][0]["source"].as_str()), (Some("NL00"), Some("cut")), "{own}");
 }
 
 /// Exactly the glyphs whose parts lie on each other are left out, and every character built on

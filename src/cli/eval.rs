@@ -44,6 +44,12 @@ pub struct EvalArgs {
     /// ⿲氵古月) instead of the held-out characters as planned.
     #[arg(long, conflicts_with = "nested")]
     pub three_part: bool,
+    /// Evaluate the cut parts instead: each character the font has that is the outer part of at
+    /// least three of its enclosures around a part it has (广 of 床 店 府) is removed and rebuilt
+    /// as completion builds a part the font lacks, drawn by its cut from those enclosures (rows
+    /// by the enclosure it is most often outer in).
+    #[arg(long, conflicts_with_all = ["nested", "three_part"])]
+    pub cut_parts: bool,
     /// Raster size in pixels (the em box → size × size) for every metric.
     #[arg(long, default_value_t = 64)]
     pub size: usize,
@@ -96,6 +102,7 @@ impl TryFrom<EvalArgs> for EvalRequest {
             max_per_layout: a.max_per_layout,
             nested: a.nested,
             three_part: a.three_part,
+            cut_parts: a.cut_parts,
             size: a.size,
             compose: ComposeOptions::new(a.stroke_compensation)?,
             rebuild_test: !a.no_rebuild_test,

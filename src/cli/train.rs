@@ -235,6 +235,7 @@ impl TrainArgs {
             max_per_layout: None,
             nested: false,
             three_part: false,
+            cut_parts: false,
             size: self.image_size,
             json: true,
             markdown: false,

@@ -111,8 +111,11 @@ pub fn evaluate(
     } else {
         Vec::new()
     };
-    for c in if opts.three_part { &flat } else { &val } {
-        if c.parts.iter().any(|p| val_set.contains(&p.0)) {
+    // --cut-parts: the characters the font has that its enclosures would give a cut of, were it
+    // to lack them, in place of the split (`cut_candidates`).
+    let cut = if opts.cut_parts { cut_candidates(&comps, &have) } else { Vec::new() };
+    for c in if opts.three_part { &flat } else if opts.cut_parts { &cut } else { &val } {
+        if !opts.cut_parts && c.parts.iter().any(|p| val_set.contains(&p.0)) {
             nested += 1;
             if !opts.nested {
                 continue;
@@ -126,7 +129,8 @@ pub fn evaluate(
             continue;
         }
         *k += 1;
-        held.push(Held { comp: c.clone(), sequence: sequence(c) });
+        let sequence = if opts.cut_parts { c.ch.to_string() } else { sequence(c) };
+        held.push(Held { comp: c.clone(), sequence });
     }
     // The completion path on the font without the held-out characters, placers fitted on the
     // training split.
@@ -135,12 +139,14 @@ pub fn evaluate(
     for h in &held {
         reduced.remove(&h.comp.ch);
     }
-    let pipe = Pipeline::held_out(font, table, opts.region, reduced, train.clone());
+    // With --cut-parts every composition of the reduced font is a source, as in completion.
+    let fitted = if opts.cut_parts { plan::compositions_in(&reduced, table, opts.region) } else { train.clone() };
+    let pipe = Pipeline::held_out(font, table, opts.region, reduced, fitted);
     let placers = make_placers(&pipe)?;
     let chars: Vec<char> = held.iter().map(|h| h.comp.ch).collect();
     // Eval writes no font (`write: None`): the glyph budget does not apply.
     let popts = Options {
-        plan: PlanOptions { region: opts.region, chars: Some(chars.clone()), blocks: None, within: None, max_new: None, distrusted: None, elsewhere: None },
+        plan: PlanOptions { region: opts.region, chars: Some(chars.clone()), blocks: None, within: None, max_new: None, distrusted: None, elsewhere: None, cut: None },
         rebuild_test: opts.rebuild_test,
         compose: opts.compose,
         write: None,
@@ -312,6 +318,25 @@ pub fn evaluate(
     let seconds = t0.elapsed().as_secs_f64();
     let locations = report.locations.iter().map(|(n, r)| (n.clone(), EvalReport { seconds, ..r.clone() })).collect();
     Ok(EvalReport { seconds, locations, ..report })
+}
+
+/// The characters `eval --cut-parts` measures: each character the font has that is the outer
+/// part of at least `harvest::LACKING_SOURCES` of its enclosures around a part it has, as a
+/// composition with no parts in the enclosure layout where it is most often outer (its row).
+/// Without it, completion would draw it by its cut from those enclosures (`plan::CutPart`).
+fn cut_candidates(comps: &[Composition], have: &BTreeMap<char, skrifa::GlyphId>) -> Vec<Composition> {
+    let mut by_part: BTreeMap<char, BTreeMap<Layout, usize>> = BTreeMap::new();
+    for c in comps.iter().filter(|c| matches!(c.layout, Layout::Enclosed(_))) {
+        *by_part.entry(c.parts[0].0).or_default().entry(c.layout).or_default() += 1;
+    }
+    by_part
+        .into_iter()
+        .filter_map(|(ch, layouts)| {
+            let (layout, n) = layouts.into_iter().max_by_key(|x| x.1)?;
+            let gid = *have.get(&ch)?;
+            (n >= crate::place::harvest::LACKING_SOURCES).then_some(Composition { ch, gid, layout, parts: Vec::new() })
+        })
+        .collect()
 }
 
 /// The placers `eval` compares when `--placer` is not given.

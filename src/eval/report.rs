@@ -30,6 +30,11 @@ pub struct EvalOptions {
     /// 湖 ⿰氵胡 with 胡 ⿰古月 as ⿲氵古月 — and reported in rows NL04 (NL05). A font has tens of
     /// characters whose own sequence is ⿲ or ⿳, and hundreds drawn in three columns or rows.
     pub three_part: bool,
+    /// Evaluate the cut parts instead (`--cut-parts`): every character the font has that is the
+    /// outer part of at least three of its enclosures around a part it has is removed, and
+    /// rebuilt as completion would build it were the font to lack it — drawn by its cut from
+    /// those enclosures (`plan::CutPart`) — in rows by the enclosure it is most often outer in.
+    pub cut_parts: bool,
     pub size: usize,
     /// How parts are composed (as in completion).
     pub compose: compose::ComposeOptions,
@@ -43,7 +48,7 @@ pub struct EvalOptions {
 
 impl Default for EvalOptions {
     fn default() -> Self {
-        EvalOptions { region: Region::default(), holdout: 0.2, seed: 30, layouts: None, max_per_layout: None, nested: false, three_part: false, size: 64, compose: Default::default(), rebuild_test: true, locations: Vec::new() }
+        EvalOptions { region: Region::default(), holdout: 0.2, seed: 30, layouts: None, max_per_layout: None, nested: false, three_part: false, cut_parts: false, size: 64, compose: Default::default(), rebuild_test: true, locations: Vec::new() }
     }
 }
 

@@ -86,7 +86,7 @@ use crate::error::{Error, Result};
 use crate::font::SourceFont;
 use crate::ids::{IdsTable, Region};
 use crate::layout::Layout;
-use crate::plan::{Composition, compositions_in, inked_chars};
+use crate::plan::{Composition, CutPart, CutParts, compositions_in, inked_chars};
 use crate::raster;
 
 /// A harvested group must agree with its stand-alone component stretched onto the group's box at
@@ -451,6 +451,8 @@ struct Forms {
     effects: PartEffects,
     /// How much height each component takes in a stack (`Shares`).
     shares: Shares,
+    /// The outer parts the font lacks, as its enclosures draw them ([`lacking_references`]).
+    cut: Arc<CutParts>,
 }
 
 /// One source's rows for [`Shares::fit`]: (layout, (columns?, component) per row, centred log
@@ -715,7 +717,7 @@ impl HarvestPlacer {
             own_strokes.extend(strokes.map(|v| (key, v)));
             own_outer.extend(own.map(|v| (key, v)));
         }
-        let lacking = lacking_references(font, lacking, &mut standalone);
+        let (lacking, cut) = lacking_references(font, lacking, &mut standalone);
         let refs = References { whole: standalone, own_outer, own_strokes };
         let mut results: Vec<(Layout, Harvest)> = comps.par_iter().filter(|c| c.layout != Layout::Single).map(|c| (c.layout, harvest_one(font, c, &refs))).collect();
         // The sources of a part the font lacks, by the cuts that gave its reference: forms of that
@@ -789,7 +791,7 @@ impl HarvestPlacer {
             let (ink, shape) = stats.rejected.get(l).copied().unwrap_or_default();
             log::debug!("harvest {l}: {n} compositions, {split} split, {ok} accepted; refused for ink {ink}, shape {shape}, contours {}", stats.rejected_contours.get(l).copied().unwrap_or_default());
         }
-        HarvestPlacer { forms: Arc::new(Forms { sources, index, feats, em, effects, shares }), fallback, consensus: CONSENSUS, partner_effects: true, prescribed: None, stats }
+        HarvestPlacer { forms: Arc::new(Forms { sources, index, feats, em, effects, shares, cut: Arc::new(cut) }), fallback, consensus: CONSENSUS, partner_effects: true, prescribed: None, stats }
     }
 
     /// The same harvested forms with another fallback placer (the forms are not harvested again).
@@ -818,6 +820,12 @@ impl HarvestPlacer {
     pub fn with_prescribed(mut self, p: Arc<Prescribed>) -> HarvestPlacer {
         self.prescribed = Some(p);
         self
+    }
+
+    /// The outer parts the font lacks that its own enclosures draw alike: the plan draws such a
+    /// character by its cut (`plan::PlanOptions::cut`).
+    pub fn cut_parts(&self) -> Arc<CutParts> {
+        self.forms.cut.clone()
     }
 
     /// The harvested forms of `component` in `slot` of `layout`.
@@ -1389,8 +1397,9 @@ pub const LACKING_SOURCES: usize = 3;
 /// where at least [`LACKING_SOURCES`] do in one layout, the one most like the others (mean shape
 /// IoU) stands for the part, as a glyph of the font would, and is added to `whole`. The sources
 /// are then harvested like any composition, each outer group compared with that reference.
-/// Returns the sources of the parts that got one, each with its cut (outer, inner group).
-fn lacking_references(font: &SourceFont, lacking: &[Composition], whole: &mut HashMap<char, Standalone>) -> Vec<(Composition, Vec<BezPath>)> {
+/// Returns the sources of the parts that got one, each with its cut (outer, inner group), and
+/// the references as cut parts.
+fn lacking_references(font: &SourceFont, lacking: &[Composition], whole: &mut HashMap<char, Standalone>) -> (Vec<(Composition, Vec<BezPath>)>, CutParts) {
     for c in lacking {
         let (i, g) = c.parts[1];
         if !whole.contains_key(&i)
@@ -1438,15 +1447,16 @@ fn lacking_references(font: &SourceFont, lacking: &[Composition], whole: &mut Ha
             (best.1.bounding_box().area() > 0.0).then(|| ((c.layout, c.parts[0].0), best.1, best.2))
         })
         .collect();
-    let mut by_part: HashMap<(Layout, char), Vec<BezPath>> = HashMap::new();
+    // Per (layout, part): the sources' outer groups and the sources.
+    let mut by_part: HashMap<(Layout, char), Vec<(BezPath, char)>> = HashMap::new();
     let mut cut_of: HashMap<char, Vec<BezPath>> = HashMap::new();
     for ((k, o, i), c) in cuts.into_iter().zip(lacking).filter_map(|(x, c)| x.map(|x| (x, c))) {
-        by_part.entry(k).or_default().push(o.clone());
+        by_part.entry(k).or_default().push((o.clone(), c.ch));
         cut_of.insert(c.ch, vec![o, i]);
     }
     // Per part, the layout with the most agreeing sources (a part the font lacks is most often
     // the outer part of one layout only).
-    let mut chosen: HashMap<char, (Layout, BezPath, usize)> = HashMap::new();
+    let mut chosen: HashMap<char, (Layout, (BezPath, char), usize)> = HashMap::new();
     let mut keys: Vec<(Layout, char)> = by_part.keys().copied().collect();
     keys.sort_unstable_by_key(|k| (k.1, k.0.code()));
     for k in keys {
@@ -1454,7 +1464,7 @@ fn lacking_references(font: &SourceFont, lacking: &[Composition], whole: &mut Ha
         if groups.len() < LACKING_SOURCES {
             continue;
         }
-        let imgs: Vec<Vec<f32>> = groups.iter().map(|g| raster::rasterize(g, rect_to_pixels(g.bounding_box(), RASTER), RASTER)).collect();
+        let imgs: Vec<Vec<f32>> = groups.iter().map(|(g, _)| raster::rasterize(g, rect_to_pixels(g.bounding_box(), RASTER), RASTER)).collect();
         let mean = |a: usize| (0..imgs.len()).filter(|&b| b != a).map(|b| shape_iou(&imgs[a], &imgs[b], RASTER)).sum::<f64>() / (imgs.len() - 1) as f64;
         let (best, agree) = (0..imgs.len()).map(|a| (a, mean(a))).fold((0, f64::MIN), |x, y| if y.1 > x.1 { y } else { x });
         // The sources must draw one part: their mean agreement with the medoid is a form's bar.
@@ -1466,8 +1476,10 @@ fn lacking_references(font: &SourceFont, lacking: &[Composition], whole: &mut Ha
             chosen.insert(k.1, (k.0, groups[best].clone(), n));
         }
     }
-    for (&c, (_, g, _)) in &chosen {
+    let mut cut = CutParts::new();
+    for (&c, (layout, (g, from), _)) in &chosen {
         whole.entry(c).or_insert_with(|| standalone_of(g.clone()));
+        cut.insert(c, CutPart { outline: Arc::new(g.clone()), from: *from, layout: *layout });
     }
     log::debug!(
         "harvest: {} enclosures around an outer part the font lacks, {} cut with their inner part whole, references for {} parts ({})",
@@ -1476,11 +1488,12 @@ fn lacking_references(font: &SourceFont, lacking: &[Composition], whole: &mut Ha
         chosen.len(),
         chosen.keys().collect::<String>()
     );
-    lacking
+    let sources = lacking
         .iter()
         .filter(|c| chosen.get(&c.parts[0].0).is_some_and(|x| x.0 == c.layout))
         .filter_map(|c| cut_of.remove(&c.ch).map(|g| (c.clone(), g)))
-        .collect()
+        .collect();
+    (sources, cut)
 }
 
 /// The cuts ([`moved_to_outer`]: outer, inner group) of `outer` and `inner` with one or two of the
