@@ -33,7 +33,7 @@ use crate::error::{Error, Result};
 use crate::font::SourceFont;
 use crate::layout::Layout;
 use crate::place::{Part, PlaceRequest, Placed, Placer};
-use crate::plan::{CutPart, Plan, Skipped, Source};
+use crate::plan::{CutKey, CutPart, Plan, Skipped, Source};
 
 /// A composed glyph's outline as it is kept until the font is written: one verb byte per path
 /// element and the element's points. A completion holds every new glyph's outline at once, and
@@ -754,9 +754,9 @@ fn cut_item(plan: &Plan, i: usize) -> Option<&CutPart> {
     }
 }
 
-/// The cut part `c` of the plan.
-fn cut_part(plan: &Plan, c: char) -> Result<&CutPart> {
-    plan.cut.as_ref().and_then(|k| k.get(&c)).ok_or_else(|| Error::Internal(format!("cut part {c} not in the plan")))
+/// The cut part `key` of the plan.
+fn cut_part(plan: &Plan, key: CutKey) -> Result<&CutPart> {
+    plan.cut.as_ref().and_then(|k| k.get(&key)).ok_or_else(|| Error::Internal(format!("cut part {} not in the plan", key.0)))
 }
 
 /// Below this size ([`ComposedGlyph::smallest_part`]: the square root of a part's ink box area in

@@ -235,7 +235,7 @@ impl<'a> Pipeline<'a> {
     /// [`Pipeline::fitted_compositions`] once.
     fn harvest(&self) -> &HarvestPlacer {
         self.harvest.get_or_init(|| {
-            let lacking = plan::lacking_outer_compositions(&self.have, self.table, self.region);
+            let lacking = plan::lacking_compositions(&self.have, self.table, self.region);
             let h = HarvestPlacer::from_compositions_lacking(self.font, self.fitted_compositions(), &lacking, self.font.em_box(), Box::new(self.geometric().clone()));
             match &self.prescribed {
                 Some(p) => h.with_prescribed(p.clone()),

@@ -28,27 +28,32 @@ pub enum Source {
     Existing(#[serde(serialize_with = "ser_gid")] GlyphId),
     /// An earlier item of the plan (index into `Plan::items`).
     Planned(usize),
-    /// A part the font lacks but draws around its own characters, cut from them ([`CutParts`]):
-    /// the one part of the item that draws the character itself.
-    Cut(char),
+    /// A part the font lacks but draws in its own characters, cut from them ([`CutParts`]): the
+    /// one part of an item that draws it.
+    Cut(CutKey),
 }
 
-/// A part the font has no glyph of, drawn as its own characters draw it: 𢦏 as the outer group
-/// of 載 哉 栽 in a font without 𢦏 (`HarvestPlacer::cut_parts`: the most typical of at least
-/// three agreeing enclosures around a part the font has).
+/// A part the font has no glyph of, drawn as its own characters draw it in one slot: 𢦏 as the
+/// outer group of 載 哉 栽 in a font without 𢦏, 氵 as the left group of 江 河 in a font without
+/// 氵 (`HarvestPlacer::cut_parts`: the most typical of at least three agreeing characters
+/// around or beside a part the font has).
 #[derive(Debug, Clone)]
 pub struct CutPart {
     /// The outline in font units, where its source draws it (an enclosure's outer part fills the em).
     pub outline: Arc<kurbo::BezPath>,
     /// The character it was cut from.
     pub from: char,
-    /// The enclosure it was cut from: the cut is the outer part of that layout, and stands for
-    /// the character itself only where the part is a wrapper (`WRAPPER_SHARE`).
-    pub layout: Layout,
+    /// How many of the font's characters drew it alike there.
+    pub sources: usize,
 }
 
-/// The parts the font lacks that the plan draws by their cut ([`CutPart`]), by character.
-pub type CutParts = BTreeMap<char, CutPart>;
+/// A cut part: the part, and the layout and slot it was cut from. The cut is that part in that
+/// slot only, and stands for the character itself where it is a wrapper's outer part
+/// ([`WRAPPER_SHARE`]).
+pub type CutKey = (char, Layout, usize);
+
+/// The parts the font lacks that the plan draws by their cut ([`CutPart`]).
+pub type CutParts = BTreeMap<CutKey, CutPart>;
 
 fn ser_gid<S: serde::Serializer>(g: &GlyphId, s: S) -> std::result::Result<S::Ok, S::Error> {
     s.serialize_u32(g.to_u32())
@@ -379,12 +384,13 @@ fn parts_of(have: &BTreeMap<char, GlyphId>, ch: char, kids: &[Node]) -> Option<V
         .collect()
 }
 
-/// The font's enclosures around a part it has whose outer part it lacks (載 ⿹𢦏車 in a font
-/// without 𢦏), by their first such sequence, for characters that are no composition
-/// ([`compositions_in`]); the outer part's glyph is `GlyphId::NOTDEF` (it has none). The harvest
-/// placer takes that part's forms from them, the room the designer drew around the inner part
-/// (`HarvestPlacer::from_compositions_lacking`); no other placer sees them.
-pub fn lacking_outer_compositions(have: &BTreeMap<char, GlyphId>, table: &IdsTable, region: Region) -> Vec<Composition> {
+/// The font's two-part characters around or beside a part it has whose other part it lacks
+/// (載 ⿹𢦏車 in a font without 𢦏, 江 ⿰氵工 in one without 氵), by their first such sequence,
+/// for characters that are no composition ([`compositions_in`]); the lacking part's glyph is
+/// `GlyphId::NOTDEF` (it has none), and it is one character, not a single stroke. The harvest
+/// placer takes that part's forms in that slot from them, and its cut (`CutPart`,
+/// `HarvestPlacer::from_compositions_lacking`); no other placer sees them.
+pub fn lacking_compositions(have: &BTreeMap<char, GlyphId>, table: &IdsTable, region: Region) -> Vec<Composition> {
     let mut out = Vec::new();
     'chars: for (&ch, &gid) in have {
         let mut found = None;
@@ -394,14 +400,16 @@ pub fn lacking_outer_compositions(have: &BTreeMap<char, GlyphId>, table: &IdsTab
             if parts_of(have, ch, kids).is_some() {
                 continue 'chars; // a composition
             }
-            if let (Layout::Enclosed(_), [Node::Char(o), Node::Char(i)], None) = (layout, kids.as_slice(), found.as_ref())
-                && *o != ch
-                && *i != ch
-                && part_glyph(have, *o).is_none()
-                && let Some(ig) = part_glyph(have, *i)
-            {
-                found = Some(Composition { ch, gid, layout, parts: vec![(*o, GlyphId::NOTDEF), (*i, ig)] });
+            let [Node::Char(a), Node::Char(b)] = kids.as_slice() else { continue };
+            if found.is_some() || *a == ch || *b == ch {
+                continue;
             }
+            let parts = match (part_glyph(have, *a), part_glyph(have, *b)) {
+                (None, Some(g)) if !is_stroke(*a) => vec![(*a, GlyphId::NOTDEF), (*b, g)],
+                (Some(g), None) if !is_stroke(*b) => vec![(*a, g), (*b, GlyphId::NOTDEF)],
+                _ => continue,
+            };
+            found = Some(Composition { ch, gid, layout, parts });
         }
         out.extend(found);
     }
@@ -421,7 +429,7 @@ enum Resolved {
     Glyph(GlyphId),
     Build(usize),
     /// A [`CutPart`].
-    Cut(char),
+    Cut(CutKey),
 }
 
 /// A tentative item, before budget selection.
@@ -446,10 +454,10 @@ struct Resolver<'a> {
     intermediates: HashMap<String, std::result::Result<Resolved, String>>,
     distrusted: Option<&'a Distrusted>,
     cut: Option<&'a CutParts>,
-    /// The cut parts whose cut stands for the character itself ([`wrappers`]).
-    alone: HashSet<char>,
-    /// The unencoded entries of the other cut parts ([`Resolver::cut_outer`]).
-    cut_entries: HashMap<char, usize>,
+    /// The cut parts whose cut stands for the character itself, and that cut ([`wrappers`]).
+    alone: HashMap<char, CutKey>,
+    /// The unencoded entries of the other cuts ([`Resolver::cut_slot`]).
+    cut_entries: HashMap<CutKey, usize>,
 }
 
 /// Over this share of a part's uses in the table (all rows) being the outer part of an
@@ -464,12 +472,21 @@ struct Resolver<'a> {
 /// read). See docs/results.md, "Parts the font lacks, drawn by their cut".
 pub const WRAPPER_SHARE: f64 = 0.85;
 
-/// The cut parts that are wrappers ([`WRAPPER_SHARE`]), by their uses in every row of `table`.
-fn wrappers(table: &IdsTable, cut: Option<&CutParts>) -> HashSet<char> {
-    let Some(cut) = cut.filter(|k| !k.is_empty()) else { return HashSet::new() };
+/// The cut parts that are wrappers ([`WRAPPER_SHARE`]), by their uses in every row of `table`,
+/// each with the cut that stands for it: of the enclosure most of the font's characters draw it
+/// around.
+fn wrappers(table: &IdsTable, cut: Option<&CutParts>) -> HashMap<char, CutKey> {
+    let Some(all) = cut.filter(|k| !k.is_empty()) else { return HashMap::new() };
+    let mut outer: HashMap<char, (CutKey, usize)> = HashMap::new();
+    for (&key, p) in all {
+        if matches!(key.1, Layout::Enclosed(_)) && key.2 == 0 && outer.get(&key.0).is_none_or(|o| o.1 < p.sources) {
+            outer.insert(key.0, (key, p.sources));
+        }
+    }
+    let cut: HashMap<char, CutKey> = outer.into_iter().map(|(c, (k, _))| (c, k)).collect();
     // (as an enclosure's outer part, in any other slot) per cut part.
     let mut uses: HashMap<char, (usize, usize)> = HashMap::new();
-    fn walk(n: &Node, cut: &CutParts, uses: &mut HashMap<char, (usize, usize)>) {
+    fn walk(n: &Node, cut: &HashMap<char, CutKey>, uses: &mut HashMap<char, (usize, usize)>) {
         if let Node::Op(idc, kids) = n {
             let enclosure = matches!(idc.layout(), Some(Layout::Enclosed(_)));
             for (k, kid) in kids.iter().enumerate() {
@@ -485,10 +502,10 @@ fn wrappers(table: &IdsTable, cut: Option<&CutParts>) -> HashSet<char> {
     }
     for c in table.chars() {
         for d in table.get(c) {
-            walk(&d.node, cut, &mut uses);
+            walk(&d.node, &cut, &mut uses);
         }
     }
-    uses.into_iter().filter(|(_, (o, t))| *o as f64 >= WRAPPER_SHARE * (o + t) as f64).map(|(c, _)| c).collect()
+    uses.into_iter().filter(|(_, (o, t))| *o as f64 >= WRAPPER_SHARE * (o + t) as f64).map(|(c, _)| (c, cut[&c])).collect()
 }
 
 /// Two encoded characters are never drawn alike (Unicode encodes a character apart from another
@@ -565,7 +582,7 @@ impl Resolver<'_> {
         let Node::Op(idc, kids) = node else { return false };
         let Some(Layout::Enclosed(e)) = idc.layout() else { return false };
         let outer = match kids.first() {
-            Some(Node::Char(x)) if part_glyph(self.have, *x).is_none() && !self.is_cut(*x, Layout::Enclosed(e)) => self.table.candidates(*x, self.region).first().map(|n| (*n).clone()),
+            Some(Node::Char(x)) if part_glyph(self.have, *x).is_none() && !self.is_cut((*x, Layout::Enclosed(e), 0)) => self.table.candidates(*x, self.region).first().map(|n| (*n).clone()),
             Some(k @ Node::Op(..)) if self.table.char_for_sequence(k).and_then(|c| part_glyph(self.have, c)).is_none() => Some(k.clone()),
             _ => return false,
         };
@@ -573,28 +590,29 @@ impl Resolver<'_> {
         !matches!(outer, Some(Node::Op(oidc, okids)) if oidc.layout().is_some_and(|l| room_of_own_part(e, l, matches!(okids.last(), Some(Node::Char(b)) if part_glyph(self.have, *b).is_some()))))
     }
 
-    /// Whether the plan draws `c` by its cut as the outer part of `layout` ([`Resolver::cut_outer`]).
-    fn is_cut(&self, c: char, layout: Layout) -> bool {
-        self.cut.and_then(|k| k.get(&c)).is_some_and(|p| p.layout == layout)
+    /// Whether the plan draws a part by its cut in a slot ([`Resolver::cut_slot`]).
+    fn is_cut(&self, key: CutKey) -> bool {
+        self.cut.is_some_and(|k| k.contains_key(&key))
     }
 
-    /// The entry drawing part `x` by its cut where it is the outer part of `layout`, the
-    /// enclosure it was cut from: the character itself where its cut stands for it
-    /// ([`wrappers`]), else an unencoded entry of its own (户 of ⿸户X in a font without 户:
-    /// its cut is how the font draws it there, not alone).
-    fn cut_outer(&mut self, x: char, layout: Layout) -> Option<Resolved> {
-        if !self.is_cut(x, layout) {
+    /// The entry drawing part `x` in `slot` of `layout` by its cut from there: the character
+    /// itself where its cut stands for it ([`wrappers`]), else an unencoded entry of the cut (户
+    /// of ⿸户X in a font without 户, 氵 of ⿰氵X in one without 氵: the part as the font draws it
+    /// in that slot, not alone).
+    fn cut_slot(&mut self, x: char, layout: Layout, slot: usize) -> Option<Resolved> {
+        let key = (x, layout, slot);
+        if !self.is_cut(key) {
             return None;
         }
-        if self.alone.contains(&x) {
+        if self.alone.get(&x) == Some(&key) {
             return self.resolve_char(x).0;
         }
-        if let Some(&e) = self.cut_entries.get(&x) {
+        if let Some(&e) = self.cut_entries.get(&key) {
             return Some(Resolved::Build(e));
         }
-        let r = self.push(None, x.to_string(), Layout::Single, vec![(Some(x), x.to_string(), Resolved::Cut(x))]);
+        let r = self.push(None, x.to_string(), Layout::Single, vec![(Some(x), x.to_string(), Resolved::Cut(key))]);
         if let Resolved::Build(e) = r {
-            self.cut_entries.insert(x, e);
+            self.cut_entries.insert(key, e);
         }
         Some(r)
     }
@@ -612,8 +630,8 @@ impl Resolver<'_> {
         // sequence: a composition of it is a placer's guess at what the font shows (TW-Kai's 𢦏
         // ⿽戈十 against the 𢦏 of its 載 哉 栽), and many such parts have none (户 ⿱丶尸, 𠂇
         // ⿻一丿: single strokes).
-        if self.alone.contains(&c) {
-            let r = self.push(Some(c), c.to_string(), Layout::Single, vec![(Some(c), c.to_string(), Resolved::Cut(c))]);
+        if let Some(&key) = self.alone.get(&c) {
+            let r = self.push(Some(c), c.to_string(), Layout::Single, vec![(Some(c), c.to_string(), Resolved::Cut(key))]);
             self.states.insert(c, State::Done(Some(r), None));
             return (Some(r), None);
         }
@@ -692,9 +710,9 @@ impl Resolver<'_> {
         for (slot, k) in kids.iter().enumerate() {
             let (ch, r) = match k {
                 Node::Char(x) if *x == c => return Err("the character contains itself".into()),
-                Node::Char(x) => match (slot, self.cut_outer(*x, layout)) {
-                    (0, Some(r)) => (Some(*x), r),
-                    _ => (Some(*x), self.part(*x)?),
+                Node::Char(x) => match self.cut_slot(*x, layout, slot) {
+                    Some(r) => (Some(*x), r),
+                    None => (Some(*x), self.part(*x)?),
                 },
                 Node::Op(..) => match self.table.char_for_sequence(k).filter(|&e| e != c) {
                     Some(e) => (Some(e), self.part(e)?),
@@ -854,7 +872,7 @@ pub fn plan_with(have: &BTreeMap<char, GlyphId>, num_glyphs: usize, table: &IdsT
                     source: match r {
                         Resolved::Glyph(g) => Source::Existing(*g),
                         Resolved::Build(d) => Source::Planned(emitted[d]),
-                        Resolved::Cut(c) => Source::Cut(*c),
+                        Resolved::Cut(k) => Source::Cut(*k),
                     },
                 })
                 .collect();
@@ -1036,14 +1054,15 @@ mod tests {
                     U+22A38\t𢨸\t^⿹𢦏止$(G)\nU+279DF\t𧧟\t^⿰訁𢦏$(G)\nU+20087\t𠂇\t^⿻一丿$(G)\n\
                     U+53F3\t右\t^⿸𠂇口$(G)\nU+5E03\t布\t^⿸𠂇巾$(G)\nU+20001\t𠀁\t^⿰𠂇十$(G)\n";
         let t = table(rows);
-        let cut_of = |from, layout| CutPart { outline: Arc::new(kurbo::Shape::to_path(&kurbo::Rect::new(0.0, 0.0, 900.0, 900.0), 0.1)), from, layout };
-        let cut: CutParts = [('𢦏', cut_of('載', Layout::Enclosed(Enclosure::UpperRight))), ('𠂇', cut_of('布', Layout::Enclosed(Enclosure::UpperLeft)))].into_iter().collect();
+        let cut_of = |from| CutPart { outline: Arc::new(kurbo::Shape::to_path(&kurbo::Rect::new(0.0, 0.0, 900.0, 900.0), 0.1)), from, sources: 3 };
+        let (zai, zuo) = (('𢦏', Layout::Enclosed(Enclosure::UpperRight), 0), ('𠂇', Layout::Enclosed(Enclosure::UpperLeft), 0));
+        let cut: CutParts = [(zai, cut_of('載')), (zuo, cut_of('布'))].into_iter().collect();
         let opts = PlanOptions { cut: Some(Arc::new(cut)), ..PlanOptions::default() };
         let p = plan_with(&have("戈十車口木衣止訁一丿巾方"), 100, &t, &opts).unwrap();
         let item = |c: char| p.items.iter().position(|i| i.target == Some(c));
         let own = item('𢦏').expect("𢦏 drawn by its cut");
         assert_eq!(p.items[own].layout, Layout::Single);
-        assert_eq!(p.items[own].parts[0].source, Source::Cut('𢦏'));
+        assert_eq!(p.items[own].parts[0].source, Source::Cut(zai));
         assert!(p.cut.is_some());
         let new = item('𢦷').expect("𢦷 built");
         assert_eq!(p.items[new].parts[0].source, Source::Planned(own));
@@ -1053,7 +1072,7 @@ mod tests {
         assert!(item('𠂇').is_none());
         let you = item('右').expect("右 built around 𠂇's cut");
         let Source::Planned(j) = p.items[you].parts[0].source else { panic!("右's outer part is planned") };
-        assert_eq!((p.items[j].target, p.items[j].parts[0].source), (None, Source::Cut('𠂇')));
+        assert_eq!((p.items[j].target, p.items[j].parts[0].source), (None, Source::Cut(zuo)));
         assert!(item('𠀁').is_none(), "⿰𠂇十 does not take the cut of an enclosure's outer part");
         // Without cut parts, 𢦏 is composed ⿽戈十 and 右 is not built.
         let p = plan_with(&have("戈十車口木衣止訁一丿巾方"), 100, &t, &PlanOptions::default()).unwrap();

@@ -236,7 +236,7 @@ fn draw_at(font: &SourceFont, coords: &[F2Dot14], plan: &Plan, glyphs: &[Compose
                                 }
                                 // The pipeline plans no cut parts for a variable font (a cut
                                 // of the default has no masters).
-                                Source::Cut(c) => return Err(Error::Internal(format!("cut part {c} at a master"))),
+                                Source::Cut(k) => return Err(Error::Internal(format!("cut part {} at a master", k.0))),
                             };
                             let (placed, w) = compose::place_part(own, t, st, opts.stroke_compensation);
                             most = [0, 1].map(|a| most[a].max(w.filled[a]));

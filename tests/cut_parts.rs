@@ -7,7 +7,7 @@ mod common;
 use common::fixture;
 use fontcomplete::font::SourceFont;
 use fontcomplete::ids::IdsTable;
-use fontcomplete::layout::Layout;
+use fontcomplete::layout::{Enclosure, Layout};
 use fontcomplete::pipeline::{Options, Pipeline, Quiet};
 use fontcomplete::plan::{PlanOptions, Source};
 use fontcomplete::raster::rasterize_em;
@@ -25,8 +25,9 @@ fn a_wrapper_the_font_lacks_is_drawn_as_its_enclosures_draw_it() {
     let done = pipe.complete(&opts, &Quiet).unwrap();
     let i = done.plan.items.iter().position(|it| it.target == Some('𢦏')).unwrap_or_else(|| panic!("𢦏 not planned: {:?}", done.plan.skipped));
     let item = &done.plan.items[i];
-    assert_eq!((item.layout, item.parts.len(), item.parts[0].source), (Layout::Single, 1, Source::Cut('𢦏')), "{item:?}");
-    let cut = &done.plan.cut.as_ref().expect("the default plans cut parts")[&'𢦏'];
+    let key = ('𢦏', Layout::Enclosed(Enclosure::UpperRight), 0);
+    assert_eq!((item.layout, item.parts.len(), item.parts[0].source), (Layout::Single, 1, Source::Cut(key)), "{item:?}");
+    let cut = &done.plan.cut.as_ref().expect("the default plans cut parts")[&key];
     assert!("哉栽裁載".contains(cut.from), "cut from {}", cut.from);
     // The glyph is the source's outer group where the source draws it: its ink lies in the
     // source's ink, and it is most of it but not all (the inner part is not drawn).
@@ -48,4 +49,20 @@ fn a_wrapper_the_font_lacks_is_drawn_as_its_enclosures_draw_it() {
     let done = pipe.complete(&opts, &Quiet).unwrap();
     assert!(done.plan.cut.is_none());
     assert!(done.plan.items.iter().all(|it| it.parts.iter().all(|p| !matches!(p.source, Source::Cut(_)))));
+}
+
+/// A part the font lacks beside a part it has: the Smiley Sans fixture has no 氵 or 扌 but draws
+/// 江 波 活 and 折 拉 拍, so ⿰氵X and ⿰扌X are built with those left parts (the cut serves that
+/// slot, an unencoded item; the form comes from one of them), where before they were skipped
+/// (氵 atomic, 扌 ⿻𬺰㇀ strokes).
+#[test]
+fn a_part_the_font_lacks_beside_another_is_drawn_as_its_characters_draw_it() {
+    let built = common::complete_chars("SmileySans-compositions.ttf", "河湖扣");
+    for (g, from) in built.iter().zip(["江波活", "江波活", "折拉拍"]) {
+        let part = &g["parts"][0];
+        assert_eq!(part["source"].as_str(), Some("intermediate"), "{g}");
+        let h = part["harvested_from"].as_str().unwrap_or_else(|| panic!("{g}"));
+        assert!(from.contains(h), "{}: form from {h}", g["char"]);
+        common::assert_parts_apart(g["char"].as_str().unwrap(), g);
+    }
 }

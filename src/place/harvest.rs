@@ -86,7 +86,7 @@ use crate::error::{Error, Result};
 use crate::font::SourceFont;
 use crate::ids::{IdsTable, Region};
 use crate::layout::Layout;
-use crate::plan::{Composition, CutPart, CutParts, compositions_in, inked_chars};
+use crate::plan::{Composition, CutKey, CutPart, CutParts, compositions_in, inked_chars};
 use crate::raster;
 
 /// A harvested group must agree with its stand-alone component stretched onto the group's box at
@@ -400,6 +400,11 @@ struct SourceChar {
     /// of the layout, and its `parts` keep the two-part source's partner next to the lent slot
     /// (for ranking the borrowed forms by their partner, `HarvestPlacer::choose`).
     borrowed: bool,
+    /// A source of a part the font lacks ([`lacking_references`]): a form of that part only. The
+    /// part effects and row shares are fitted without it: with them, the font's own characters
+    /// rebuilt further off for parts beside such a part (LXGW WenKai's 夊 under ⿱, Smiley Sans's
+    /// 牛, AR PL KaitiM Big5's 卜), which the rebuild test then distrusted.
+    lacking: bool,
 }
 
 /// A harvested positional form (for inspection and tests).
@@ -451,7 +456,7 @@ struct Forms {
     effects: PartEffects,
     /// How much height each component takes in a stack (`Shares`).
     shares: Shares,
-    /// The outer parts the font lacks, as its enclosures draw them ([`lacking_references`]).
+    /// The parts the font lacks, as its characters draw them in each slot ([`lacking_references`]).
     cut: Arc<CutParts>,
 }
 
@@ -475,7 +480,7 @@ struct Shares {
 impl Shares {
     fn fit(sources: &[SourceChar], layouts: &[Layout], em: Rect) -> Shares {
         let mut obs: Vec<ShareObs> = Vec::new();
-        for (s, &layout) in sources.iter().zip(layouts) {
+        for (s, &layout) in sources.iter().zip(layouts).filter(|(s, _)| !s.lacking) {
             let columns = match layout {
                 Layout::TopBottom | Layout::TopMiddleBottom => false,
                 Layout::LeftRight | Layout::LeftMiddleRight => true,
@@ -593,7 +598,7 @@ fn ridge_pass(obs: &[BoundaryObs], mean: &HashMap<(Layout, usize), f64>, other: 
 impl PartEffects {
     fn fit(sources: &[SourceChar], layouts: &[Layout], em: Rect) -> PartEffects {
         let mut obs: Vec<BoundaryObs> = Vec::new();
-        for (s, &layout) in sources.iter().zip(layouts) {
+        for (s, &layout) in sources.iter().zip(layouts).filter(|(s, _)| !s.lacking) {
             if !matches!(layout, Layout::LeftRight | Layout::TopBottom) {
                 continue;
             }
@@ -664,11 +669,12 @@ impl HarvestPlacer {
         HarvestPlacer::from_compositions_lacking(font, comps, &[], em, fallback)
     }
 
-    /// Like [`HarvestPlacer::from_compositions`], also harvesting the outer parts the font lacks
-    /// from its enclosures around a part it has (`plan::lacking_outer_compositions`: 𢦏 from 載
-    /// 哉 栽 in a font without 𢦏), where enough of them agree on the part ([`lacking_references`]).
-    /// Without such forms an enclosure around the composed part has no room a designer drew
-    /// (`compose::MAX_COMPOSED_OUTER_OVERLAP`).
+    /// Like [`HarvestPlacer::from_compositions`], also harvesting the parts the font lacks from
+    /// its characters around or beside a part it has (`plan::lacking_compositions`: 𢦏 from 載
+    /// 哉 栽 in a font without 𢦏, 氵 from 江 河 in one without 氵), in each slot where enough of
+    /// them agree on the part ([`lacking_references`]): forms of that part there, and its cut
+    /// ([`HarvestPlacer::cut_parts`]). Without them an enclosure around a composed part has no
+    /// room a designer drew (`compose::MAX_COMPOSED_OUTER_OVERLAP`).
     pub fn from_compositions_lacking(font: &SourceFont, comps: &[Composition], lacking: &[Composition], em: Rect, fallback: Box<dyn Placer>) -> HarvestPlacer {
         let t0 = std::time::Instant::now();
         // Stand-alone components.
@@ -717,8 +723,8 @@ impl HarvestPlacer {
             own_strokes.extend(strokes.map(|v| (key, v)));
             own_outer.extend(own.map(|v| (key, v)));
         }
-        let (lacking, cut) = lacking_references(font, lacking, &mut standalone);
-        let refs = References { whole: standalone, own_outer, own_strokes };
+        let (lacking, cut, by_slot) = lacking_references(font, lacking, &mut standalone);
+        let refs = References { whole: standalone, lacking: by_slot, own_outer, own_strokes };
         let mut results: Vec<(Layout, Harvest)> = comps.par_iter().filter(|c| c.layout != Layout::Single).map(|c| (c.layout, harvest_one(font, c, &refs))).collect();
         // The sources of a part the font lacks, by the cuts that gave its reference: forms of that
         // part only, their inner groups saying where its room is (an inner form drawn for a
@@ -728,7 +734,10 @@ impl HarvestPlacer {
                 .into_par_iter()
                 .map(|(c, groups)| match judge_groups(&c, groups, &refs) {
                     Harvest::Ok(mut s) => {
-                        s.ious[1] = None;
+                        if let Some(k) = lacking_slot(&c) {
+                            s.ious[1 - k] = None;
+                        }
+                        s.lacking = true;
                         (c.layout, Harvest::Ok(s))
                     }
                     h => (c.layout, h),
@@ -1387,80 +1396,92 @@ fn standalone_of(p: BezPath) -> Standalone {
     (Arc::new(p), f, img, n)
 }
 
-/// Sources an outer part the font lacks needs, their outer groups agreeing, before its forms are
-/// harvested ([`lacking_references`]): one or two characters are not a pattern.
+/// Sources a part the font lacks needs in one slot, their groups there agreeing, before its
+/// forms are harvested ([`lacking_references`]): one or two characters are not a pattern.
 pub const LACKING_SOURCES: usize = 3;
 
-/// Stand-alone references for the outer parts the font lacks, from its enclosures around a part
-/// it has (`lacking`, outer glyph `NOTDEF`): each source cut in its layout whose inner group is the
-/// inner part exactly (every check of an inner slot, and its contour count) gives its outer group;
-/// where at least [`LACKING_SOURCES`] do in one layout, the one most like the others (mean shape
-/// IoU) stands for the part, as a glyph of the font would, and is added to `whole`. The sources
-/// are then harvested like any composition, each outer group compared with that reference.
-/// Returns the sources of the parts that got one, each with its cut (outer, inner group), and
-/// the references as cut parts.
-fn lacking_references(font: &SourceFont, lacking: &[Composition], whole: &mut HashMap<char, Standalone>) -> (Vec<(Composition, Vec<BezPath>)>, CutParts) {
+/// The slot of a source of [`lacking_references`] whose part the font lacks (glyph `NOTDEF`).
+fn lacking_slot(c: &Composition) -> Option<usize> {
+    c.parts.iter().position(|p| p.1 == skrifa::GlyphId::NOTDEF)
+}
+
+/// References for the parts the font lacks, from its two-part characters around or beside a
+/// part it has (`lacking`: `plan::lacking_compositions`, the lacking part's glyph `NOTDEF`): each
+/// source cut in its layout whose other group is the part it has exactly (every check of its
+/// slot, and its contour count; one or two strokes the cut handed it given back) gives the
+/// lacking part's group; where at least [`LACKING_SOURCES`] do in one slot of one layout, and
+/// agree, the one most like the others (mean shape IoU) stands for the part there, as a glyph of
+/// the font would. The sources are then harvested like any composition, that group compared
+/// with the reference (`References::lacking`). An enclosure's outer part's reference also stands
+/// for the part where no other says what it is (`whole`).
+/// Returns the sources of the slots that got one, each with its cut (groups in slot order), the
+/// references as cut parts, and the references by slot.
+#[allow(clippy::type_complexity)]
+fn lacking_references(font: &SourceFont, lacking: &[Composition], whole: &mut HashMap<char, Standalone>) -> (Vec<(Composition, Vec<BezPath>)>, CutParts, HashMap<CutKey, Standalone>) {
     for c in lacking {
-        let (i, g) = c.parts[1];
-        if !whole.contains_key(&i)
-            && let Ok(p) = font.outline(g)
-            && !p.elements().is_empty()
-        {
-            whole.insert(i, standalone_of(p));
+        for &(i, g) in &c.parts {
+            if g != skrifa::GlyphId::NOTDEF
+                && !whole.contains_key(&i)
+                && let Ok(p) = font.outline(g)
+                && !p.elements().is_empty()
+            {
+                whole.insert(i, standalone_of(p));
+            }
         }
     }
     let refs: &HashMap<char, Standalone> = whole;
-    // Per source: (layout, outer part), its outer group and its inner group.
-    let cuts: Vec<Option<_>> = lacking
+    // Per source: (layout, slot, lacking part), its groups in slot order.
+    let cuts: Vec<Option<(CutKey, Vec<BezPath>)>> = lacking
         .par_iter()
         .map(|c| {
-            let inner_ref = refs.get(&c.parts[1].0)?;
+            let k = lacking_slot(c)?;
+            let (p, enclosed) = (1 - k, matches!(c.layout, Layout::Enclosed(_)));
+            let part_ref = refs.get(&c.parts[p].0)?;
             let outline = font.outline(c.gid).ok()?;
-            let mut groups = split_contour_groups(&outline, c.layout)?;
+            let groups = split_contour_groups(&outline, c.layout)?;
             if groups.len() != 2 {
                 return None;
             }
-            let inner = groups.pop()?;
-            let outer = groups.pop()?;
-            // The inner group as cut, or with a stroke or two of the outer part the cut handed it
-            // given back (𢦏's 丿 under its 十 in 哉 reaches neither surrounded side): the inner
-            // part's own contours exactly, the best of the readings that pass.
-            let whole_inner = |inner: &BezPath| -> Option<f64> {
-                let ib = inner.bounding_box();
-                if ib.width() <= 0.0 || ib.height() <= 0.0 || inked_contours(inner) != inner_ref.3 {
+            // The part the font has as cut, or with a stroke or two of the lacking part the cut
+            // handed it given back (𢦏's 丿 under its 十 in 哉 reaches neither surrounded side):
+            // that part's own contours exactly, the best of the readings that pass.
+            let whole_part = |g: &BezPath| -> Option<f64> {
+                let gb = g.bounding_box();
+                if gb.width() <= 0.0 || gb.height() <= 0.0 || inked_contours(g) != part_ref.3 {
                     return None;
                 }
-                // In its proportions, or in the source's (車 narrow in 載).
-                match judge_slot(c, 1, inner, ib, inner_ref, inner_ref.1.bbox) {
+                // In its proportions, or an inner part in the source's (車 narrow in 載).
+                match judge_slot(c, p, g, gb, part_ref, part_ref.1.bbox) {
                     Slot::Passed(iou) => Some(iou),
-                    Slot::Refused(Refusal::Proportions) => whole_in_other_proportions(c, inner, ib, inner_ref),
+                    Slot::Refused(Refusal::Proportions) if enclosed => whole_in_other_proportions(c, g, gb, part_ref),
                     _ => None,
                 }
             };
-            let best = std::iter::once(vec![outer.clone(), inner.clone()])
-                .chain(strokes_given_back(&outer, &inner, inner_ref.3))
-                .filter_map(|g| {
-                    let [o, i]: [BezPath; 2] = g.try_into().ok()?;
-                    whole_inner(&i).map(|iou| (iou, o, i))
-                })
-                .max_by(|a, b| a.0.total_cmp(&b.0))?;
-            (best.1.bounding_box().area() > 0.0).then(|| ((c.layout, c.parts[0].0), best.1, best.2))
+            // (lacking group, present group) readings.
+            let readings = std::iter::once([groups[k].clone(), groups[p].clone()]).chain(strokes_given_back(&groups[k], &groups[p], part_ref.3).into_iter().filter_map(|g| g.try_into().ok()));
+            let best = readings.filter_map(|[l, h]| whole_part(&h).map(|iou| (iou, l, h))).max_by(|a, b| a.0.total_cmp(&b.0))?;
+            (best.1.bounding_box().area() > 0.0).then(|| {
+                let mut g = vec![best.2.clone(), best.2];
+                g[k] = best.1;
+                ((c.parts[k].0, c.layout, k), g)
+            })
         })
         .collect();
-    // Per (layout, part): the sources' outer groups and the sources.
-    let mut by_part: HashMap<(Layout, char), Vec<(BezPath, char)>> = HashMap::new();
+    // Per slot of a part: the sources' groups there and the sources.
+    let mut by_slot: HashMap<CutKey, Vec<(BezPath, char)>> = HashMap::new();
     let mut cut_of: HashMap<char, Vec<BezPath>> = HashMap::new();
-    for ((k, o, i), c) in cuts.into_iter().zip(lacking).filter_map(|(x, c)| x.map(|x| (x, c))) {
-        by_part.entry(k).or_default().push((o.clone(), c.ch));
-        cut_of.insert(c.ch, vec![o, i]);
+    for ((key, g), c) in cuts.into_iter().zip(lacking).filter_map(|(x, c)| x.map(|x| (x, c))) {
+        by_slot.entry(key).or_default().push((g[key.2].clone(), c.ch));
+        cut_of.insert(c.ch, g);
     }
-    // Per part, the layout with the most agreeing sources (a part the font lacks is most often
-    // the outer part of one layout only).
-    let mut chosen: HashMap<char, (Layout, (BezPath, char), usize)> = HashMap::new();
-    let mut keys: Vec<(Layout, char)> = by_part.keys().copied().collect();
-    keys.sort_unstable_by_key(|k| (k.1, k.0.code()));
-    for k in keys {
-        let groups = &by_part[&k];
+    let mut keys: Vec<CutKey> = by_slot.keys().copied().collect();
+    keys.sort_unstable_by_key(|k| (k.0, k.1.code(), k.2));
+    let mut cut = CutParts::new();
+    let mut by_key = HashMap::new();
+    // An enclosure's outer part: the layout with the most agreeing sources stands for the part.
+    let mut outer_n: HashMap<char, usize> = HashMap::new();
+    for key in keys {
+        let groups = &by_slot[&key];
         if groups.len() < LACKING_SOURCES {
             continue;
         }
@@ -1468,32 +1489,32 @@ fn lacking_references(font: &SourceFont, lacking: &[Composition], whole: &mut Ha
         let mean = |a: usize| (0..imgs.len()).filter(|&b| b != a).map(|b| shape_iou(&imgs[a], &imgs[b], RASTER)).sum::<f64>() / (imgs.len() - 1) as f64;
         let (best, agree) = (0..imgs.len()).map(|a| (a, mean(a))).fold((0, f64::MIN), |x, y| if y.1 > x.1 { y } else { x });
         // The sources must draw one part: their mean agreement with the medoid is a form's bar.
-        if agree < MIN_FORM_IOU_ENCLOSED {
+        let enclosed = matches!(key.1, Layout::Enclosed(_));
+        if agree < if enclosed { MIN_FORM_IOU_ENCLOSED } else { MIN_FORM_IOU } {
             continue;
         }
-        let n = groups.len();
-        if chosen.get(&k.1).is_none_or(|c| c.2 < n) {
-            chosen.insert(k.1, (k.0, groups[best].clone(), n));
+        let (g, from) = groups[best].clone();
+        let r = standalone_of(g.clone());
+        if enclosed && key.2 == 0 && outer_n.get(&key.0).is_none_or(|&n| n < groups.len()) {
+            outer_n.insert(key.0, groups.len());
+            whole.insert(key.0, r.clone());
         }
-    }
-    let mut cut = CutParts::new();
-    for (&c, (layout, (g, from), _)) in &chosen {
-        whole.entry(c).or_insert_with(|| standalone_of(g.clone()));
-        cut.insert(c, CutPart { outline: Arc::new(g.clone()), from: *from, layout: *layout });
+        by_key.insert(key, r);
+        cut.insert(key, CutPart { outline: Arc::new(g), from, sources: groups.len() });
     }
     log::debug!(
-        "harvest: {} enclosures around an outer part the font lacks, {} cut with their inner part whole, references for {} parts ({})",
+        "harvest: {} characters around or beside a part the font lacks, {} cut with the other part whole, references for {} slots ({})",
         lacking.len(),
-        by_part.values().map(Vec::len).sum::<usize>(),
-        chosen.len(),
-        chosen.keys().collect::<String>()
+        by_slot.values().map(Vec::len).sum::<usize>(),
+        cut.len(),
+        cut.keys().map(|k| format!("{}{}{}", k.0, k.1.code(), k.2)).collect::<Vec<_>>().join(" ")
     );
     let sources = lacking
         .iter()
-        .filter(|c| chosen.get(&c.parts[0].0).is_some_and(|x| x.0 == c.layout))
+        .filter(|c| lacking_slot(c).is_some_and(|k| cut.contains_key(&(c.parts[k].0, c.layout, k))))
         .filter_map(|c| cut_of.remove(&c.ch).map(|g| (c.clone(), g)))
         .collect();
-    (sources, cut)
+    (sources, cut, by_key)
 }
 
 /// The cuts ([`moved_to_outer`]: outer, inner group) of `outer` and `inner` with one or two of the
@@ -1528,6 +1549,9 @@ fn strokes_given_back(outer: &BezPath, inner: &BezPath, want: usize) -> Vec<Vec<
 /// its full completion).
 struct References {
     whole: HashMap<char, Standalone>,
+    /// A part the font lacks, in one slot of one layout: the reference its sources there are
+    /// compared with ([`lacking_references`]); before `whole`.
+    lacking: HashMap<CutKey, Standalone>,
     /// (layout, outer component) → its outer group in its own glyph, and the box of its own inner
     /// group (the room a new part takes in its place).
     own_outer: HashMap<(Layout, char), (Standalone, Rect)>,
@@ -1760,7 +1784,7 @@ fn judge_groups(c: &Composition, groups: Vec<BezPath>, refs: &References) -> Har
     // takes is that inner part's.
     let mut in_place_of: Option<Rect> = None;
     for (slot, (g, (pc, _))) in groups.iter().zip(&c.parts).enumerate() {
-        let Some(whole) = refs.whole.get(pc) else { return Harvest::Rejected(false) };
+        let Some(whole) = refs.lacking.get(&(*pc, c.layout, slot)).or_else(|| refs.whole.get(pc)) else { return Harvest::Rejected(false) };
         let gb = g.bounding_box();
         if gb.width() <= 0.0 || gb.height() <= 0.0 {
             return Harvest::Rejected(false);
@@ -1823,7 +1847,7 @@ fn judge_groups(c: &Composition, groups: Vec<BezPath>, refs: &References) -> Har
             Slot::Refused(_) | Slot::BoxOnly => None,
         });
     }
-    Harvest::Ok(SourceChar { ch: c.ch, parts: c.parts.iter().map(|p| p.0).collect(), own_outer: in_place_of.is_some(), boxes, outlines: groups.into_iter().map(Arc::new).collect(), ious, borrowed: false })
+    Harvest::Ok(SourceChar { ch: c.ch, parts: c.parts.iter().map(|p| p.0).collect(), own_outer: in_place_of.is_some(), boxes, outlines: groups.into_iter().map(Arc::new).collect(), ious, borrowed: false, lacking: false })
 }
 
 /// Forms lent by two-part sources to three-part slots that have none of a component
@@ -1881,6 +1905,7 @@ fn lend_forms(sources: &mut Vec<SourceChar>, layouts: &mut Vec<Layout>, index: &
                 outlines: (0..3).map(|i| s.outlines[from(i)].clone()).collect(),
                 ious: (0..3).map(|i| if i == slot3 { s.ious[slot2] } else { None }).collect(),
                 borrowed: true,
+                lacking: s.lacking,
             };
             index.entry((three, slot3, c)).or_default().push(sources.len() as u32);
             sources.push(lent);
@@ -2105,8 +2130,8 @@ mod tests {
         let whole: HashMap<char, Standalone> = [('鹿', standalone_of(outer.clone())), ('川', standalone_of(new.clone()))].into_iter().collect();
         let cut = split_contour_groups(&outer, layout).unwrap();
         let own_outer = [((layout, '鹿'), (standalone_of(cut[0].clone()), cut[1].bounding_box()))].into_iter().collect();
-        let refs = References { whole: whole.clone(), own_outer, own_strokes: HashMap::new() };
-        let bare = References { whole, own_outer: HashMap::new(), own_strokes: HashMap::new() };
+        let refs = References { lacking: HashMap::new(), whole: whole.clone(), own_outer, own_strokes: HashMap::new() };
+        let bare = References { lacking: HashMap::new(), whole, own_outer: HashMap::new(), own_strokes: HashMap::new() };
         let c = crate::plan::Composition { ch: '麋', gid: skrifa::GlyphId::new(1), layout, parts: vec![('鹿', skrifa::GlyphId::new(2)), ('川', skrifa::GlyphId::new(3))] };
         let judged = |glyph: &BezPath, refs: &References| judge_groups(&c, split_contour_groups(glyph, layout).unwrap(), refs);
         // Drawn as the designer of 麋 does: the frame without its block, the new part in its place.
@@ -2136,7 +2161,7 @@ mod tests {
         right.extend(bar(600.0, 640.0));
         let mut ch = left.clone();
         ch.extend(right.clone());
-        let refs = References { whole: [('川', standalone_of(left.clone())), ('儿', standalone_of(right.clone()))].into_iter().collect(), own_outer: HashMap::new(), own_strokes: HashMap::new() };
+        let refs = References { lacking: HashMap::new(), whole: [('川', standalone_of(left.clone())), ('儿', standalone_of(right.clone()))].into_iter().collect(), own_outer: HashMap::new(), own_strokes: HashMap::new() };
         let c = crate::plan::Composition { ch: '㕥', gid: skrifa::GlyphId::new(1), layout: Layout::LeftRight, parts: vec![('川', skrifa::GlyphId::new(2)), ('儿', skrifa::GlyphId::new(3))] };
         let widest = split_contour_groups(&ch, Layout::LeftRight).unwrap();
         assert_eq!((inked_contours(&widest[0]), inked_contours(&widest[1])), (4, 1));
@@ -2166,7 +2191,7 @@ mod tests {
         let groups = split_contour_groups(&ch, layout).unwrap();
         assert_eq!(inked_contours(&groups[1]), 2, "and so does the character's");
         let own_strokes = [((layout, '广'), (guang.bounding_box(), vec![(dot.bounding_box(), 0)]))].into_iter().collect();
-        let refs = References { whole: [('广', standalone_of(guang.clone())), ('口', standalone_of(inner.clone()))].into_iter().collect(), own_outer: HashMap::new(), own_strokes };
+        let refs = References { lacking: HashMap::new(), whole: [('广', standalone_of(guang.clone())), ('口', standalone_of(inner.clone()))].into_iter().collect(), own_outer: HashMap::new(), own_strokes };
         let c = crate::plan::Composition { ch: '庐', gid: skrifa::GlyphId::new(1), layout, parts: vec![('广', skrifa::GlyphId::new(2)), ('口', skrifa::GlyphId::new(3))] };
         let fixed = own_strokes_to_outer(&c, &groups, &refs).unwrap();
         assert_eq!((inked_contours(&fixed[0]), inked_contours(&fixed[1])), (2, 1));
@@ -2192,7 +2217,7 @@ mod tests {
         assert_eq!((inked_contours(&groups[0]), inked_contours(&groups[1])), (1, 2), "the cut puts the dot with the inner part");
         let mut outer = body.clone();
         outer.extend(dot.clone());
-        let standalone = References { whole: [('辶', standalone_of(outer.clone())), ('口', standalone_of(inner.clone()))].into_iter().collect(), own_outer: HashMap::new(), own_strokes: HashMap::new() };
+        let standalone = References { lacking: HashMap::new(), whole: [('辶', standalone_of(outer.clone())), ('口', standalone_of(inner.clone()))].into_iter().collect(), own_outer: HashMap::new(), own_strokes: HashMap::new() };
         let c = crate::plan::Composition { ch: '这', gid: skrifa::GlyphId::new(1), layout, parts: vec![('辶', skrifa::GlyphId::new(2)), ('口', skrifa::GlyphId::new(3))] };
         let fixed = detached_to_outer(&c, &groups, &standalone).unwrap();
         assert_eq!((inked_contours(&fixed[0]), inked_contours(&fixed[1])), (2, 1));
@@ -2222,7 +2247,7 @@ mod tests {
         // component is a triangle: 穴's 八 in 窗) and another bar.
         let bar = |y0: f64, y1: f64| rect(0.0, y0, 1000.0, y1, true);
         let triangle = polygon(&[(0.0, 0.0), (1000.0, 0.0), (0.0, 1000.0)]);
-        let refs = References { whole: [('一', standalone_of(bar(0.0, 300.0))), ('八', standalone_of(triangle)), ('二', standalone_of(bar(0.0, 300.0)))].into_iter().collect(), own_outer: HashMap::new(), own_strokes: HashMap::new() };
+        let refs = References { lacking: HashMap::new(), whole: [('一', standalone_of(bar(0.0, 300.0))), ('八', standalone_of(triangle)), ('二', standalone_of(bar(0.0, 300.0)))].into_iter().collect(), own_outer: HashMap::new(), own_strokes: HashMap::new() };
         let g = skrifa::GlyphId::new;
         let three = crate::plan::Composition { ch: '㐀', gid: g(1), layout: Layout::TopMiddleBottom, parts: vec![('一', g(2)), ('八', g(3)), ('二', g(4))] };
         let glyph = |middle: BezPath| {
@@ -2259,6 +2284,7 @@ mod tests {
             outlines: Vec::new(),
             ious: vec![Some(1.0); 2],
             borrowed: false,
+            lacking: false,
         };
         let mut sources = Vec::new();
         for partner in ['木', '火', '水'] {
@@ -2285,6 +2311,7 @@ mod tests {
             parts,
             own_outer: false,
             borrowed: false,
+            lacking: false,
         };
         // 氵 has a ⿲ form of its own (in 湖), 彳 only ⿰ ones (in 徒); 刂 (in 别) none in ⿲.
         let mut sources = vec![source('湖', vec!['氵', '古', '月']), source('徒', vec!['彳', '走']), source('别', vec!['另', '刂']), source('江', vec!['氵', '工'])];
