@@ -799,7 +799,9 @@ pub const MAX_STROKE_OVERLAP: f64 = 0.4;
 /// ⿱山厂, 𠩺 ⿱⿰未攵厂, 戸 ⿱一尸) is not held to it: the room is that part's, and AR PL KaitiM's
 /// ⿸屵X, ⿸𠩺X and ⿸戸X read with their parts touching (`plan::room_of_own_part`); nor is an
 /// outer part drawn as a form harvested from the font's own characters around it (𢦏 from 哉 栽
-/// 裁: `HarvestPlacer::from_compositions_lacking`), which brings their room. The overlap retry
+/// 裁: `HarvestPlacer::from_compositions_lacking`), which brings their room. A part the font lacks
+/// drawn by its cut (`plan::CutPart`) where no such form was taken is held to it: its room is as
+/// much a guess. The overlap retry
 /// has already tried the fallback's placement, and the plan another sequence of the character
 /// where it has one (⿰方⿱𠂉升 for ⿸𭤨升). In the development
 /// fonts' full completions 35 (TW-Kai) and 25 (Noto Serif CJK SC) such glyphs were over 0.05,

@@ -68,6 +68,13 @@
 //! part it replaces. Such forms are kept only where most of the font's characters with that outer
 //! part there are drawn so (`References`).
 //!
+//! **Parts the font lacks.** A part it has no glyph of (氵 in a Big5 font, 𢦏 in TW-Kai) is
+//! harvested from its two-part characters beside, above or around a part it has (江 河, 載 哉):
+//! where the other group is that part exactly and at least [`LACKING_SOURCES`] agree in one slot,
+//! the most typical group is the lacking part's reference there and its cut (`plan::CutPart`,
+//! [`HarvestPlacer::cut_parts`]), and those sources are forms of the lacking part only
+//! ([`lacking_references`]).
+//!
 //! **Fallback.** Slot by slot: parts without a character (unencoded intermediates), components
 //! with no harvested form in that slot, and NL00 are placed by the fallback placer (CAR when
 //! available, else geometric), then moved along the layout axis to meet the harvested neighbours.
@@ -831,8 +838,8 @@ impl HarvestPlacer {
         self
     }
 
-    /// The outer parts the font lacks that its own enclosures draw alike: the plan draws such a
-    /// character by its cut (`plan::PlanOptions::cut`).
+    /// The parts the font lacks that its own characters draw alike in a slot: the plan draws such
+    /// a part there by its cut, and a wrapper as a character of its own (`plan::PlanOptions::cut`).
     pub fn cut_parts(&self) -> Arc<CutParts> {
         self.forms.cut.clone()
     }
