@@ -1393,6 +1393,48 @@ pub fn shape_iou(a: &[f32], b: &[f32], size: usize) -> f64 {
     cov(&ma, &db).min(cov(&mb, &da))
 }
 
+/// [`shape_iou`]'s ink and its one-pixel dilation as bit sets, with the ink's pixel count: the
+/// agreement of many images with each other (the medoid of a part's sources,
+/// [`lacking_references`]: hundreds of 氵 in a font without 氵) in a few word operations.
+struct ShapeMask {
+    ink: Vec<u64>,
+    dilated: Vec<u64>,
+    n: u32,
+}
+
+impl ShapeMask {
+    fn of(img: &[f32], size: usize) -> ShapeMask {
+        let words = (size * size).div_ceil(64);
+        let (mut ink, mut dilated) = (vec![0u64; words], vec![0u64; words]);
+        let set = |v: &mut [u64], i: usize| v[i / 64] |= 1 << (i % 64);
+        for y in 0..size {
+            for x in 0..size {
+                if img[y * size + x] >= 0.25 {
+                    set(&mut ink, y * size + x);
+                    for yy in y.saturating_sub(1)..(y + 2).min(size) {
+                        for xx in x.saturating_sub(1)..(x + 2).min(size) {
+                            set(&mut dilated, yy * size + xx);
+                        }
+                    }
+                }
+            }
+        }
+        let n = ink.iter().map(|w| w.count_ones()).sum();
+        ShapeMask { ink, dilated, n }
+    }
+
+    /// [`shape_iou`] of the two images.
+    fn agreement(&self, other: &ShapeMask) -> f64 {
+        let cov = |a: &ShapeMask, b: &ShapeMask| -> f64 {
+            if a.n == 0 {
+                return 1.0;
+            }
+            a.ink.iter().zip(&b.dilated).map(|(x, y)| (x & y).count_ones()).sum::<u32>() as f64 / a.n as f64
+        };
+        cov(self, other).min(cov(other, self))
+    }
+}
+
 /// A stand-alone component: its outline, shape features, small raster and contour count.
 type Standalone = (Arc<BezPath>, Feat, Vec<f32>, usize);
 
@@ -1492,9 +1534,10 @@ fn lacking_references(font: &SourceFont, lacking: &[Composition], whole: &mut Ha
         if groups.len() < LACKING_SOURCES {
             continue;
         }
-        let imgs: Vec<Vec<f32>> = groups.iter().map(|(g, _)| raster::rasterize(g, rect_to_pixels(g.bounding_box(), RASTER), RASTER)).collect();
-        let mean = |a: usize| (0..imgs.len()).filter(|&b| b != a).map(|b| shape_iou(&imgs[a], &imgs[b], RASTER)).sum::<f64>() / (imgs.len() - 1) as f64;
-        let (best, agree) = (0..imgs.len()).map(|a| (a, mean(a))).fold((0, f64::MIN), |x, y| if y.1 > x.1 { y } else { x });
+        let masks: Vec<ShapeMask> = groups.par_iter().map(|(g, _)| ShapeMask::of(&raster::rasterize(g, rect_to_pixels(g.bounding_box(), RASTER), RASTER), RASTER)).collect();
+        let mean = |a: usize| (0..masks.len()).filter(|&b| b != a).map(|b| masks[a].agreement(&masks[b])).sum::<f64>() / (masks.len() - 1) as f64;
+        let means: Vec<f64> = (0..masks.len()).into_par_iter().map(mean).collect();
+        let (best, agree) = means.into_iter().enumerate().fold((0, f64::MIN), |x, y| if y.1 > x.1 { y } else { x });
         // The sources must draw one part: their mean agreement with the medoid is a form's bar.
         let enclosed = matches!(key.1, Layout::Enclosed(_));
         if agree < if enclosed { MIN_FORM_IOU_ENCLOSED } else { MIN_FORM_IOU } {
@@ -2118,6 +2161,27 @@ impl Placer for HarvestPlacer {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn shape_masks_agree_as_shape_iou() {
+        // Deterministic pseudo-random images with blobs and specks, at the harvest's raster size.
+        let mut seed = 12345u64;
+        let mut next = move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed % 1000) as f32 / 1000.0
+        };
+        let imgs: Vec<Vec<f32>> = (0..12).map(|k| (0..RASTER * RASTER).map(|i| if (i / RASTER + i % RASTER + k) % 5 < 2 { next() } else { 0.1 * next() }).collect()).collect();
+        for a in &imgs {
+            for b in &imgs {
+                let (ma, mb) = (ShapeMask::of(a, RASTER), ShapeMask::of(b, RASTER));
+                assert_eq!(ma.agreement(&mb), shape_iou(a, b, RASTER));
+            }
+        }
+        let empty = vec![0.0; RASTER * RASTER];
+        assert_eq!(ShapeMask::of(&empty, RASTER).agreement(&ShapeMask::of(&imgs[0], RASTER)), shape_iou(&empty, &imgs[0], RASTER));
+    }
 
     /// 辶-like: an outer part whose dot lies inside the enclosed space is cut with the dot in
     /// the inner group; the contour counts of the stand-alone parts move it back.
