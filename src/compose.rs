@@ -33,7 +33,7 @@ use crate::error::{Error, Result};
 use crate::font::SourceFont;
 use crate::layout::Layout;
 use crate::place::{Part, PlaceRequest, Placed, Placer};
-use crate::plan::{CutKey, CutPart, Plan, Skipped, Source};
+use crate::plan::{CutPart, Plan, Skipped, Source};
 
 /// A composed glyph's outline as it is kept until the font is written: one verb byte per path
 /// element and the element's points. A completion holds every new glyph's outline at once, and
@@ -460,7 +460,7 @@ pub fn compose_with(font: &SourceFont, plan: &Plan, placer: &dyn Placer, referen
                                 Ok(Part { outline: o, bbox: *b, ch: p.ch })
                             }
                             Source::Cut(c) => {
-                                let k = cut_part(plan, c)?;
+                                let k = plan.cut_part(c).ok_or_else(|| Error::Internal(format!("cut part {} not in the plan", c.0)))?;
                                 Ok(Part { outline: &k.outline, bbox: k.outline.bounding_box(), ch: p.ch })
                             }
                         })
@@ -747,16 +747,11 @@ pub fn compose_with(font: &SourceFont, plan: &Plan, placer: &dyn Placer, referen
 fn cut_item(plan: &Plan, i: usize) -> Option<&CutPart> {
     match plan.items[i].parts.as_slice() {
         [p] => match p.source {
-            Source::Cut(c) => plan.cut.as_ref().and_then(|k| k.get(&c)),
+            Source::Cut(c) => plan.cut_part(c),
             _ => None,
         },
         _ => None,
     }
-}
-
-/// The cut part `key` of the plan.
-fn cut_part(plan: &Plan, key: CutKey) -> Result<&CutPart> {
-    plan.cut.as_ref().and_then(|k| k.get(&key)).ok_or_else(|| Error::Internal(format!("cut part {} not in the plan", key.0)))
 }
 
 /// Below this size ([`ComposedGlyph::smallest_part`]: the square root of a part's ink box area in

@@ -908,6 +908,11 @@ pub struct PlanSummary {
 }
 
 impl Plan {
+    /// The outline a [`Source::Cut`] part refers to (`PlanOptions::cut`).
+    pub fn cut_part(&self, key: CutKey) -> Option<&CutPart> {
+        self.cut.as_ref()?.get(&key)
+    }
+
     pub fn new_chars(&self) -> usize {
         self.items.iter().filter(|i| i.target.is_some()).count()
     }

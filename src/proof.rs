@@ -128,7 +128,7 @@ pub fn render_proof(dir: &Path, out_font: &SourceFont, plan: &Plan, glyphs: &[Co
                         None => {}
                     },
                     Source::Cut(c) => {
-                        if let Some(k) = plan.cut.as_ref().and_then(|k| k.get(&c)) {
+                        if let Some(k) = plan.cut_part(c) {
                             sheet.put(col, r, &raster::rasterize_em(&k.outline, square_box(em), CELL));
                         }
                     }

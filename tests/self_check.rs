@@ -47,7 +47,7 @@ fn own_parts(font: &SourceFont, done: &fontcomplete::pipeline::Completed, i: usi
         .map(|p| match p.source {
             Source::Existing(gid) => font.outline(gid).unwrap(),
             Source::Planned(j) => done.glyphs[j].outline.to_path(),
-            Source::Cut(k) => done.plan.cut.as_ref().unwrap()[&k].outline.as_ref().clone(),
+            Source::Cut(k) => done.plan.cut_part(k).unwrap().outline.as_ref().clone(),
         })
         .collect()
 }

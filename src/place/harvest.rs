@@ -730,7 +730,8 @@ impl HarvestPlacer {
             own_strokes.extend(strokes.map(|v| (key, v)));
             own_outer.extend(own.map(|v| (key, v)));
         }
-        let (lacking, cut, by_slot) = lacking_references(font, lacking, &mut standalone);
+        let (lacking, cut) = lacking_references(font, lacking, &mut standalone);
+        let by_slot = cut.iter().map(|(k, p)| (*k, standalone_of(p.outline.as_ref().clone()))).collect();
         let refs = References { whole: standalone, lacking: by_slot, own_outer, own_strokes };
         let mut results: Vec<(Layout, Harvest)> = comps.par_iter().filter(|c| c.layout != Layout::Single).map(|c| (c.layout, harvest_one(font, c, &refs))).collect();
         // The sources of a part the font lacks, by the cuts that gave its reference: forms of that
@@ -1463,10 +1464,9 @@ fn lacking_slot(c: &Composition) -> Option<usize> {
 /// the font would. The sources are then harvested like any composition, that group compared
 /// with the reference (`References::lacking`). An enclosure's outer part's reference also stands
 /// for the part where no other says what it is (`whole`).
-/// Returns the sources of the slots that got one, each with its cut (groups in slot order), the
-/// references as cut parts, and the references by slot.
-#[allow(clippy::type_complexity)]
-fn lacking_references(font: &SourceFont, lacking: &[Composition], whole: &mut HashMap<char, Standalone>) -> (Vec<(Composition, Vec<BezPath>)>, CutParts, HashMap<CutKey, Standalone>) {
+/// Returns the sources of the slots that got one, each with its cut (groups in slot order), and
+/// the references as cut parts.
+fn lacking_references(font: &SourceFont, lacking: &[Composition], whole: &mut HashMap<char, Standalone>) -> (Vec<(Composition, Vec<BezPath>)>, CutParts) {
     for c in lacking {
         for &(i, g) in &c.parts {
             if g != skrifa::GlyphId::NOTDEF
@@ -1526,7 +1526,6 @@ fn lacking_references(font: &SourceFont, lacking: &[Composition], whole: &mut Ha
     let mut keys: Vec<CutKey> = by_slot.keys().copied().collect();
     keys.sort_unstable_by_key(|k| (k.0, k.1.code(), k.2));
     let mut cut = CutParts::new();
-    let mut by_key = HashMap::new();
     // An enclosure's outer part: the layout with the most agreeing sources stands for the part.
     let mut outer_n: HashMap<char, usize> = HashMap::new();
     for key in keys {
@@ -1544,12 +1543,10 @@ fn lacking_references(font: &SourceFont, lacking: &[Composition], whole: &mut Ha
             continue;
         }
         let (g, from) = groups[best].clone();
-        let r = standalone_of(g.clone());
         if enclosed && key.2 == 0 && outer_n.get(&key.0).is_none_or(|&n| n < groups.len()) {
             outer_n.insert(key.0, groups.len());
-            whole.insert(key.0, r.clone());
+            whole.insert(key.0, standalone_of(g.clone()));
         }
-        by_key.insert(key, r);
         cut.insert(key, CutPart { outline: Arc::new(g), from, sources: groups.len() });
     }
     log::debug!(
@@ -1564,7 +1561,7 @@ fn lacking_references(font: &SourceFont, lacking: &[Composition], whole: &mut Ha
         .filter(|c| lacking_slot(c).is_some_and(|k| cut.contains_key(&(c.parts[k].0, c.layout, k))))
         .filter_map(|c| cut_of.remove(&c.ch).map(|g| (c.clone(), g)))
         .collect();
-    (sources, cut, by_key)
+    (sources, cut)
 }
 
 /// The cuts ([`moved_to_outer`]: outer, inner group) of `outer` and `inner` with one or two of the
